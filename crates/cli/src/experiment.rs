@@ -35,6 +35,11 @@ pub struct ExperimentArgs {
     /// `[effects]` and `derivatives`; a `parameter_error` still applies).
     #[arg(long)]
     ideal: bool,
+    /// Write one CSV row per K samples (K ≥ 1; 1: every sample, 50 001 rows per 50 s
+    /// run) and always the last one. Decimates the CSV logs only: the simulation, the
+    /// RMS and the figures use every sample.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = report::parse_log_every)]
+    log_every: usize,
 }
 
 /// The rig's runs, in the order of Table 2's columns.
@@ -71,15 +76,17 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     ];
     progress.finish_and_clear();
 
+    // Files first, then standard output: a reader that leaves early (`| head`) ends
+    // the process at its next print (SIGPIPE, see `main`), never before the results.
     let effects = report::effects_lines(&env);
-    print!("{}", report::table_text(&runs, &env, &effects));
     for outcome in runs.iter().flat_map(|s| std::iter::once(&s.configured).chain(&s.nearest)) {
-        report::write_run_csv(&dir, outcome)?;
+        report::write_run_csv(&dir, outcome, args.log_every)?;
     }
     let figures = plots::experiment_figures(&dir, &runs)?;
     let path = dir.join("report.md");
-    std::fs::write(&path, report::markdown(&runs, &env, &effects, &figures, args.ideal))
+    std::fs::write(&path, report::markdown(&runs, &env, &effects, &figures, args.ideal, args.log_every))
         .with_context(|| format!("writing {}", path.display()))?;
+    print!("{}", report::table_text(&runs, &env, &effects));
     println!("wrote {} (CSV logs, {} figures)", path.display(), figures.len());
     Ok(())
 }

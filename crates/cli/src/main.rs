@@ -43,6 +43,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let result = match Cli::parse().command {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Experiment(args) => experiment::run(&args),
@@ -59,3 +60,27 @@ fn main() -> ExitCode {
         }
     }
 }
+
+/// Restores the default action of SIGPIPE (terminate) on unix, as a C program has.
+///
+/// The Rust runtime ignores SIGPIPE, so that a write to a closed pipe fails with
+/// `BrokenPipe` instead — and `println!` turns that failure into a panic
+/// ("failed printing to stdout: Broken pipe") in `fjr … | head -1`. With the default
+/// action the process ends quietly at its first write after the reader has gone,
+/// for every subcommand, the way `cat` or `yes` do (the shell reports status 141).
+/// Every command writes its files before it prints to stdout, so a closed pipe cannot
+/// cost its results; sockets are not affected (the UDP backends raise no SIGPIPE).
+#[cfg(unix)]
+#[allow(unsafe_code)]
+fn restore_default_sigpipe() {
+    // SAFETY: called first thing in `main`, before any other thread exists; SIG_DFL is
+    // a valid disposition for SIGPIPE and no Rust code relies on SIGPIPE being ignored
+    // (a write to a closed pipe then ends the process instead of returning EPIPE).
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Elsewhere a closed pipe is not a signal; nothing to restore.
+#[cfg(not(unix))]
+fn restore_default_sigpipe() {}

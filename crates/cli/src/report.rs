@@ -194,12 +194,16 @@ pub fn markdown<const N: usize, const P: usize>(
     effects: &[String],
     figures: &[Figure],
     ideal: bool,
+    log_every: usize,
 ) -> String {
     let [w0, w1] = env.run.rms_window;
     let mut s = String::new();
     let _ = writeln!(s, "# fjr experiment: the paper's comparison on the simulated rig\n");
     let mode = if ideal { "ideal (exact sensing, analytic derivatives; `--ideal`)" } else { "as on the rig (paper Sec. 5.1)" };
     let _ = writeln!(s, "Sensing: {mode}. A simulation does not reproduce hardware numbers; the paper's Table 2 is shown beside for reference.\n");
+    if log_every > 1 {
+        let _ = writeln!(s, "CSV logs: one row per {log_every} samples (`--log-every {log_every}`) and the last; the RMS and the figures use every sample.\n");
+    }
     let _ = writeln!(s, "## RMS of q̃l over {w0}–{w1} s [rad]\n");
     let mut head = "| controller | settings |".to_string();
     let mut rule = "|---|---|".to_string();
@@ -241,18 +245,98 @@ pub fn markdown<const N: usize, const P: usize>(
     s
 }
 
-/// Writes a run's CSV log (and, for the NAC, its θ̂ and Ŵ) into `dir`.
-pub fn write_run_csv<const N: usize>(dir: &Path, o: &Outcome<N>) -> Result<()> {
+/// `--log-every K`: writes one CSV row per K samples (K ≥ 1; the clap value parser).
+pub fn parse_log_every(text: &str) -> std::result::Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(0) => Err("K must be at least 1 (1 writes every sample)".into()),
+        Ok(k) => Ok(k),
+        Err(e) => Err(format!("K must be a whole number ≥ 1: {e}")),
+    }
+}
+
+/// The indices `decimate` keeps of rows taken at sample numbers `samples` (ascending):
+/// the first row in each block of `every` samples (every row for `every` = 1, the
+/// rows at t = 0, KT, 2KT, … when there is a row per sample), and the last row, so
+/// that a diverging run's final sample stays in the log.
+fn kept_rows(samples: impl Iterator<Item = usize>, every: usize) -> Vec<usize> {
+    let every = every.max(1);
+    let mut kept = Vec::new();
+    let mut last_block = None;
+    let mut count = 0;
+    for (row, sample) in samples.enumerate() {
+        count = row + 1;
+        let block = sample / every;
+        if last_block != Some(block) {
+            kept.push(row);
+            last_block = Some(block);
+        }
+    }
+    if count > 0 && kept.last() != Some(&(count - 1)) {
+        kept.push(count - 1);
+    }
+    kept
+}
+
+/// Writes a run's CSV log (and, for the NAC, its θ̂ and Ŵ) into `dir`, one row per
+/// `every` samples (`--log-every`); the RMS and the figures use every sample.
+pub fn write_run_csv<const N: usize>(dir: &Path, o: &Outcome<N>, every: usize) -> Result<()> {
     let path = dir.join(format!("{}.csv", o.slug));
-    o.log.write_csv(&path).with_context(|| format!("writing {}", path.display()))?;
+    let period = o.log.period;
+    let result = if every <= 1 {
+        o.log.write_csv(&path)
+    } else {
+        let mut log = o.log.clone();
+        log.samples = kept_rows(0..o.log.samples.len(), every).into_iter().map(|i| o.log.samples[i]).collect();
+        log.write_csv(&path)
+    };
+    result.with_context(|| format!("writing {}", path.display()))?;
     if !o.probe_names.is_empty() {
         let path = dir.join(format!("{}_adaptive.csv", o.slug));
         let mut text = format!("t,{}\n", o.probe_names.join(","));
-        for (t, v) in &o.probe {
+        for i in kept_rows(o.probe.iter().map(|(t, _)| (t / period).round() as usize), every) {
+            let (t, v) = &o.probe[i];
             let row: Vec<String> = v.iter().map(|x| x.to_string()).collect();
             let _ = writeln!(text, "{t},{}", row.join(","));
         }
         std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{kept_rows, parse_log_every};
+
+    #[test]
+    fn every_sample_is_kept_for_one() {
+        assert_eq!(kept_rows(0..5, 1), vec![0, 1, 2, 3, 4]);
+    }
+
+    #[test]
+    fn one_row_per_block_and_the_last() {
+        assert_eq!(kept_rows(0..11, 5), vec![0, 5, 10]);
+        assert_eq!(kept_rows(0..12, 5), vec![0, 5, 10, 11]);
+        assert_eq!(kept_rows(0..3, 10), vec![0, 2]);
+        assert_eq!(kept_rows(0..1, 10), vec![0]);
+        assert!(kept_rows(0..0, 10).is_empty());
+    }
+
+    #[test]
+    fn rows_at_sparser_samples_keep_the_first_of_each_block() {
+        // The NAC's adaptive log has a row every 10 samples.
+        let rows = |every| kept_rows((0..=10).map(|j| 10 * j), every);
+        assert_eq!(rows(1), (0..=10).collect::<Vec<_>>());
+        assert_eq!(rows(10), (0..=10).collect::<Vec<_>>());
+        assert_eq!(rows(25), vec![0, 3, 5, 8, 10]);
+        assert_eq!(rows(50), vec![0, 5, 10]);
+    }
+
+    #[test]
+    fn log_every_must_be_a_positive_whole_number() {
+        assert_eq!(parse_log_every("1"), Ok(1));
+        assert_eq!(parse_log_every("20"), Ok(20));
+        for bad in ["0", "-1", "1.5", "x", ""] {
+            assert!(parse_log_every(bad).is_err(), "{bad}");
+        }
+    }
 }

@@ -43,6 +43,11 @@ pub struct SimulateArgs {
     /// Output directory; results go to DIR/simulate/<robot>_<controller>.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Write one CSV row per K samples (K ≥ 1; 1: every sample) and always the last
+    /// one. Decimates the CSV log only: the simulation, the RMS and the figures use
+    /// every sample.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = report::parse_log_every)]
+    log_every: usize,
 }
 
 /// The controllers by name.
@@ -170,6 +175,11 @@ where
     progress.finish_and_clear();
     let dir = args.out.join("simulate").join(format!("{}_{}", R::NAME, outcome.slug));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    // Files first, then standard output (as `fjr experiment`: see `main` on SIGPIPE).
+    report::write_run_csv(&dir, &outcome, args.log_every)?;
+    let lines = vec![(outcome.controller.to_string(), &outcome)];
+    plots::joint_figure(&dir.join("link_positions.png"), "link position q_l", &lines, |s| s.ql, true)?;
+    plots::joint_figure(&dir.join("torques.png"), "motor torque τ_m", &lines, |s| s.tau, false)?;
     println!("{} on {}: {} after {} s", outcome.controller, R::NAME, outcome.status(), env.duration);
     let [w0, w1] = env.run.rms_window;
     match &outcome.log.rms {
@@ -182,10 +192,6 @@ where
     for line in report::effects_lines(&env) {
         println!("  - {line}");
     }
-    report::write_run_csv(&dir, &outcome)?;
-    let lines = vec![(outcome.controller.to_string(), &outcome)];
-    plots::joint_figure(&dir.join("link_positions.png"), "link position q_l", &lines, |s| s.ql, true)?;
-    plots::joint_figure(&dir.join("torques.png"), "motor torque τ_m", &lines, |s| s.tau, false)?;
     println!("wrote {}", dir.display());
     Ok(())
 }

@@ -143,3 +143,43 @@ fn every_controller_stays_bounded_over_50_s_with_the_rigs_sensing() {
         assert!(stdout.contains(name), "missing {name}:\n{stdout}");
     }
 }
+
+/// `--log-every K` thins the CSV rows only: the RMS is that of every sample.
+#[test]
+fn log_every_decimates_the_csv_rows_not_the_simulation() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = write(dir.path(), "short.toml", "rms_window = [0.1, 0.3]\n");
+    let run = |every: &str| {
+        let out = dir.path().join(format!("out{every}"));
+        let o = fjr(&[
+            "simulate", "--robot", "quanser_2dof", "--controller", "NAC", "--config", &cfg, "--duration", "0.3",
+            "--log-every", every, "--out", out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let run_dir = out.join("simulate/quanser_2dof_nac");
+        let rows = |f: &str| std::fs::read_to_string(run_dir.join(f)).unwrap().lines().skip(1).map(str::to_string).collect::<Vec<_>>();
+        let rms = text(&o.stdout).lines().find(|l| l.starts_with("RMS")).unwrap().to_string();
+        (rms, rows("nac.csv"), rows("nac_adaptive.csv"))
+    };
+    let (rms1, all, adaptive1) = run("1");
+    let (rms7, some, adaptive7) = run("7");
+    assert_eq!(rms1, rms7, "the RMS must not depend on --log-every");
+    // Samples 0..=300: rows at 0, 7, …, 294 and the last, 300.
+    assert_eq!(all.len(), 301);
+    assert_eq!(some.len(), 44);
+    let t = |row: &String| row.split(',').next().unwrap().parse::<f64>().unwrap();
+    assert_eq!(some[1], all[7]);
+    assert_eq!(some.last(), all.last());
+    assert!((t(&some[43]) - 0.3).abs() < 1e-9);
+    // The adaptive log (a row per 10 samples) is already sparser than 7 samples.
+    assert_eq!(adaptive1, adaptive7);
+}
+
+#[test]
+fn log_every_zero_is_rejected() {
+    for cmd in [&["experiment", "--log-every", "0"][..], &["simulate", "--robot", "quanser_2dof", "--controller", "MB", "--log-every", "0"]] {
+        let o = fjr(cmd);
+        let stderr = text(&o.stderr);
+        assert!(!o.status.success() && stderr.contains("--log-every") && stderr.contains("at least 1"), "{stderr}");
+    }
+}
