@@ -89,22 +89,31 @@ fn body(graph: &Graph, stores: &[Store], names: &Arguments, count: &mut OpCount)
         Node::Cos(i) => (i, 1),
         _ => unreachable!("only atoms are kept"),
     });
-    let trig = atoms.iter().map(|node| match *node {
-        Node::Sin(i) => {
-            let (name, q) = (names.sin(i), names.var(Var::q(i)));
-            quote!(let #name = libm::sin(#q);)
+    // One libm::sincos where both sin q_i and cos q_i are used: one argument reduction.
+    let trig = atoms.chunk_by(|a, b| atom_joint(*a) == atom_joint(*b)).map(|pair| {
+        let joint = atom_joint(pair[0]);
+        let q = names.var(Var::q(joint));
+        let (sin, cos) = (names.sin(joint), names.cos(joint));
+        match pair {
+            [Node::Sin(_), Node::Cos(_)] => quote!(let (#sin, #cos) = libm::sincos(#q);),
+            [Node::Sin(_)] => quote!(let #sin = libm::sin(#q);),
+            [Node::Cos(_)] => quote!(let #cos = libm::cos(#q);),
+            _ => unreachable!("atoms are sorted and unique per joint and kind"),
         }
-        Node::Cos(i) => {
-            let (name, q) = (names.cos(i), names.var(Var::q(i)));
-            quote!(let #name = libm::cos(#q);)
-        }
-        _ => unreachable!("only atoms are kept"),
     });
     let (statements, values) = emit::slotted(&program, names);
     let assignments = live.iter().zip(values).flat_map(|(store, value)| {
         store.places.iter().map(move |p| quote!(#p = #value;)).collect::<Vec<_>>()
     });
     quote!(#(#trig)* #statements #(#assignments)*)
+}
+
+/// The joint of a sin/cos atom.
+fn atom_joint(node: Node) -> u16 {
+    match node {
+        Node::Sin(i) | Node::Cos(i) => i,
+        _ => unreachable!("only atoms are kept"),
+    }
 }
 
 fn index2(i: usize, j: usize) -> TokenStream {
@@ -221,6 +230,12 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
     let mass_jet = jet(&mut dynamics.graph, &dynamics.mass.clone());
     let coriolis_jet = jet(&mut dynamics.graph, &dynamics.coriolis.clone());
     let regressor_jet = jet(&mut dynamics.graph, &dynamics.regressor.clone());
+    let bias: Vec<Expr> = (0..n)
+        .map(|i| {
+            let terms = [dynamics.coriolis_torque[i], dynamics.gravity[i], dynamics.friction[i]];
+            dynamics.graph.sum(terms)
+        })
+        .collect();
     let g = &dynamics.graph;
     let out = quote!(out);
 
@@ -241,6 +256,9 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
     let inverse_dynamics = timed("tau", vector_stores(&out, &dynamics.inverse_dynamics), &plain, &mut count);
     let coriolis_torque = timed("C qd", vector_stores(&out, &dynamics.coriolis_torque), &plain, &mut count);
     let friction = timed("friction", vector_stores(&out, &dynamics.friction), &plain, &mut count);
+    let mut mass_and_bias_stores = matrix_stores(&quote!(mass), &dynamics.mass, true);
+    mass_and_bias_stores.extend(vector_stores(&quote!(bias), &bias));
+    let mass_and_bias = timed("M and bias", mass_and_bias_stores, &plain, &mut count);
     let regressor = timed("Y", matrix_stores(&out, &dynamics.regressor, false), &plain, &mut count);
     let scaled = timed("Phi", matrix_stores(&out, &dynamics.scaled, false), &plain, &mut count);
     let mass_jet = timed("M jet", jet_stores(&mass_jet, true), &jets, &mut count);
@@ -324,6 +342,12 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
                 let mut out = JointVector::zeros();
                 #friction
                 out
+            }
+
+            fn mass_matrix_and_bias(beta: &ParameterVector<#p_lit>, q: &JointVector<#n_lit>, qd: &JointVector<#n_lit>) -> (JointMatrix<#n_lit>, JointVector<#n_lit>) {
+                let (mut mass, mut bias) = (JointMatrix::zeros(), JointVector::zeros());
+                #mass_and_bias
+                (mass, bias)
             }
 
             fn regressor(q: &JointVector<#n_lit>, qd: &JointVector<#n_lit>, v: &JointVector<#n_lit>, a: &JointVector<#n_lit>) -> SMatrix<f64, #n_lit, #p_lit> {

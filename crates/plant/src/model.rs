@@ -233,6 +233,8 @@ pub struct Accelerations<const N: usize> {
 #[derive(Clone, Copy, Debug)]
 pub struct FlexibleJointModel<R, const N: usize, const P: usize> {
     params: PlantParameters<N, P>,
+    /// 1/J, so that q̈m takes no division per evaluation.
+    inverse_rotor_inertia: SVector<f64, N>,
     coulomb: Option<CoulombFriction<N>>,
     robot: PhantomData<fn() -> R>,
 }
@@ -240,7 +242,8 @@ pub struct FlexibleJointModel<R, const N: usize, const P: usize> {
 impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<R, N, P> {
     /// The model with true parameters `params` and no Coulomb friction.
     pub fn new(params: PlantParameters<N, P>) -> Self {
-        Self { params, coulomb: None, robot: PhantomData }
+        let inverse_rotor_inertia = params.flexible.j.map(|j| 1.0 / j);
+        Self { params, inverse_rotor_inertia, coulomb: None, robot: PhantomData }
     }
 
     /// The same model with Coulomb friction (replacing any set before).
@@ -273,20 +276,17 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
     ) -> Result<Accelerations<N>, IndefiniteMass<N>> {
         let (beta, f) = (&self.params.beta, &self.params.flexible);
         let spring = f.k.component_mul(&(x.ql - x.qm));
-        let mut link = tau_link
-            - R::coriolis_torque(beta, &x.ql, &x.qld)
-            - R::gravity(beta, &x.ql)
-            - R::friction(beta, &x.qld)
-            - spring;
+        let (mass, bias) = R::mass_matrix_and_bias(beta, &x.ql, &x.qld);
+        let mut link = tau_link - bias - spring;
         let mut rotor = tau_m - f.fvm.component_mul(&x.qmd) + spring;
         if let Some(c) = &self.coulomb {
             link -= c.torque(&c.link, &x.qld);
             rotor -= c.torque(&c.rotor, &x.qmd);
         }
-        if !crate::spd::solve_in_place(&R::mass_matrix(beta, &x.ql), &mut link) {
+        if !crate::spd::solve_in_place(&mass, &mut link) {
             return Err(IndefiniteMass { ql: x.ql });
         }
-        Ok(Accelerations { qldd: link, qmdd: rotor.component_div(&f.j) })
+        Ok(Accelerations { qldd: link, qmdd: rotor.component_mul(&self.inverse_rotor_inertia) })
     }
 
     /// ½q̇lᵀM q̇l + ½q̇mᵀJ q̇m + ½(ql − qm)ᵀK(ql − qm): the total energy of (1)–(2)

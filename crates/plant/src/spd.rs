@@ -15,6 +15,9 @@ use nalgebra::{SMatrix, SVector};
 /// Overwrites `b` with M⁻¹ b; `false` (and `b` unspecified) if M is not positive
 /// definite (a pivot d_j ≤ 0 or NaN). Reads only the lower triangle of `m`.
 pub(crate) fn solve_in_place<const N: usize>(m: &SMatrix<f64, N, N>, b: &mut SVector<f64, N>) -> bool {
+    if N == 2 {
+        return solve_2x2_in_place(m, b);
+    }
     // L below the diagonal (unit diagonal implied), D and 1/D.
     let mut l = SMatrix::<f64, N, N>::zeros();
     let mut d = SVector::<f64, N>::zeros();
@@ -53,6 +56,23 @@ pub(crate) fn solve_in_place<const N: usize>(m: &SMatrix<f64, N, N>, b: &mut SVe
     true
 }
 
+/// The n = 2 case (the rig) in closed form: the LDLᵀ pivots are d0 = m00 and
+/// d1 = det/m00, so M is positive definite exactly when m00 > 0 and det > 0, and
+/// x = adj(M) b / det takes one division where the general loop chains two.
+fn solve_2x2_in_place<const N: usize>(m: &SMatrix<f64, N, N>, b: &mut SVector<f64, N>) -> bool {
+    let (m00, m10, m11) = (m[(0, 0)], m[(1, 0)], m[(1, 1)]);
+    let det = m00 * m11 - m10 * m10;
+    // Written so that NaN fails the test.
+    if !(m00 > 0.0 && det > 0.0) {
+        return false;
+    }
+    let inv_det = 1.0 / det;
+    let (b0, b1) = (b[0], b[1]);
+    b[0] = (m11 * b0 - m10 * b1) * inv_det;
+    b[1] = (m00 * b1 - m10 * b0) * inv_det;
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use nalgebra::{Cholesky, SMatrix, SVector};
@@ -84,6 +104,7 @@ mod tests {
     fn ldlt_agrees_with_nalgebra_cholesky() {
         agrees::<1>();
         agrees::<2>();
+        agrees::<3>();
         agrees::<4>();
         agrees::<7>();
     }
@@ -97,5 +118,16 @@ mod tests {
         assert!(!super::solve_in_place(&singular, &mut b));
         let nan = SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 1.0);
         assert!(!super::solve_in_place(&nan, &mut b));
+        // Negative definite: det > 0 but the first pivot is negative.
+        let negative = SMatrix::<f64, 2, 2>::new(-1.0, 0.0, 0.0, -1.0);
+        assert!(!super::solve_in_place(&negative, &mut b));
+        // The general loop (n ≠ 2) refuses the same kinds of matrices.
+        let mut b3 = SVector::<f64, 3>::new(1.0, 2.0, 3.0);
+        let indefinite3 = SMatrix::<f64, 3, 3>::new(1.0, 0.0, 0.0, 0.0, 1.0, 2.0, 0.0, 2.0, 1.0);
+        assert!(!super::solve_in_place(&indefinite3, &mut b3));
+        let nan3 = SMatrix::<f64, 3, 3>::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, f64::NAN);
+        assert!(!super::solve_in_place(&nan3, &mut b3));
+        let negative3 = SMatrix::<f64, 3, 3>::from_diagonal_element(-1.0);
+        assert!(!super::solve_in_place(&negative3, &mut b3));
     }
 }

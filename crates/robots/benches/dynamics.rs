@@ -1,5 +1,6 @@
 //! Generated dynamics beside the reference implementation on the same states:
-//! the rig's M + C + g; a 6-DOF arm's τ = M q̈ + C q̇ + g, M, C, Y and the Φ jet.
+//! the rig's M + C + g; a 6-DOF arm's τ = M q̈ + C q̇ + g, M, C, Y and the Φ jet;
+//! for both, the forward-dynamics pass (M and C q̇ + g + Fvl q̇ together).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -27,6 +28,9 @@ fn rig(c: &mut Criterion) {
             let (q, qd) = (black_box(&q), black_box(&qd));
             (Quanser2dof::mass_matrix(&beta, q), Quanser2dof::coriolis_matrix(&beta, q, qd), Quanser2dof::gravity(&beta, q))
         })
+    });
+    group.bench_function("generated M and bias (forward-dynamics pass)", |b| {
+        b.iter(|| Quanser2dof::mass_matrix_and_bias(&beta, black_box(&q), black_box(&qd)))
     });
     let (qs, qds) = (q.as_slice().to_vec(), qd.as_slice().to_vec());
     group.bench_function("reference M+C+g", |b| {
@@ -61,6 +65,9 @@ fn ur5(c: &mut Criterion) {
     });
     group.bench_function("generated M", |b| b.iter(|| Ur5::mass_matrix(&beta, black_box(&q))));
     group.bench_function("reference M (CRBA)", |b| b.iter(|| fjr_reference::mass_matrix(&model, black_box(&qs))));
+    group.bench_function("generated M and bias (forward-dynamics pass)", |b| {
+        b.iter(|| Ur5::mass_matrix_and_bias(&beta, black_box(&q), black_box(&qd)))
+    });
     group.bench_function("generated C", |b| b.iter(|| Ur5::coriolis_matrix(&beta, black_box(&q), black_box(&qd))));
     group.bench_function("generated C qd", |b| b.iter(|| Ur5::coriolis_torque(&beta, black_box(&q), black_box(&qd))));
     group.bench_function("reference C (Christoffel)", |b| {

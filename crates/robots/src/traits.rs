@@ -88,6 +88,15 @@ pub trait RigidDynamics<const N: usize, const P: usize> {
     ) -> JointVector<N>;
     /// Link-side viscous friction torque Fvl q̇.
     fn friction(beta: &ParameterVector<P>, qd: &JointVector<N>) -> JointVector<N>;
+    /// What forward dynamics needs in one pass: M(q) and the bias torque
+    /// C(q, q̇) q̇ + g(q) + Fvl q̇ of eq (1), sharing the trigonometric atoms and
+    /// common subexpressions that separate calls would compute twice (a plant's
+    /// right-hand side evaluates this millions of times per run).
+    fn mass_matrix_and_bias(
+        beta: &ParameterVector<P>,
+        q: &JointVector<N>,
+        qd: &JointVector<N>,
+    ) -> (JointMatrix<N>, JointVector<N>);
     /// The Slotine–Li regressor Y(q, q̇, v, a) (eq (12), Assumption 1).
     fn regressor(
         q: &JointVector<N>,

@@ -92,6 +92,11 @@ where
         assert_close("τ", &R::inverse_dynamics(&beta, &q, &qd, &qdd), &rows(&assembled), 1e-11);
         let c_qd = R::coriolis_matrix(&beta, &q, &qd) * qd;
         assert_close("C q̇", &R::coriolis_torque(&beta, &q, &qd), &rows(&c_qd), 1e-11);
+        // The forward-dynamics pass: M and C q̇ + g + Fvl q̇ in one function.
+        let (mass, bias) = R::mass_matrix_and_bias(&beta, &q, &qd);
+        assert_close("M (with bias)", &mass, &e.mass, tol);
+        let separate = c_qd + R::gravity(&beta, &q) + R::friction(&beta, &qd);
+        assert_close("bias", &bias, &rows(&separate), 1e-11);
         let e_phi = numeric.evaluate(beta.as_slice(), q.as_slice(), qd.as_slice(), qd.as_slice(), a.as_slice());
         assert_close("Φ", &R::scaled_regressor(&q, &qd, &a), &e_phi.scaled, tol);
     }
