@@ -5,7 +5,10 @@
 //! Everything link-side goes through the Slotine–Li regressor (SPEC §2):
 //! `h(q, q̇) := C(q, q̇) q̇ + Fvl q̇ + g(q) = Y(q, q̇, q̇, 0) β`, whose total time
 //! derivatives ḣ, ḧ are `Ẏβ`, `Ÿβ` from the generated jet with v = q̇ (v̇ = q̈,
-//! v̈ = q⃛) and a ≡ 0 — so gravity needs no jet of its own.
+//! v̈ = q⃛) and a ≡ 0 — so gravity needs no jet of its own. Where ḣ or ḧ is needed
+//! together with Ṁ q̈ or M̈ q̈ + 2Ṁ q⃛ (the forward-dynamics derivatives), the same
+//! jet with the a-jet (q̈, q⃛, 0) in place of a ≡ 0 yields the sum in one evaluation,
+//! since Y(q, q̇, q̇, a) β = M(q) a + h.
 
 use core::marker::PhantomData;
 
@@ -112,28 +115,23 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// * q̈_l = M⁻¹ (K(q_m − q_l) − h),
     /// * q⃛_l = M⁻¹ (K(q̇_m − q̇_l) − ḣ − Ṁ q̈_l),
     ///
-    /// the second from d/dt of M q̈_l = K(q_m − q_l) − h; Ṁ and ḣ depend on q̈_l
-    /// (not on q⃛_l), so they come from the generated jets evaluated with q⃛ = 0.
-    /// These are *model-based* signals (the paper's remark after (36)). `None` if
-    /// M is not positive definite at q_l.
+    /// the second from d/dt of M q̈_l = K(q_m − q_l) − h. Ṁ q̈_l + ḣ is one generated
+    /// evaluation: the first total derivative of Y(q, q̇, q̇, a) β = M a + h with the
+    /// a-jet (q̈_l, 0, 0) (a held at q̈_l, so ȧ = 0 drops M ȧ) and v = q̇; it depends
+    /// on q̈_l, not on q⃛_l, so the jets are evaluated with q⃛ = 0. M is factored once
+    /// (LDLᵀ) and used for both solves. These are *model-based* signals (the
+    /// paper's remark after (36)). `None` if M is not positive definite at q_l.
     pub fn link_jet(&self, m: &Measurement<N>) -> Option<JointJet<N>> {
         let zero = SVector::zeros();
-        let mass = R::mass_matrix(&self.beta, &m.ql);
-        let chol = mass.cholesky()?;
+        let chol = Ldlt::new(&R::mass_matrix(&self.beta, &m.ql))?;
         let k = &self.flexible.k;
         let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - self.bias(&m.ql, &m.qld)));
         let jq = JointJet { q: m.ql, qd: m.qld, qdd, qddd: zero };
-        let mj = R::mass_matrix_jet(&self.beta, &jq);
-        let hd = Self::bias_jet(&jq).d1 * self.beta;
-        let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - hd - mj.d1 * qdd));
+        let v = SignalJet { value: m.qld, d1: qdd, d2: zero };
+        let a = SignalJet { value: qdd, d1: zero, d2: zero };
+        let mqdd_hd = R::regressor_jet(&jq, &v, &a).d1 * self.beta;
+        let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - mqdd_hd));
         Some(JointJet { qddd, ..jq })
-    }
-
-    /// The generated (Y, Ẏ, Ÿ) with v = q̇ and a = 0, so that (h, ḣ, ḧ) = (Y, Ẏ, Ÿ) β.
-    fn bias_jet(jq: &JointJet<N>) -> fjr_robots::Jet<SMatrix<f64, N, P>> {
-        let v = SignalJet { value: jq.qd, d1: jq.qdd, d2: jq.qddd };
-        let z = SVector::zeros();
-        R::regressor_jet(jq, &v, &SignalJet { value: z, d1: z, d2: z })
     }
 
     /// The fourth derivative of q_l, y⁽⁴⁾ = f_y + M_y τm (eq (86), re-derived),
@@ -146,19 +144,82 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// * M_y = M⁻¹ K J⁻¹,
     /// * f_y = M⁻¹ [−K J⁻¹ (Fvm q̇_m + K(q_m − q_l)) − K q̈_l − ḧ − M̈ q̈_l − 2 Ṁ q⃛_l],
     ///
-    /// with ḧ = Ÿβ (v = q̇_l, a = 0), so ḧ carries C̈ q̇_l + 2Ċ q̈_l + C q⃛_l + Fvl q⃛_l
-    /// + g̈. `None` if M is not positive definite.
+    /// where ḧ (= C̈ q̇_l + 2Ċ q̈_l + C q⃛_l + Fvl q⃛_l + g̈) + M̈ q̈_l + 2 Ṁ q⃛_l is one
+    /// generated evaluation, Ÿβ with v = q̇_l and the a-jet (q̈_l, q⃛_l, 0).
+    /// `None` if M is not positive definite.
     pub fn fourth_order(&self, jq: &JointJet<N>, m: &Measurement<N>) -> Option<FourthOrder<N>> {
-        let mj = R::mass_matrix_jet(&self.beta, jq);
-        let chol = mj.value.cholesky()?;
-        let hdd = Self::bias_jet(jq).d2 * self.beta;
+        let chol = Ldlt::new(&R::mass_matrix(&self.beta, &jq.q))?;
+        // M̈ q̈_l + 2Ṁ q⃛_l + ḧ in one generated evaluation: the second total derivative
+        // of Y(q, q̇, q̇, a) β = M a + h with the a-jet (q̈_l, q⃛_l, 0), i.e. a = q̈_l
+        // with ä = 0 dropping the M q_l⁽⁴⁾ term.
+        let v = SignalJet { value: jq.qd, d1: jq.qdd, d2: jq.qddd };
+        let a = SignalJet { value: jq.qdd, d1: jq.qddd, d2: SVector::zeros() };
+        let mqdd_hdd = R::regressor_jet(jq, &v, &a).d2 * self.beta;
         let fl = &self.flexible;
         let kj = fl.k.component_div(&fl.j);
         let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq.q))));
-        let rhs = -rotor - fl.k.component_mul(&jq.qdd) - hdd - mj.d2 * jq.qdd - mj.d1 * jq.qddd * 2.0;
+        let rhs = -rotor - fl.k.component_mul(&jq.qdd) - mqdd_hdd;
         let f = chol.solve(&rhs);
         let m_y = chol.solve(&SMatrix::from_diagonal(&kj));
         Some(FourthOrder { f, m: m_y })
+    }
+}
+
+/// M = L D Lᵀ of a symmetric N × N matrix (L unit lower triangular, D diagonal),
+/// for solves with M: no inverse and no square roots. Reads the lower triangle only.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ldlt<const N: usize> {
+    /// L strictly below the diagonal, D on it.
+    ld: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Ldlt<N> {
+    /// The factorization, or `None` unless every pivot is positive, i.e. unless the
+    /// matrix is positive definite (a NaN pivot fails too).
+    #[inline]
+    pub(crate) fn new(m: &SMatrix<f64, N, N>) -> Option<Self> {
+        let mut ld = SMatrix::<f64, N, N>::zeros();
+        for j in 0..N {
+            let mut d = m[(j, j)];
+            for k in 0..j {
+                d -= ld[(j, k)] * ld[(j, k)] * ld[(k, k)];
+            }
+            if !(d > 0.0) {
+                return None;
+            }
+            ld[(j, j)] = d;
+            for i in j + 1..N {
+                let mut s = m[(i, j)];
+                for k in 0..j {
+                    s -= ld[(i, k)] * ld[(j, k)] * ld[(k, k)];
+                }
+                ld[(i, j)] = s / d;
+            }
+        }
+        Some(Self { ld })
+    }
+
+    /// X with M X = B (each column: L z = b, D y = z, Lᵀ x = y).
+    #[inline]
+    pub(crate) fn solve<const C: usize>(&self, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
+        let ld = &self.ld;
+        let mut x = *b;
+        for c in 0..C {
+            for i in 0..N {
+                for k in 0..i {
+                    x[(i, c)] -= ld[(i, k)] * x[(k, c)];
+                }
+            }
+            for i in 0..N {
+                x[(i, c)] /= ld[(i, i)];
+            }
+            for i in (0..N).rev() {
+                for k in i + 1..N {
+                    x[(i, c)] -= ld[(k, i)] * x[(k, c)];
+                }
+            }
+        }
+        x
     }
 }
 
@@ -183,5 +244,112 @@ impl<const N: usize> Differentiator<N> {
     /// (d/dt u, d²/dt² u) filtered, for the sample u(k).
     pub(crate) fn update(&mut self, u: SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
         (self.first.update(u), self.second.update(u))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The forward-dynamics derivatives are evaluated with one regressor jet each
+    //! (Ṁ q̈ + ḣ, M̈ q̈ + 2Ṁ q⃛ + ḧ) and an LDLᵀ solve: checked here against the
+    //! separate evaluations they replace (M, Ṁ, M̈ from the mass-matrix jet, ḣ, ḧ from
+    //! the a ≡ 0 regressor jet, nalgebra's Cholesky), on two robots.
+    use super::*;
+    use crate::rng::SplitMix64;
+    use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
+
+    fn uniform<const N: usize>(rng: &mut SplitMix64, scale: f64) -> SVector<f64, N> {
+        SVector::from_fn(|_, _| scale * (2.0 * rng.next_f64() - 1.0))
+    }
+
+    fn close<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>, tol: f64) -> bool {
+        (a - b).amax() <= tol * (1.0 + b.amax())
+    }
+
+    fn flexible<const N: usize>() -> FlexibleParameters<N> {
+        FlexibleParameters {
+            k: SVector::from_fn(|i, _| 50.0 + 10.0 * i as f64),
+            j: SVector::from_fn(|i, _| 0.1 + 0.01 * i as f64),
+            fvm: SVector::from_fn(|i, _| 0.05 + 0.01 * i as f64),
+        }
+    }
+
+    /// The old link jet: q̈ from M, C q̇, Fvl q̇, g separately, q⃛ with Ṁ from the
+    /// mass-matrix jet and ḣ from the a ≡ 0 regressor jet, Cholesky solves.
+    fn link_jet_separately<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+        model: &RobotModel<R, N, P>,
+        m: &Measurement<N>,
+    ) -> JointJet<N> {
+        let (b, k, z) = (&model.beta, &model.flexible.k, SVector::zeros());
+        let chol = R::mass_matrix(b, &m.ql).cholesky().unwrap();
+        let h = R::coriolis_torque(b, &m.ql, &m.qld) + R::friction(b, &m.qld) + R::gravity(b, &m.ql);
+        let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
+        let jq = JointJet { q: m.ql, qd: m.qld, qdd, qddd: z };
+        let mj = R::mass_matrix_jet(b, &jq);
+        let v = SignalJet { value: m.qld, d1: qdd, d2: z };
+        let hd = R::regressor_jet(&jq, &v, &SignalJet { value: z, d1: z, d2: z }).d1 * b;
+        let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - hd - mj.d1 * qdd));
+        JointJet { qddd, ..jq }
+    }
+
+    /// The old f_y: M̈, Ṁ from the mass-matrix jet, ḧ from the a ≡ 0 regressor jet.
+    fn fourth_order_separately<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+        model: &RobotModel<R, N, P>,
+        jq: &JointJet<N>,
+        m: &Measurement<N>,
+    ) -> FourthOrder<N> {
+        let (b, fl, z) = (&model.beta, &model.flexible, SVector::zeros());
+        let mj = R::mass_matrix_jet(b, jq);
+        let chol = mj.value.cholesky().unwrap();
+        let v = SignalJet { value: jq.qd, d1: jq.qdd, d2: jq.qddd };
+        let hdd = R::regressor_jet(jq, &v, &SignalJet { value: z, d1: z, d2: z }).d2 * b;
+        let kj = fl.k.component_div(&fl.j);
+        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq.q))));
+        let rhs = -rotor - fl.k.component_mul(&jq.qdd) - hdd - mj.d2 * jq.qdd - mj.d1 * jq.qddd * 2.0;
+        FourthOrder { f: chol.solve(&rhs), m: chol.solve(&SMatrix::from_diagonal(&kj)) }
+    }
+
+    fn check_robot<R: RigidDynamics<N, P>, const N: usize, const P: usize>(seed: u64) {
+        let model = RobotModel::<R, N, P>::new(R::nominal_base_parameters(), flexible()).unwrap();
+        let mut rng = SplitMix64::new(seed);
+        for _ in 0..50 {
+            let ql = uniform::<N>(&mut rng, 2.0);
+            let m = Measurement {
+                t: 0.0,
+                ql,
+                qld: uniform(&mut rng, 2.0),
+                qm: ql + uniform(&mut rng, 0.05),
+                qmd: uniform(&mut rng, 2.0),
+            };
+            let (new, old) = (model.link_jet(&m).unwrap(), link_jet_separately(&model, &m));
+            assert!(close(&new.qdd, &old.qdd, 1e-12), "q̈l {new:?} {old:?}");
+            assert!(close(&new.qddd, &old.qddd, 1e-12), "q⃛l {new:?} {old:?}");
+            let jq = JointJet { qddd: uniform(&mut rng, 20.0), ..new };
+            let (fo, fo_old) = (model.fourth_order(&jq, &m).unwrap(), fourth_order_separately(&model, &jq, &m));
+            assert!(close(&fo.f, &fo_old.f, 1e-12), "f_y {fo:?} {fo_old:?}");
+            assert!(close(&fo.m, &fo_old.m, 1e-12), "M_y {fo:?} {fo_old:?}");
+        }
+    }
+
+    #[test]
+    fn link_jet_and_fourth_order_match_separate_evaluations() {
+        check_robot::<Quanser2dof, 2, 5>(3);
+        check_robot::<ScaraRrpr, 4, 12>(4);
+    }
+
+    #[test]
+    fn ldlt_solves_like_cholesky_and_rejects_indefinite() {
+        let mut rng = SplitMix64::new(11);
+        for _ in 0..100 {
+            let b = SMatrix::<f64, 5, 5>::from_fn(|_, _| 2.0 * rng.next_f64() - 1.0);
+            let a = b * b.transpose() + SMatrix::identity() * 0.1;
+            let rhs = SMatrix::<f64, 5, 3>::from_fn(|_, _| 2.0 * rng.next_f64() - 1.0);
+            let x = Ldlt::new(&a).unwrap().solve(&rhs);
+            assert!(close(&x, &a.cholesky().unwrap().solve(&rhs), 1e-9));
+            assert!(close(&(a * x), &rhs, 1e-12));
+        }
+        let indefinite = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 1.0);
+        assert!(Ldlt::new(&indefinite).is_none() && indefinite.cholesky().is_none());
+        assert!(Ldlt::new(&SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 0.0)).is_none());
+        assert!(Ldlt::new(&SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 1.0)).is_none());
     }
 }

@@ -32,7 +32,7 @@ use fjr_robots::{JointJet, ScaledRegressor, SignalJet};
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
-use crate::mb::{OutputGains, QmdSource, RotorSignals, TrackingErrors, PAPER_GAMMA};
+use crate::mb::{OutputGains, QmdSource, RotorSignals, PAPER_GAMMA};
 use crate::model::{RobotModel, Setup};
 use crate::params::{diagonal_positive, positive_scalar, positive_vector, GainError};
 use crate::rng::{RandomWeights, WeightDistribution};
@@ -121,9 +121,45 @@ struct NacState<const N: usize, const S: usize, const L: usize> {
 #[derive(Debug, Clone, Copy)]
 struct NacCore<R, const N: usize, const P: usize, const S: usize, const L: usize, const X: usize> {
     gains: NacGains<N, S, L>,
+    diag: DiagonalGains<N>,
     v: SMatrix<f64, X, L>,
     model: RobotModel<R, N, P>,
     period: f64,
+}
+
+/// The diagonals of the NAC's matrix gains ([`NacGains::validate`] requires every
+/// one diagonal), so that each gain product is N multiplications, not an N × N
+/// matrix–vector product with zeros.
+#[derive(Debug, Clone, Copy)]
+struct DiagonalGains<const N: usize> {
+    kp0: SVector<f64, N>,
+    kp: SVector<f64, N>,
+    kd: SVector<f64, N>,
+    alpha1: SVector<f64, N>,
+    alpha2: SVector<f64, N>,
+    beta1: SVector<f64, N>,
+    beta2: SVector<f64, N>,
+    alpha: SVector<f64, N>,
+    delta: SVector<f64, N>,
+    k_theta: SVector<f64, N>,
+}
+
+impl<const N: usize> DiagonalGains<N> {
+    fn of<const S: usize, const L: usize>(g: &NacGains<N, S, L>) -> Self {
+        let o = &g.output;
+        Self {
+            kp0: o.kp0.diagonal(),
+            kp: o.kp.diagonal(),
+            kd: o.kd.diagonal(),
+            alpha1: o.alpha1.diagonal(),
+            alpha2: o.alpha2.diagonal(),
+            beta1: o.beta1.diagonal(),
+            beta2: o.beta2.diagonal(),
+            alpha: g.alpha.diagonal(),
+            delta: g.delta.diagonal(),
+            k_theta: g.k_theta.diagonal(),
+        }
+    }
 }
 
 /// The NAC (38), (39), (43), (44) for robot `R`: N joints, P base parameters (only
@@ -138,6 +174,7 @@ pub struct Nac<R, const N: usize, const P: usize, const S: usize, const L: usize
 }
 
 /// sign(x) of (38): 1, 0 or −1.
+#[inline]
 fn sign(x: f64) -> f64 {
     if x > 0.0 {
         1.0
@@ -170,6 +207,7 @@ where
         Ok(Self {
             core: NacCore {
                 gains,
+                diag: DiagonalGains::of(&gains),
                 v: gains.weights.draw(),
                 model: RobotModel::new(setup.beta, setup.flexible)?,
                 period: setup.period,
@@ -213,48 +251,75 @@ where
         st: &NacState<N, S, L>,
     ) -> Option<(SVector<f64, N>, NacState<N, S, L>)> {
         let g = &self.gains;
-        let o = &g.output;
+        let d = &self.diag;
         let (e, ed) = (r.q - m.ql, r.qd - m.qld);
-        let phi = R::scaled_regressor(&m.ql, &m.qld, &r.qdd);
-        let adapt = g.k_theta * (e * g.gamma + ed);
-        let theta_d = g.gamma_theta.component_mul(&(phi.transpose() * adapt));
-        let qmd = phi * st.theta + m.ql + o.kp * e + o.kd * ed;
-        let mut next = *st;
-        let (qmd_d, qmd_dd) = match &mut next.source {
+        let adapt = d.k_theta.component_mul(&(e * g.gamma + ed));
+        // The next state is built field by field (no copy of the whole state first).
+        let mut source = st.source;
+        let (qmd, theta_d, qmd_d, qmd_dd) = match &mut source {
             QmdSource::Analytic => {
+                // One generated jet gives Φ, Φ̇, Φ̈: Φ is its value (the trait's
+                // definition of the jet), so Φ is not evaluated a second time.
                 let lj: JointJet<N> = self.model.link_jet(m)?;
                 let (edd, eddd) = (r.qdd - lj.qdd, r.qddd - lj.qddd);
                 let a = SignalJet { value: r.qdd, d1: r.qddd, d2: r.qdddd };
                 let pj = R::scaled_regressor_jet(&lj, &a);
+                let phi = &pj.value;
+                let theta_d = g.gamma_theta.component_mul(&phi.tr_mul(&adapt));
                 let theta_dd = g.gamma_theta.component_mul(
-                    &(pj.d1.transpose() * adapt + phi.transpose() * (g.k_theta * (ed * g.gamma + edd))),
+                    &(pj.d1.tr_mul(&adapt) + phi.tr_mul(&d.k_theta.component_mul(&(ed * g.gamma + edd)))),
                 );
                 (
-                    phi * theta_d + pj.d1 * st.theta + m.qld + o.kp * ed + o.kd * edd,
-                    phi * theta_dd + pj.d1 * theta_d * 2.0 + pj.d2 * st.theta + lj.qdd + o.kp * edd + o.kd * eddd,
+                    phi * st.theta + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed),
+                    theta_d,
+                    phi * theta_d + pj.d1 * st.theta + m.qld + d.kp.component_mul(&ed) + d.kd.component_mul(&edd),
+                    phi * theta_dd
+                        + pj.d1 * theta_d * 2.0
+                        + pj.d2 * st.theta
+                        + lj.qdd
+                        + d.kp.component_mul(&edd)
+                        + d.kd.component_mul(&eddd),
                 )
             }
-            QmdSource::Filtered(d) => d.update(qmd),
+            QmdSource::Filtered(f) => {
+                let phi = R::scaled_regressor(&m.ql, &m.qld, &r.qdd);
+                let theta_d = g.gamma_theta.component_mul(&phi.tr_mul(&adapt));
+                let qmd = phi * st.theta + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed);
+                let (qmd_d, qmd_dd) = f.update(qmd);
+                (qmd, theta_d, qmd_d, qmd_dd)
+            }
         };
-        let errors = TrackingErrors { ql: e, qm: qmd - m.qm, qld: ed, qmd: qmd_d - m.qmd };
-        let y = o.output(&errors);
+        let (em, emd) = (qmd - m.qm, qmd_d - m.qmd);
+        // y = α1 q̃l + α2 q̃m + β1 q̃̇l + β2 q̃̇m (OutputGains::output, diagonal gains).
+        let y = d.alpha1.component_mul(&e)
+            + d.alpha2.component_mul(&em)
+            + d.beta1.component_mul(&ed)
+            + d.beta2.component_mul(&emd);
         let mut xf = SVector::<f64, X>::zeros();
         for i in 0..N {
-            xf[i] = errors.ql[i];
-            xf[N + i] = errors.qm[i];
-            xf[2 * N + i] = errors.qld[i];
-            xf[3 * N + i] = errors.qmd[i];
+            xf[i] = e[i];
+            xf[N + i] = em[i];
+            xf[2 * N + i] = ed[i];
+            xf[3 * N + i] = emd[i];
             xf[4 * N + i] = r.qdd[i];
             xf[5 * N + i] = qmd_dd[i];
         }
         xf[6 * N] = 1.0;
-        let sigma = (self.v.transpose() * xf).map(libm::tanh);
-        let tau = st.w.transpose() * sigma + o.kp0 * y + g.delta * y.map(sign);
-        let w_dot = SMatrix::<f64, L, L>::from_diagonal(&g.n)
-            * (sigma * (g.alpha * y).transpose() - st.w * (g.kappa * y.norm()));
-        next.theta = st.theta + theta_d * self.period;
-        next.w = st.w + w_dot * self.period;
-        next.signals = RotorSignals { y, qmd, qmd_d, qmd_dd };
+        let sigma = self.v.tr_mul(&xf).map(libm::tanh);
+        let tau = st.w.tr_mul(&sigma) + d.kp0.component_mul(&y) + d.delta.component_mul(&y.map(sign));
+        // Ŵ(k+1) = Ŵ + T N (σ (αy)ᵀ − κ‖y‖ Ŵ), N diagonal: row i scaled by N_i.
+        let ay = d.alpha.component_mul(&y);
+        let ky = g.kappa * y.norm();
+        let w = SMatrix::<f64, L, N>::from_fn(|i, j| {
+            let w_dot = g.n[i] * (sigma[i] * ay[j] - st.w[(i, j)] * ky);
+            st.w[(i, j)] + w_dot * self.period
+        });
+        let next = NacState {
+            theta: st.theta + theta_d * self.period,
+            w,
+            source,
+            signals: RotorSignals { y, qmd, qmd_d, qmd_dd },
+        };
         Some((tau, next))
     }
 }
