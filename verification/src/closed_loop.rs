@@ -17,10 +17,6 @@ use crate::rig::{beta, flexible, Rig, P};
 type V2d = SVector<f64, 2>;
 type X = SMatrix<f64, 2, 4>;
 
-fn plant() -> FlexibleJointModel<Rig, 2, P> {
-    FlexibleJointModel::new(PlantParameters::new(beta(), flexible()).expect("Table 1 is valid"))
-}
-
 fn state(x: &X) -> PlantState<2> {
     PlantState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() }
 }
@@ -64,10 +60,41 @@ impl Run {
     }
 }
 
+/// One sample of a NAC run, handed to the observer of [`nac_simulate`].
+pub(crate) struct Sample<'a> {
+    /// Sample time.
+    pub t: f64,
+    /// The plant state at t.
+    pub state: &'a PlantState<2>,
+    /// The reference jet at t.
+    pub reference: &'a fjr_controller::Jet<2>,
+    /// The controller after its step at t (signals of t, state of t + T).
+    pub nac: &'a RigNac,
+    /// Ŵ(t), the weights the torque of t used (before the step's Euler update).
+    pub weights: SMatrix<f64, 10, 2>,
+    /// τm(t), held until t + T.
+    pub torque: V2d,
+    /// x of (16) at t.
+    pub errors: SVector<f64, 8>,
+}
+
+/// The rig's exact model (1)–(2) with Table 1's parameters.
+pub(crate) fn plant() -> FlexibleJointModel<Rig, 2, P> {
+    FlexibleJointModel::new(PlantParameters::new(beta(), flexible()).expect("Table 1 is valid"))
+}
+
 /// Runs the NAC with `gains` from the initial tracking errors `x0` = (q̃l, q̃̇l, q̃m,
 /// q̃̇m)(0) (θ̂(0) = 0, Ŵ(0) = 0) for `t_end` seconds, 1 ms samples, `substeps` RK4
-/// steps per sample.
-pub fn nac_run(gains: NacGains<2, 7, 10>, reference: &impl ReferenceTrajectory<2>, x0: &SVector<f64, 8>, t_end: f64, substeps: usize) -> Run {
+/// steps per sample, calling `observe` at every finite sample; returns the time the
+/// loop stopped being finite (state, torque or controller fault) or ‖x‖ exceeded 10.
+pub(crate) fn nac_simulate(
+    gains: NacGains<2, 7, 10>,
+    reference: &impl ReferenceTrajectory<2>,
+    x0: &SVector<f64, 8>,
+    t_end: f64,
+    substeps: usize,
+    mut observe: impl FnMut(&Sample<'_>),
+) -> Option<f64> {
     let setup = Setup::nominal::<Rig>(flexible());
     let period = setup.period;
     let r0 = reference.jet(0.0);
@@ -81,10 +108,10 @@ pub fn nac_run(gains: NacGains<2, 7, 10>, reference: &impl ReferenceTrajectory<2
     let mut nac = RigNac::new(gains, setup).expect("paper gains are valid");
     let model = plant();
     let steps = (t_end / period).round() as usize;
-    let mut run = Run { times: Vec::with_capacity(steps), errors: Vec::with_capacity(steps), diverged_at: None };
     for k in 0..steps {
         let t = k as f64 * period;
         let r = reference.jet(t);
+        let weights = nac.weights();
         let tau = nac.step(&measurement(t, &s), &r);
         let sig = nac.signals();
         let mut x = SVector::<f64, 8>::zeros();
@@ -92,11 +119,9 @@ pub fn nac_run(gains: NacGains<2, 7, 10>, reference: &impl ReferenceTrajectory<2
             x.fixed_rows_mut::<2>(2 * i).copy_from(v);
         }
         if nac.fault().is_some() || !x.iter().all(|v| v.is_finite()) || x.norm() > 10.0 {
-            run.diverged_at = Some(t);
-            break;
+            return Some(t);
         }
-        run.times.push(t);
-        run.errors.push(x);
+        observe(&Sample { t, state: &s, reference: &r, nac: &nac, weights, torque: tau, errors: x });
         let h = period / substeps as f64;
         let mut m = matrix(&s);
         for i in 0..substeps {
@@ -104,7 +129,20 @@ pub fn nac_run(gains: NacGains<2, 7, 10>, reference: &impl ReferenceTrajectory<2
         }
         s = state(&m);
     }
-    run
+    None
+}
+
+/// Runs the NAC with `gains` from the initial tracking errors `x0` = (q̃l, q̃̇l, q̃m,
+/// q̃̇m)(0) (θ̂(0) = 0, Ŵ(0) = 0) for `t_end` seconds, 1 ms samples, `substeps` RK4
+/// steps per sample.
+pub fn nac_run(gains: NacGains<2, 7, 10>, reference: &impl ReferenceTrajectory<2>, x0: &SVector<f64, 8>, t_end: f64, substeps: usize) -> Run {
+    let steps = (t_end * 1000.0).round() as usize;
+    let (mut times, mut errors) = (Vec::with_capacity(steps), Vec::with_capacity(steps));
+    let diverged_at = nac_simulate(gains, reference, x0, t_end, substeps, |s| {
+        times.push(s.t);
+        errors.push(s.errors);
+    });
+    Run { times, errors, diverged_at }
 }
 
 /// The normal-form state ζ = (η1, η2, η3, y) of (23) for the MB controller.

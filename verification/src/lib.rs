@@ -9,6 +9,7 @@
 //!   residuals of the generated code;
 //! * [`conditions`]: the gain conditions (52)–(54), (61), (67)–(69) as rows;
 //! * [`output_dynamics`]: V1 of (51) along the output dynamics (49)–(50);
+//! * [`rig_output`]: V1 of (51) along the rig's NAC closed loop, with an estimated W;
 //! * [`zero_dynamics`]: V2 of (59) along the zero dynamics (56)–(58);
 //! * [`closed_loop`]: simulations of the NAC (Theorem 1) and MB ((32)–(33)) loops.
 
@@ -18,5 +19,6 @@ pub mod constants;
 pub mod identities;
 pub mod output_dynamics;
 pub mod rig;
+pub mod rig_output;
 pub mod search;
 pub mod zero_dynamics;

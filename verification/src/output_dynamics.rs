@@ -98,10 +98,28 @@ impl OutputLoop {
 
     /// The re-derived V̇1 (module docs) with ε ≡ 0.
     pub fn v1_rate(&self, x: &OutputState) -> f64 {
+        self.v1_rate_with_error(x, &V2d::zeros())
+    }
+
+    /// The re-derived V̇1 (module docs) with the approximation error ε of (49).
+    pub fn v1_rate_with_error(&self, x: &OutputState, epsilon: &V2d) -> f64 {
         let g = &self.gains;
         let wt = self.ideal - x.w;
         -x.y.dot(&(g.alpha * g.output.kp0 * x.y)) - x.y.dot(&(g.alpha * g.delta * sign(&x.y)))
+            + x.y.dot(&(g.alpha * epsilon))
             + g.kappa * x.y.norm() * wt.dot(&x.w)
+    }
+
+    /// The re-derived upper bound on V̇1 given ‖ε‖ ≤ `epsilon` (module docs of
+    /// [`crate::conditions`]): −λmin{α}λmin{Kp0}‖y‖² − κ‖y‖(‖W̃‖_F − ‖W‖_F/2)²
+    /// − (λmin{α}λmin{Δ} − λmax{α}ε − κ‖W‖_F²/4)‖y‖.
+    pub fn v1_rate_bound(&self, x: &OutputState, epsilon: f64) -> f64 {
+        let g = &self.gains;
+        let (a_min, a_max) = (g.alpha.diagonal().min(), g.alpha.diagonal().max());
+        let (w, wt, y) = (self.ideal.norm(), (self.ideal - x.w).norm(), x.y.norm());
+        -a_min * g.output.kp0.diagonal().min() * y * y
+            - g.kappa * y * (wt - w / 2.0).powi(2)
+            - (a_min * g.delta.diagonal().min() - a_max * epsilon - g.kappa * w * w / 4.0) * y
     }
 
     /// One RK4 step of size h.

@@ -9,8 +9,8 @@
 //! Re-derivation of (62)→(63). With M = M(ql), R := Mη̇2 = −KKpη1 − KKdη2 + Kη3 +
 //! KΦθ̃ (57) and V2 = ½[η1ᵀ(KKp + γKKd)η1 + 2γη1ᵀMη2 + η2ᵀMη2 +
 //! η3ᵀKβ1⁻¹β2η3] + ½θ̃ᵀΓ⁻¹θ̃:
-//! V̇2 = η1ᵀ(KKp + γKKd)η2 + γη2ᵀMη2 + γη1ᵀṀη2 + γη1ᵀR + ½η2ᵀṀη2 + η2ᵀR
-//! + η3ᵀKβ1⁻¹(−α1η1 − β1η2 − α2η3) + θ̃ᵀΓ⁻¹θ̃̇. The θ̃ terms cancel against
+//! V̇2 = η1ᵀ(KKp + γKKd)η2 + γη2ᵀMη2 + γη1ᵀṀη2 + γη1ᵀR + ½η2ᵀṀη2 + η2ᵀR +
+//! η3ᵀKβ1⁻¹(−α1η1 − β1η2 − α2η3) + θ̃ᵀΓ⁻¹θ̃̇. The θ̃ terms cancel against
 //! (γη1 + η2)ᵀKΦθ̃, the η1–η2 cross terms cancel (diagonal gains), η2ᵀKη3 cancels
 //! −η3ᵀKη2 and, with α1 = γβ1, γη1ᵀKη3 cancels −η3ᵀKβ1⁻¹α1η1, leaving
 //!

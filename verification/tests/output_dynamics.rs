@@ -1,10 +1,13 @@
 //! V1 of (51) along the output dynamics (49)–(50), on a synthetic plant with an exact
-//! ideal W (see `fjr_verification::output_dynamics`), and what the printed steps get
-//! wrong.
+//! ideal W (see `fjr_verification::output_dynamics`), what the printed steps get
+//! wrong, and V1 along the rig's NAC closed loop with an estimated W
+//! (`fjr_verification::rig_output`).
 
 use fjr_controller::{NacGains, RandomWeights, WeightDistribution};
 use fjr_verification::conditions::{evaluate, Config};
 use fjr_verification::output_dynamics::{OutputLoop, OutputState, Weights};
+use fjr_verification::rig::RUN_END;
+use fjr_verification::rig_output::{analyse, record, V1OnRig};
 use nalgebra::SVector;
 
 /// The synthetic loop with the paper's gains and an ideal W of Frobenius norm `norm`.
@@ -97,4 +100,53 @@ fn output_gain_of_eq38_is_kp0() {
     let eq49 = sys.rate_eq49(1.0, &x);
     assert!((read - eq49).amax() < 1e-12);
     assert!((printed - eq49).amax() > 0.1);
+}
+
+
+/// Prints and checks V1 of (51) along the rig's NAC run of `seconds` from zero
+/// tracking errors (θ̂(0) = 0, Ŵ(0) = 0, Sec. 5.1).
+fn rig_v1(seconds: f64) -> V1OnRig {
+    let run = record(NacGains::paper_rig(), &SVector::zeros(), seconds, 2);
+    assert!(run.diverged_at.is_none(), "diverged at {:?}", run.diverged_at);
+    let a = analyse(&run, 5.0);
+    println!("V1 on the rig's NAC loop, {seconds} s, {} samples:", a.samples);
+    println!("  W* (least squares of F of (37) on σ): ‖W*‖_F = {:.3} (derived (54) admits < {:.4})", a.ideal_norm, a.admissible_norm);
+    println!("  ε = F − W*ᵀσ: max ‖ε‖ = {:.4}, RMS ‖ε‖ = {:.4} (RMS ‖F‖ = {:.4})", a.max_epsilon, a.rms_epsilon, a.rms_f);
+    println!("  (54) holds at {:.2} % of samples; no W satisfies it along the run: margin {:.4}", 100.0 * a.condition_54_fraction, a.unattainable_54_margin);
+    println!("  V̇1 ≤ 0 at {:.2} % of samples (given (54): {:?}); worst V̇1 {:.4}; V1 {:.2} → {:.2}", 100.0 * a.decreasing_fraction, a.decreasing_given_54, a.worst_rate, a.v1_first_last.0, a.v1_first_last.1);
+    println!("  V̇1 − Euler term (max {:.4}) vs the closed form with ε: max |Δ| = {:.4} (held torque, O(T)); difference quotient of the y term between its ends' derivatives at {:.3} % of periods", a.euler_term, a.worst_closed_form_mismatch, 100.0 * a.between_ends_fraction);
+    println!("  bound with ‖ε(t)‖: closed form − bound ≤ {:.3e}; V̇1 − Euler − bound − one-period change ≤ {:.3e} (bound range {:.2})", a.worst_closed_form_excess, a.worst_bound_excess, a.bound_scale);
+    println!("  RMS ‖y‖ first 5 s {:.4}, last 5 s {:.4}", a.y_rms_start_end.0, a.y_rms_start_end.1);
+    // σ and y are rebuilt exactly as the NAC's (38) computes them.
+    assert!(a.torque_residual < 1e-12, "torque residual {}", a.torque_residual);
+    // (37) on the plant: by the mean value theorem the difference quotient of the y
+    // term is its derivative yᵀα(F − τm) somewhere in the period; it lies between the
+    // values at the two ends wherever that derivative is monotone over 1 ms. A wrong F
+    // (a term of (37) dropped) moves both ends by yᵀαδ and breaks this at most periods.
+    assert!(a.between_ends_fraction > 0.99, "sandwich at {}", a.between_ends_fraction);
+    // The ultimate-boundedness form: V̇1 ≤ the re-derived bound with ‖ε(t)‖ (+ the
+    // Euler term and the one-period change of the held-torque derivative).
+    assert!(a.worst_closed_form_excess <= 1e-9 * a.bound_scale, "closed form above its bound: {}", a.worst_closed_form_excess);
+    assert!(a.worst_bound_excess <= 1e-9 * a.bound_scale, "V̇1 above its bound by {}", a.worst_bound_excess);
+    a
+}
+
+#[test]
+fn v1_on_the_rig_closed_loop() {
+    let a = rig_v1(RUN_END);
+    // Finding: (54) is unattainable on the rig — every W of admissible norm leaves an
+    // ε larger than the derived (54) allows — so the paper's claim does not apply, and
+    // indeed V1 is not non-increasing and y does not tend to zero within 50 s.
+    assert_eq!(a.condition_54_fraction, 0.0);
+    assert!(a.unattainable_54_margin > 0.0, "some W might satisfy (54): {}", a.unattainable_54_margin);
+    assert!(a.worst_rate > 1.0 && a.decreasing_fraction < 0.9, "V1 non-increasing: {a:?}");
+    assert!(a.y_rms_start_end.1 > 0.5 * a.y_rms_start_end.0, "y converges: {:?}", a.y_rms_start_end);
+}
+
+#[test]
+#[ignore = "long run: cargo test -p fjr-verification -- --ignored"]
+fn v1_on_the_rig_closed_loop_200_s() {
+    let a = rig_v1(200.0);
+    assert_eq!(a.condition_54_fraction, 0.0);
+    assert!(a.unattainable_54_margin > 0.0);
 }
