@@ -187,6 +187,29 @@ fn divergence_notes<const N: usize>(runs: &[Searched<N>]) -> Vec<String> {
         .collect()
 }
 
+/// What is known of a divergence beyond its time: one paragraph per diverging run
+/// that the diagnosis in `configs/nac-diagnosis/` covers (the NAC with the paper's
+/// gains and filtered derivatives).
+fn diagnosis_notes<const N: usize>(runs: &[Searched<N>]) -> Vec<String> {
+    runs.iter()
+        .map(|s| &s.configured)
+        .filter(|o| o.controller == "NAC" && !o.converged() && o.default_gains && o.derivatives == Some(Derivatives::Filtered))
+        .map(|_| {
+            "Where the NAC's divergence comes from (measured with the paper's gains; runs, numbers and commands in \
+             `configs/nac-diagnosis/README.md`): not from the rig's sensing — with exact positions and velocities the \
+             filtered NAC diverges too (6.94 s), quantization alone changes nothing, the average velocity filter brings \
+             the divergence 0.4 s earlier — and not from the discretization (Tustin instead of ZOH: 6.75 s). The cause is \
+             the filtered q̇md (74), λ = 10 rad/s, in the output y = α1 q̃l + α2 q̃m + β1 q̃̇l + β2 (q̇md − q̇m), in a loop \
+             with the network's adaptation (39): filtered q̇md in y with analytic network inputs diverges (2.5–3.3 s), analytic \
+             q̇md in y with filtered network inputs converges, and without the network (V = 0) the filtered run converges \
+             (joint 2 tracking ≈ 4 × worse). It grows as a ≈ 4 Hz oscillation of joint 1 near its rotor-loop corner \
+             α2/β2 ≈ 27 rad/s, where the λ = 10 rad/s filter passes ≈ 40 % of q̇md, ≈ 66° late; with λ = 30 rad/s the \
+             filtered run converges (λ is not a setting of `fjr`: the diagnosis used a replica of the NAC step)."
+                .to_string()
+        })
+        .collect()
+}
+
 /// The Markdown report.
 pub fn markdown<const N: usize, const P: usize>(
     runs: &[Searched<N>],
@@ -227,6 +250,9 @@ pub fn markdown<const N: usize, const P: usize>(
         let _ = writeln!(s, "A run diverges when the controller's state or torque becomes non-finite, the plant cannot advance, or a position leaves ±{} rad. The search for the nearest converging settings tries, in order, the analytic derivative source (if the run used filtered ones), then the controller's fastest-loop gains scaled by 0.5, 0.25, 0.125 (DC-BD: its rotor damping Kdζ by 2, 4, 8), and stops at the first run that completes.\n", env.run.position_bound);
         for n in notes {
             let _ = writeln!(s, "- {n}");
+        }
+        for d in diagnosis_notes(runs) {
+            let _ = writeln!(s, "\n{d}");
         }
     }
     let _ = writeln!(s, "\n## Settings of each run\n");
@@ -305,7 +331,38 @@ pub fn write_run_csv<const N: usize>(dir: &Path, o: &Outcome<N>, every: usize) -
 
 #[cfg(test)]
 mod tests {
-    use super::{kept_rows, parse_log_every};
+    use super::{diagnosis_notes, kept_rows, parse_log_every};
+    use crate::runner::{Outcome, Searched};
+    use crate::settings::Derivatives;
+    use fjr_plant::{Divergence, DivergenceCause, RunLog};
+
+    fn searched(controller: &'static str, diverged: bool, default_gains: bool, derivatives: Derivatives) -> Searched<2> {
+        let divergence = diverged.then(|| Divergence { t: 6.5, cause: DivergenceCause::PositionBound { joint: 0, value: -1e3 } });
+        let log = RunLog { controller, period: 1e-3, samples: Vec::new(), divergence, rms_window: [20.0, 50.0], rms: None };
+        let configured = Outcome {
+            controller,
+            slug: controller.to_lowercase(),
+            log,
+            derivatives: Some(derivatives),
+            gains: Vec::new(),
+            default_gains,
+            change: None,
+            probe_names: Vec::new(),
+            probe: Vec::new(),
+        };
+        Searched { configured, nearest: None, tried: Vec::new() }
+    }
+
+    #[test]
+    fn the_diagnosis_is_given_only_for_the_case_it_measured() {
+        let f = Derivatives::Filtered;
+        assert_eq!(diagnosis_notes(&[searched("NAC", true, true, f)]).len(), 1);
+        assert!(diagnosis_notes(&[searched("NAC", true, true, f)])[0].contains("configs/nac-diagnosis/README.md"));
+        assert!(diagnosis_notes(&[searched("NAC", false, true, f)]).is_empty());
+        assert!(diagnosis_notes(&[searched("NAC", true, false, f)]).is_empty());
+        assert!(diagnosis_notes(&[searched("NAC", true, true, Derivatives::Analytic)]).is_empty());
+        assert!(diagnosis_notes(&[searched("AJTF", true, true, f)]).is_empty());
+    }
 
     #[test]
     fn every_sample_is_kept_for_one() {
