@@ -115,17 +115,19 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// * q̈_l = M⁻¹ (K(q_m − q_l) − h),
     /// * q⃛_l = M⁻¹ (K(q̇_m − q̇_l) − ḣ − Ṁ q̈_l),
     ///
-    /// the second from d/dt of M q̈_l = K(q_m − q_l) − h. Ṁ q̈_l + ḣ is one generated
-    /// evaluation: the first total derivative of Y(q, q̇, q̇, a) β = M a + h with the
+    /// the second from d/dt of M q̈_l = K(q_m − q_l) − h. M and h are one generated
+    /// evaluation ([`RigidDynamics::mass_matrix_and_bias`]), and so is Ṁ q̈_l + ḣ:
+    /// the first total derivative of Y(q, q̇, q̇, a) β = M a + h with the
     /// a-jet (q̈_l, 0, 0) (a held at q̈_l, so ȧ = 0 drops M ȧ) and v = q̇; it depends
     /// on q̈_l, not on q⃛_l, so the jets are evaluated with q⃛ = 0. M is factored once
     /// (LDLᵀ) and used for both solves. These are *model-based* signals (the
     /// paper's remark after (36)). `None` if M is not positive definite at q_l.
     pub fn link_jet(&self, m: &Measurement<N>) -> Option<JointJet<N>> {
         let zero = SVector::zeros();
-        let chol = Ldlt::new(&R::mass_matrix(&self.beta, &m.ql))?;
+        let (mass, h) = R::mass_matrix_and_bias(&self.beta, &m.ql, &m.qld);
+        let chol = Ldlt::new(&mass)?;
         let k = &self.flexible.k;
-        let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - self.bias(&m.ql, &m.qld)));
+        let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
         let jq = JointJet { q: m.ql, qd: m.qld, qdd, qddd: zero };
         let v = SignalJet { value: m.qld, d1: qdd, d2: zero };
         let a = SignalJet { value: qdd, d1: zero, d2: zero };
