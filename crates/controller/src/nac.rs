@@ -123,6 +123,8 @@ struct NacCore<R, const N: usize, const P: usize, const S: usize, const L: usize
     gains: NacGains<N, S, L>,
     diag: DiagonalGains<N>,
     v: SMatrix<f64, X, L>,
+    /// Vᵀ, stored so that Vᵀ x̄f is a sum of contiguous columns (not L strided dots).
+    vt: SMatrix<f64, L, X>,
     model: RobotModel<R, N, P>,
     period: f64,
 }
@@ -173,6 +175,30 @@ pub struct Nac<R, const N: usize, const P: usize, const S: usize, const L: usize
     fault: Option<Fault>,
 }
 
+/// tanh for σ = tanh(Vᵀ x̄f) of (38)–(39), by the scheme of Cephes' `tanh` (and Go's
+/// `math.Tanh`): Cody & Waite's form x + x³ P(x²)/Q(x²) with Cephes' coefficients for
+/// |x| < 0.625, 1 − 2/(e^{2|x|} + 1) above (exactly ±1 once e^{2|x|} overflows; NaN
+/// stays NaN). Within 2 ulp of libm's tanh (tested below); the point is cost: libm's
+/// tanh calls expm1 for every argument, while the small arguments a small V gives
+/// take the rational branch, a few multiplications and one division.
+#[inline]
+fn tanh(x: f64) -> f64 {
+    const P: [f64; 3] = [-9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3];
+    const Q: [f64; 3] = [1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3];
+    let z = x.abs();
+    if z < 0.625 {
+        if x == 0.0 {
+            return x;
+        }
+        let s = x * x;
+        let p = (P[0] * s + P[1]) * s + P[2];
+        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
+        x + x * s * (p / q)
+    } else {
+        (1.0 - 2.0 / (libm::exp(2.0 * z) + 1.0)).copysign(x)
+    }
+}
+
 /// sign(x) of (38): 1, 0 or −1.
 #[inline]
 fn sign(x: f64) -> f64 {
@@ -204,11 +230,13 @@ where
             source: QmdSource::new(setup.derivatives, setup.period)?,
             signals: RotorSignals { y: SVector::zeros(), qmd: SVector::zeros(), qmd_d: SVector::zeros(), qmd_dd: SVector::zeros() },
         };
+        let v: SMatrix<f64, X, L> = gains.weights.draw();
         Ok(Self {
             core: NacCore {
                 gains,
                 diag: DiagonalGains::of(&gains),
-                v: gains.weights.draw(),
+                v,
+                vt: v.transpose(),
                 model: RobotModel::new(setup.beta, setup.flexible)?,
                 period: setup.period,
             },
@@ -254,9 +282,9 @@ where
         let d = &self.diag;
         let (e, ed) = (r.q - m.ql, r.qd - m.qld);
         let adapt = d.k_theta.component_mul(&(e * g.gamma + ed));
-        // The next state is built field by field (no copy of the whole state first).
-        let mut source = st.source;
-        let (qmd, theta_d, qmd_d, qmd_dd) = match &mut source {
+        // The next state is built field by field (no copy of the whole state first;
+        // only the filters' state is copied, in the filtered case).
+        let (qmd, theta_d, qmd_d, qmd_dd, source) = match &st.source {
             QmdSource::Analytic => {
                 // One generated jet gives Φ, Φ̇, Φ̈: Φ is its value (the trait's
                 // definition of the jet), so Φ is not evaluated a second time.
@@ -279,14 +307,16 @@ where
                         + lj.qdd
                         + d.kp.component_mul(&edd)
                         + d.kd.component_mul(&eddd),
+                    QmdSource::Analytic,
                 )
             }
             QmdSource::Filtered(f) => {
                 let phi = R::scaled_regressor(&m.ql, &m.qld, &r.qdd);
                 let theta_d = g.gamma_theta.component_mul(&phi.tr_mul(&adapt));
                 let qmd = phi * st.theta + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed);
+                let mut f = *f;
                 let (qmd_d, qmd_dd) = f.update(qmd);
-                (qmd, theta_d, qmd_d, qmd_dd)
+                (qmd, theta_d, qmd_d, qmd_dd, QmdSource::Filtered(f))
             }
         };
         let (em, emd) = (qmd - m.qm, qmd_d - m.qmd);
@@ -305,7 +335,7 @@ where
             xf[5 * N + i] = qmd_dd[i];
         }
         xf[6 * N] = 1.0;
-        let sigma = self.v.tr_mul(&xf).map(libm::tanh);
+        let sigma = (self.vt * xf).map(tanh);
         let tau = st.w.tr_mul(&sigma) + d.kp0.component_mul(&y) + d.delta.component_mul(&y.map(sign));
         // Ŵ(k+1) = Ŵ + T N (σ (αy)ᵀ − κ‖y‖ Ŵ), N diagonal: row i scaled by N_i.
         let ay = d.alpha.component_mul(&y);
@@ -351,5 +381,48 @@ where
     fn reset(&mut self) {
         self.state = self.initial;
         self.fault = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tanh;
+
+    /// Distance in units in the last place (same sign assumed; ±0 are 0 apart).
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a == b {
+            return 0;
+        }
+        assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} {b}");
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    #[test]
+    fn tanh_is_within_two_ulp_of_libm() {
+        let mut worst = (0, 0.0);
+        let mut check = |x: f64| {
+            let u = ulps(tanh(x), libm::tanh(x));
+            if u > worst.0 {
+                worst = (u, x);
+            }
+        };
+        // Dense on [−25, 25] (both branches, the switch at 0.625, saturation), and
+        // logarithmically down to subnormals.
+        for i in -2_500_000..=2_500_000 {
+            check(i as f64 * 1e-5 + 3.7e-7);
+        }
+        for x in [0.625, 0.625f64.next_down(), 0.625f64.next_up(), 19.0, 22.0, 40.0, 400.0, 1e300, f64::MAX] {
+            check(x);
+            check(-x);
+        }
+        let mut x = 0.6;
+        while x > 1e-310 {
+            check(x);
+            check(-x);
+            x *= 0.93;
+        }
+        assert!(worst.0 <= 2, "{} ulp at {}", worst.0, worst.1);
+        assert!(tanh(0.0).to_bits() == 0 && tanh(-0.0).to_bits() == (-0.0f64).to_bits());
+        assert!(tanh(f64::INFINITY) == 1.0 && tanh(f64::NEG_INFINITY) == -1.0 && tanh(f64::NAN).is_nan());
     }
 }
