@@ -62,20 +62,53 @@ pub fn residuals<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, co
     }
 }
 
-/// Whether M(q) is symmetric (to `tol`, relative) and positive definite (Cholesky).
-pub fn is_symmetric_positive_definite<const N: usize>(m: &SMatrix<f64, N, N>, tol: f64) -> bool {
-    (m - m.transpose()).amax() <= tol * m.amax() && m.cholesky().is_some()
-}
-
-/// The same for a dynamically sized matrix (the engine's M of random trees).
+/// Whether a dynamically sized M (the engine's, of random trees) is symmetric (to
+/// `tol`, relative) and positive definite (Cholesky).
 pub fn is_symmetric_positive_definite_dyn(m: &nalgebra::DMatrix<f64>, tol: f64) -> bool {
     (m - m.transpose()).amax() <= tol * m.amax() && m.clone().cholesky().is_some()
 }
 
-/// Whether a generic `RigidDynamics` robot's M is SPD at q.
-pub fn mass_is_spd<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
-    beta: &SVector<f64, P>,
-    q: &SVector<f64, N>,
-) -> bool {
-    is_symmetric_positive_definite(&R::mass_matrix(beta, q), 1e-12)
+/// N pseudo-random entries uniform on (−`bound`, `bound`), reproducible from `seed`.
+pub fn uniform<const N: usize>(seed: u64, bound: f64) -> SVector<f64, N> {
+    fjr_controller::RandomWeights { seed, distribution: fjr_controller::WeightDistribution::Uniform, scale: bound }.draw()
+}
+
+/// The componentwise worst [`Residuals`] of robot `R` (nominal β) over `cases`
+/// reproducible random states: q ∈ (−3.2, 3.2), q̇, v ∈ (−2, 2), q̈, a ∈ (−5, 5),
+/// stiffnesses k ∈ (1, 11).
+pub fn worst_residuals<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(cases: usize, seed: u64) -> Residuals {
+    let beta = R::nominal_base_parameters();
+    let mut worst = Residuals { skew: 0.0, split: 0.0, christoffel: 0.0, regressor: 0.0, scaled: 0.0 };
+    for c in 0..cases as u64 {
+        let s = (seed << 32) + 8 * c;
+        let jet = JointJet { q: uniform(s, 3.2), qd: uniform(s + 1, 2.0), qdd: uniform(s + 2, 5.0), qddd: SVector::zeros() };
+        let k = uniform::<N>(s + 5, 1.0).map(|x| 1.0 + 10.0 * x.abs());
+        let r = residuals::<R, N, P, S>(&beta, &k, &jet, &uniform(s + 3, 2.0), &uniform(s + 4, 5.0));
+        worst = Residuals {
+            skew: worst.skew.max(r.skew),
+            split: worst.split.max(r.split),
+            christoffel: worst.christoffel.max(r.christoffel),
+            regressor: worst.regressor.max(r.regressor),
+            scaled: worst.scaled.max(r.scaled),
+        };
+    }
+    worst
+}
+
+/// Property 1 on robot `R` (nominal β) over `cases` reproducible random q ∈ (−π, π):
+/// min λmin{M}/λmax{M} (of the symmetric part), or −1 if some M is not symmetric to
+/// 1e-12 relative.
+pub fn worst_mass_definiteness<R: RigidDynamics<N, P>, const N: usize, const P: usize>(cases: usize, seed: u64) -> f64 {
+    let beta = R::nominal_base_parameters();
+    (0..cases as u64)
+        .map(|c| {
+            let q = uniform::<N>((seed << 32) + c, core::f64::consts::PI);
+            let m = R::mass_matrix(&beta, &q);
+            if (m - m.transpose()).amax() > 1e-12 * m.amax() {
+                return -1.0;
+            }
+            let (lo, hi) = crate::constants::mass_eigenvalues::<R, N, P>(&beta, &q);
+            lo / hi
+        })
+        .fold(f64::INFINITY, f64::min)
 }

@@ -49,7 +49,51 @@ pub struct OutputState {
     pub w: Weights,
 }
 
+/// What V1 did along a synthetic run ([`OutputLoop::simulate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SyntheticRun {
+    /// V1 at the start and at the end.
+    pub v1_first_last: (f64, f64),
+    /// The largest increase of V1 over one step.
+    pub worst_increase: f64,
+    /// The largest closed-form V̇1 at a step.
+    pub worst_rate: f64,
+    /// ‖y‖ at the start, half-way and at the end.
+    pub y_norms: (f64, f64, f64),
+}
+
 impl OutputLoop {
+    /// The paper's gains and J (Sec. 5.1), an ideal W of Frobenius norm `norm` (normal
+    /// entries, seed 7, rescaled) and V uniform on (−1, 1) (seed 3).
+    pub fn example(norm: f64) -> Self {
+        use fjr_controller::{RandomWeights, WeightDistribution};
+        let raw: Weights = RandomWeights { seed: 7, distribution: WeightDistribution::Normal, scale: 1.0 }.draw();
+        Self {
+            gains: NacGains::paper_rig(),
+            j: fjr_controller::FlexibleParameters::paper_rig().j,
+            ideal: raw * (norm / raw.norm()),
+            v: RandomWeights { seed: 3, distribution: WeightDistribution::Uniform, scale: 1.0 }.draw(),
+        }
+    }
+
+    /// Integrates (49)–(50) (RK4, step h, `steps` steps) from `x0` and records V1.
+    pub fn simulate(&self, x0: &OutputState, h: f64, steps: usize) -> SyntheticRun {
+        let mut x = *x0;
+        let v0 = self.v1(&x);
+        let (mut prev, mut worst_increase, mut worst_rate, mut y_half) = (v0, f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NAN);
+        for k in 0..steps {
+            if k == steps / 2 {
+                y_half = x.y.norm();
+            }
+            worst_rate = worst_rate.max(self.v1_rate(&x));
+            x = self.step(k as f64 * h, &x, h);
+            let v = self.v1(&x);
+            worst_increase = worst_increase.max(v - prev);
+            prev = v;
+        }
+        SyntheticRun { v1_first_last: (v0, prev), worst_increase, worst_rate, y_norms: (x0.y.norm(), y_half, x.y.norm()) }
+    }
+
     /// The exogenous network input x̄(t): sinusoids of amplitude 1 and a constant 1.
     pub fn input(t: f64) -> SVector<f64, INPUTS> {
         SVector::from_fn(|i, _| if i + 1 == INPUTS { 1.0 } else { (0.7 * (i + 1) as f64 * t + i as f64).sin() })

@@ -205,4 +205,50 @@ impl<T: ReferenceTrajectory<2>> ZeroDynamics<T> {
         let p = nalgebra::SymmetricEigen::new(self.p_matrix()).eigenvalues.min();
         0.5 * p * self.radius().powi(2)
     }
+
+    /// dV2/dt along the flow at (t, x) by a central difference of step h.
+    pub fn numeric_rate(&self, t: f64, x: &State, h: f64) -> f64 {
+        let f = self.rate(t, x);
+        (self.v2(t + h, &(x + f * h)) - self.v2(t - h, &(x - f * h))) / (2.0 * h)
+    }
+
+    /// The worst relative mismatch |V̇2 − dV2/dt| / max(|V̇2|, 1e-8) of the re-derived
+    /// V̇2 against the central difference (h = 1e-5) over `cases` reproducible random
+    /// states: t ∈ (0.05, 50), η entries in (−0.05, 0.05), θ̃ entries in (−0.01, 0.01).
+    pub fn worst_rate_mismatch(&self, cases: usize, seed: u64) -> f64 {
+        (0..cases as u64)
+            .map(|c| {
+                let (t, x) = random_state(seed, c, 0.05);
+                let (closed, numeric) = (self.v2_rate(t, &x), self.numeric_rate(t, &x, 1e-5));
+                (closed - numeric).abs() / closed.abs().max(1e-8)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Over `cases` reproducible random states with ‖η‖ uniform in [0, r) (θ̃ entries in
+    /// (−0.01, 0.01)): (max of V̇2 − the bound (64), max of the bound (64)); both ≤ 0 is
+    /// the claim "V̇2 ≤ −‖η‖ᵀQ‖η‖ ≤ 0 inside B_r".
+    pub fn worst_in_ball(&self, cases: usize, seed: u64) -> (f64, f64) {
+        let r = self.radius();
+        (0..cases as u64).fold((f64::NEG_INFINITY, f64::NEG_INFINITY), |(above, bound_max), c| {
+            let (t, x) = random_state(seed, c, 1.0);
+            let radial = 0.5 * (crate::identities::uniform::<1>((seed << 32) + 4 * c + 3, 1.0)[0] + 1.0);
+            let (e1, e2, e3, tt) = split(&x);
+            let scale = radial * r / Self::eta_norm(&x).max(1e-12);
+            let x = join(e1 * scale, e2 * scale, e3 * scale, tt);
+            let bound = self.v2_rate_bound(&x);
+            (above.max(self.v2_rate(t, &x) - bound), bound_max.max(bound))
+        })
+    }
+}
+
+/// A reproducible random (t, x): t ∈ (0.05, 50), η entries in (−`eta`, `eta`), θ̃
+/// entries in (−0.01, 0.01).
+pub fn random_state(seed: u64, case: u64, eta: f64) -> (f64, State) {
+    use crate::identities::uniform;
+    let s = (seed << 32) + 4 * case;
+    let t = 0.05 + 49.95 * 0.5 * (uniform::<1>(s, 1.0)[0] + 1.0);
+    let e = uniform::<6>(s + 1, eta);
+    let theta = uniform::<S>(s + 2, 0.01);
+    (t, join(e.fixed_rows::<2>(0).into(), e.fixed_rows::<2>(2).into(), e.fixed_rows::<2>(4).into(), theta))
 }

@@ -3,24 +3,12 @@
 //! wrong, and V1 along the rig's NAC closed loop with an estimated W
 //! (`fjr_verification::rig_output`).
 
-use fjr_controller::{NacGains, RandomWeights, WeightDistribution};
+use fjr_controller::NacGains;
 use fjr_verification::conditions::{evaluate, Config};
 use fjr_verification::output_dynamics::{OutputLoop, OutputState, Weights};
 use fjr_verification::rig::RUN_END;
 use fjr_verification::rig_output::{analyse, record, V1OnRig};
 use nalgebra::SVector;
-
-/// The synthetic loop with the paper's gains and an ideal W of Frobenius norm `norm`.
-fn synthetic(norm: f64) -> OutputLoop {
-    let gains = NacGains::paper_rig();
-    let raw: Weights = RandomWeights { seed: 7, distribution: WeightDistribution::Normal, scale: 1.0 }.draw();
-    OutputLoop {
-        gains,
-        j: fjr_controller::FlexibleParameters::paper_rig().j,
-        ideal: raw * (norm / raw.norm()),
-        v: RandomWeights { seed: 3, distribution: WeightDistribution::Uniform, scale: 1.0 }.draw(),
-    }
-}
 
 fn initial() -> OutputState {
     OutputState { y: SVector::from([0.3, -0.2]), w: Weights::zeros() }
@@ -28,7 +16,7 @@ fn initial() -> OutputState {
 
 #[test]
 fn v1_rate_matches_closed_form() {
-    let sys = synthetic(0.3);
+    let sys = OutputLoop::example(0.3);
     let mut x = initial();
     let (h, mut worst) = (1e-6, 0.0f64);
     for k in 0..200 {
@@ -49,38 +37,25 @@ fn v1_rate_matches_closed_form() {
 #[test]
 fn v1_non_increasing_and_y_converges() {
     // ‖W‖_F = 0.3 < 0.3266, the derived (54) with ε̄ = 0.
-    let sys = synthetic(0.3);
+    let sys = OutputLoop::example(0.3);
     let config = Config { ideal_weight_norm: sys.ideal.norm(), ..Config::paper() };
     assert!(evaluate(&config).iter().filter(|r| r.name.starts_with("(54)")).all(|r| r.holds));
-    let (h, steps) = (1e-4, 200_000);
-    let mut x = initial();
-    let v0 = sys.v1(&x);
-    let (mut prev, mut worst_increase, mut worst_rate) = (v0, f64::NEG_INFINITY, f64::NEG_INFINITY);
-    let mut y_half = f64::NAN;
-    for k in 0..steps {
-        if k == steps / 2 {
-            y_half = x.y.norm();
-        }
-        let t = k as f64 * h;
-        worst_rate = worst_rate.max(sys.v1_rate(&x));
-        x = sys.step(t, &x, h);
-        let v = sys.v1(&x);
-        worst_increase = worst_increase.max(v - prev);
-        prev = v;
-    }
-    println!("V1: {v0:.4e} → {prev:.4e}; largest step increase {worst_increase:.2e}; largest V̇1 {worst_rate:.2e}; ‖y(20 s)‖ = {:.2e}", x.y.norm());
-    assert!(worst_rate <= 0.0, "V̇1 > 0 at a sample");
+    let run = sys.simulate(&initial(), 1e-4, 200_000);
+    let (v0, v1) = run.v1_first_last;
+    let (_, y_half, y_end) = run.y_norms;
+    println!("V1: {v0:.4e} → {v1:.4e}; largest step increase {:.2e}; largest V̇1 {:.2e}; ‖y(20 s)‖ = {y_end:.2e}", run.worst_increase, run.worst_rate);
+    assert!(run.worst_rate <= 0.0, "V̇1 > 0 at a sample");
     // Steps across y_i = 0 (the discontinuous sign) may add O(h²) rounding.
-    assert!(worst_increase <= 1e-9 * v0, "V1 increased by {worst_increase}");
+    assert!(run.worst_increase <= 1e-9 * v0, "V1 increased by {}", run.worst_increase);
     // y → 0 (Barbalat): below 1 % of ‖y(0)‖ and still shrinking between 10 s and 20 s.
-    assert!(x.y.norm() < 1e-2 * initial().y.norm() && x.y.norm() < y_half, "y: {y_half} at 10 s, {} at 20 s", x.y.norm());
+    assert!(y_end < 1e-2 * initial().y.norm() && y_end < y_half, "y: {y_half} at 10 s, {y_end} at 20 s");
 }
 
 #[test]
 fn printed_condition_54_admits_increasing_v1() {
     // ‖W‖² between 4λmin{α}λmin{Δ}/κ = 0.1067 and 4λmax{α}λmax{Δ}/κ = 0.12: the printed
     // (54) holds, the derived fails, and V̇1 > 0 at y = (0, s), W̃ = W/2.
-    let sys = synthetic(0.113f64.sqrt());
+    let sys = OutputLoop::example(0.113f64.sqrt());
     let rows = evaluate(&Config { ideal_weight_norm: sys.ideal.norm(), ..Config::paper() });
     assert!(rows.iter().find(|r| r.name.starts_with("(54) as printed")).is_some_and(|r| r.holds));
     assert!(rows.iter().find(|r| r.name.starts_with("(54) derived: λmin")).is_some_and(|r| !r.holds));
@@ -93,7 +68,7 @@ fn printed_condition_54_admits_increasing_v1() {
 #[test]
 fn output_gain_of_eq38_is_kp0() {
     // (49) follows from (37)–(38) only with Kp0 on y in (38); the printed Kp does not.
-    let sys = synthetic(0.3);
+    let sys = OutputLoop::example(0.3);
     let x = initial();
     let read = sys.rate_with_gain(1.0, &x, &sys.gains.output.kp0).y;
     let printed = sys.rate_with_gain(1.0, &x, &sys.gains.output.kp).y;

@@ -5,11 +5,11 @@
 use fjr_codegen::derive::derive;
 use fjr_codegen::numeric::NumericDynamics;
 use fjr_reference::testing::{robot_model, state};
-use fjr_robots::{JointVector, RigidDynamics};
+use fjr_robots::RigidDynamics;
 use fjr_verification::constants::{
     christoffel_bound_range, christoffel_bounds, coriolis_gain, mass_eigenvalue_range, reference_speed,
 };
-use fjr_verification::identities::{is_symmetric_positive_definite_dyn, mass_is_spd};
+use fjr_verification::identities::{is_symmetric_positive_definite_dyn, worst_mass_definiteness};
 use fjr_verification::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, RUN_END};
 use nalgebra::{DMatrix, SVector};
 use proptest::prelude::*;
@@ -17,22 +17,13 @@ use proptest::test_runner::{Config, TestRunner};
 
 const WS: (f64, f64) = (-JOINT_LIMIT, JOINT_LIMIT);
 
-fn spd_at_random_states<R: RigidDynamics<N, P>, const N: usize, const P: usize>(name: &str) {
-    let mut runner = TestRunner::new(Config { cases: 64, ..Config::default() });
-    let beta = R::nominal_base_parameters();
-    runner
-        .run(&prop::collection::vec(-std::f64::consts::PI..std::f64::consts::PI, N), |q| {
-            prop_assert!(mass_is_spd::<R, N, P>(&beta, &JointVector::from_column_slice(&q)), "{name}: M not SPD at {q:?}");
-            Ok(())
-        })
-        .unwrap();
-}
-
 #[test]
 fn mass_is_spd_on_every_shipped_robot() {
     macro_rules! check {
         ($m:ident, $t:ident, $n:literal, $p:literal, $s:literal) => {
-            spd_at_random_states::<fjr_robots::generated::$t, $n, $p>(stringify!($m));
+            let ratio = worst_mass_definiteness::<fjr_robots::generated::$t, $n, $p>(64, 1);
+            println!("{:<14} min λmin{{M}}/λmax{{M}} over 64 random q: {ratio:.3e}", stringify!($m));
+            assert!(ratio > 0.0, "{}: M not SPD (or not symmetric)", stringify!($m));
         };
     }
     fjr_robots::for_each_robot!(check);

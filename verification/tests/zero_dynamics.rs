@@ -7,49 +7,26 @@ use fjr_controller::ReferenceTrajectory;
 use fjr_verification::conditions::Config;
 use fjr_verification::constants::rig_constants;
 use fjr_verification::rig::trajectory;
-use fjr_verification::zero_dynamics::{join, split, State, ZeroDynamics};
+use fjr_verification::zero_dynamics::{join, ZeroDynamics};
 use nalgebra::SVector;
-use proptest::prelude::*;
-use proptest::test_runner::{Config as Runner, TestRunner};
 
 fn system() -> ZeroDynamics<impl ReferenceTrajectory<2>> {
     ZeroDynamics::new(Config::paper(), trajectory())
 }
 
-/// dV2/dt along the flow by a central difference of step h.
-fn numeric_rate(z: &ZeroDynamics<impl ReferenceTrajectory<2>>, t: f64, x: &State, h: f64) -> f64 {
-    let f = z.rate(t, x);
-    (z.v2(t + h, &(x + f * h)) - z.v2(t - h, &(x - f * h))) / (2.0 * h)
-}
-
-fn states(scale: f64) -> impl Strategy<Value = (f64, State)> {
-    (0.05..50.0f64, prop::collection::vec(-1.0..1.0f64, 13)).prop_map(move |(t, v)| {
-        let x = State::from_column_slice(&v);
-        let (a, b, c, d) = split(&x);
-        (t, join(a * scale, b * scale, c * scale, d * 0.01))
-    })
-}
-
 #[test]
 fn v2_derivative_matches_closed_form() {
     let z = system();
+    let sampled = z.worst_rate_mismatch(200, 1);
+    assert!(sampled <= 1e-6, "re-derived V̇2 off the numerical derivative by {sampled} (relative)");
     let mut worst = 0.0f64;
     let mut printed_off = 0usize;
-    let mut runner = TestRunner::new(Runner { cases: 200, ..Runner::default() });
-    runner
-        .run(&states(0.05), |(t, x)| {
-            let (closed, numeric) = (z.v2_rate(t, &x), numeric_rate(&z, t, &x, 1e-5));
-            let scale = closed.abs().max(1e-8);
-            prop_assert!((closed - numeric).abs() <= 1e-6 * scale + 1e-12, "closed {closed} numeric {numeric}");
-            Ok(())
-        })
-        .unwrap();
     // The printed (63) (+η3ᵀKβ2⁻¹α2η3) is off at every state with η3 ≠ 0.
     for k in 0..50 {
         let t = 0.5 + k as f64;
         let e = SVector::from([0.01 * (k as f64).sin(), 0.01]);
         let x = join(e, e * 0.5, e, SVector::zeros());
-        let (closed, numeric, printed) = (z.v2_rate(t, &x), numeric_rate(&z, t, &x, 1e-5), z.v2_rate_printed(t, &x));
+        let (closed, numeric, printed) = (z.v2_rate(t, &x), z.numeric_rate(t, &x, 1e-5), z.v2_rate_printed(t, &x));
         worst = worst.max((closed - numeric).abs() / closed.abs());
         if (printed - numeric).abs() > 0.1 * numeric.abs() {
             printed_off += 1;
@@ -63,22 +40,10 @@ fn v2_derivative_matches_closed_form() {
 fn v2_rate_nonpositive_inside_the_ball() {
     let z = system();
     let r = z.radius();
+    let (above, bound_max) = z.worst_in_ball(500, 1);
+    assert!(above <= 1e-15, "V̇2 above the bound (64) by {above}");
+    assert!(bound_max <= 0.0, "bound (64) {bound_max} positive inside B_r");
     let mut worst_margin = f64::NEG_INFINITY;
-    let mut runner = TestRunner::new(Runner { cases: 500, ..Runner::default() });
-    let strategy = (0.05..50.0f64, prop::collection::vec(-1.0..1.0f64, 13), 0.0..1.0f64);
-    runner
-        .run(&strategy, |(t, v, radial)| {
-            let x = State::from_column_slice(&v);
-            let (a, b, c, d) = split(&x);
-            let x = join(a, b, c, d * 0.01);
-            let scale = radial * r / ZeroDynamics::<fjr_controller::PaperTrajectory<2>>::eta_norm(&x).max(1e-12);
-            let x = join(a * scale, b * scale, c * scale, d * 0.01);
-            let (rate, bound) = (z.v2_rate(t, &x), z.v2_rate_bound(&x));
-            prop_assert!(rate <= bound + 1e-15, "V̇2 {rate} above the bound (64) {bound}");
-            prop_assert!(bound <= 0.0, "bound (64) {bound} positive inside B_r");
-            Ok(())
-        })
-        .unwrap();
     // Margin of the bound at the rim of the ball (where Q loses definiteness).
     for k in 0..200 {
         let t = 0.25 * k as f64;
