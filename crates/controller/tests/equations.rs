@@ -1,0 +1,451 @@
+//! DC-BD (78)–(79) and AJTF (80)–(83) sample by sample against recomputations written
+//! out here from SPEC §3 and the paper's Sec. 5.1 (the rig's M, C, Fvl, J, Fvm, K in
+//! closed form from Table 1, the printed regressors Φτs and Φτ in the paper's column
+//! layout) — not through the controllers' own helpers or the generated model.
+
+use fjr_controller::{
+    Ajtf, AjtfGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
+    Discretization, FlexibleParameters, Jet, Measurement, Setup,
+};
+use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
+use fjr_robots::RigidDynamics;
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+use proptest::prelude::*;
+
+type V2 = Vector2<f64>;
+
+/// Table 1, θ1 … θ11 (`TH[0]` is θ1).
+const TH: [f64; 11] =
+    [0.207184, 0.017580, 0.013163, 0.216776, 0.216776, 0.006842, 0.037675, 0.002959, 0.135564, 9.358730, 4.212811];
+
+fn diag(a: f64, b: f64) -> Matrix2<f64> {
+    Matrix2::new(a, 0.0, 0.0, b)
+}
+
+fn v2(a: f64, b: f64) -> V2 {
+    V2::new(a, b)
+}
+
+/// The rig as Sec. 5.1 prints it: β = (θ1, θ2, θ3, θ6, θ7), K = (θ10, θ11),
+/// J = (θ4, θ5), Fvm = (θ8, θ9), at sample period `period`.
+fn rig_setup(period: f64, derivatives: DerivativeSource) -> Setup<2, 5> {
+    Setup {
+        beta: SVector::from([TH[0], TH[1], TH[2], TH[5], TH[6]]),
+        flexible: FlexibleParameters { k: v2(TH[9], TH[10]), j: v2(TH[3], TH[4]), fvm: v2(TH[7], TH[8]) },
+        period,
+        derivatives,
+    }
+}
+
+/// M(q) of Sec. 5.1.
+fn rig_mass(q: &V2) -> Matrix2<f64> {
+    let c2 = q[1].cos();
+    Matrix2::new(TH[0] + 2.0 * TH[1] * c2, TH[2] + TH[1] * c2, TH[2] + TH[1] * c2, TH[2])
+}
+
+/// C(q, q̇) of Sec. 5.1.
+fn rig_coriolis(q: &V2, qd: &V2) -> Matrix2<f64> {
+    let s2 = q[1].sin();
+    Matrix2::new(-TH[1] * s2 * qd[1], -TH[1] * s2 * (qd[0] + qd[1]), TH[1] * s2 * qd[0], 0.0)
+}
+
+/// Largest entry of |a − b| relative to max(1, |b|).
+fn rel_err<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
+    (a - b).amax() / b.amax().max(1.0)
+}
+
+// ---------------------------------------------------------------------------------
+// DC-BD
+
+/// (78)–(79) as SPEC §3 reads them, with general matrix inverses (no use of the gains
+/// being diagonal), for the rig: ζ = qm − ql, ζ̇ given.
+fn dcbd_law(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<2>, zeta_d: &V2) -> V2 {
+    let k = diag(TH[9], TH[10]);
+    let j = diag(TH[3], TH[4]);
+    let fvm = diag(TH[7], TH[8]);
+    let fvl = diag(TH[5], TH[6]);
+    let (e, ed) = (r.q - m.ql, r.qd - m.qld);
+    let k_kp = k + g.kp_zeta;
+    let tau_d = rig_mass(&r.q) * (r.qdd + g.lambda * ed)
+        + rig_coriolis(&r.q, &r.qd) * (r.qd + g.lambda * e)
+        + fvl * r.qd
+        + k * k_kp.try_inverse().unwrap() * (j * (r.qdd + g.lambda * ed) + fvm * m.qmd)
+        + g.ks * (ed + g.lambda * e);
+    let zeta = m.qm - m.ql;
+    k.try_inverse().unwrap() * k_kp * tau_d - g.kp_zeta * zeta - g.kd_zeta * zeta_d
+}
+
+/// Hand-picked DC-BD gains, different on each joint (and not the paper's).
+fn dcbd_gains() -> DcbdGains<2> {
+    DcbdGains { lambda: diag(0.7, 3.1), kp_zeta: diag(5.5, 2.25), kd_zeta: diag(1.3, 0.45), ks: diag(9.0, 1.7) }
+}
+
+fn meas(t: f64, ql: V2, qld: V2, qm: V2, qmd: V2) -> Measurement<2> {
+    Measurement { t, ql, qld, qm, qmd }
+}
+
+fn jet(q: V2, qd: V2, qdd: V2) -> Jet<2> {
+    Jet { q, qd, qdd, qddd: v2(0.4, -0.9), qdddd: v2(-2.0, 1.5) }
+}
+
+/// `step` is (78)–(79) exactly: ζ̇ = 0 on the first sample, the backward difference
+/// (ζ(k) − ζ(k−1))/T of the setup's T afterwards, and again 0 after `reset`.
+#[test]
+fn dcbd_step_is_eqs_78_79() {
+    let period = 2.5e-3;
+    let g = dcbd_gains();
+    let mut c = Dcbd::<Quanser2dof, 2, 5>::new(g, rig_setup(period, DerivativeSource::Analytic)).unwrap();
+    let r1 = jet(v2(0.31, -0.42), v2(0.8, -1.1), v2(-0.6, 2.3));
+    let m1 = meas(0.0, v2(0.25, -0.37), v2(0.65, -0.9), v2(0.28, -0.33), v2(0.7, -1.2));
+    let tau1 = c.step(&m1, &r1);
+    let want1 = dcbd_law(&g, &m1, &r1, &V2::zeros());
+    assert!(rel_err(&tau1, &want1) < 1e-12, "first sample: {tau1} vs {want1}");
+
+    let r2 = jet(v2(0.33, -0.45), v2(0.78, -1.05), v2(-0.55, 2.2));
+    let m2 = meas(period, v2(0.252, -0.372), v2(0.66, -0.93), v2(0.2835, -0.3345), v2(0.72, -1.18));
+    let tau2 = c.step(&m2, &r2);
+    let zeta_d = ((m2.qm - m2.ql) - (m1.qm - m1.ql)) / period;
+    let want2 = dcbd_law(&g, &m2, &r2, &zeta_d);
+    assert!(rel_err(&tau2, &want2) < 1e-12, "second sample: {tau2} vs {want2}");
+    // The ζ̇ term is really exercised: dropping it moves τm by more than the tolerance.
+    assert!((want2 - dcbd_law(&g, &m2, &r2, &V2::zeros())).amax() > 1e-3);
+
+    // After reset the first sample again has ζ̇ = 0 (not (ζ1 − ζ2)/T from the old ζ).
+    c.reset();
+    let tau3 = c.step(&m1, &r1);
+    assert!(rel_err(&tau3, &want1) < 1e-12, "after reset: {tau3} vs {want1}");
+}
+
+/// With gravity (the SCARA's prismatic joint): at a static equilibrium on a reference
+/// at rest — q = qld, q̇ = 0, K(qm − ql) = g(qld) — DC-BD commands exactly the torque
+/// that holds it, τm = K ζ = g(qld) (rotor equation (2) at rest), so g(qld) is in (79).
+#[test]
+fn dcbd_holds_a_static_equilibrium_under_gravity() {
+    let setup = Setup::nominal::<ScaraRrpr>(FlexibleParameters::<4>::uniform(150.0, 0.05, 0.2));
+    let d = |a: [f64; 4]| SMatrix::<f64, 4, 4>::from_diagonal(&SVector::from(a));
+    let g = DcbdGains { lambda: d([1.0, 2.0, 3.0, 4.0]), kp_zeta: d([5.0, 6.0, 7.0, 8.0]), kd_zeta: d([0.5, 0.6, 0.7, 0.8]), ks: d([2.0, 3.0, 4.0, 5.0]) };
+    let mut c = Dcbd::<ScaraRrpr, 4, 12>::new(g, setup).unwrap();
+    let q = SVector::from([0.3, -0.6, 0.05, 1.1]);
+    let grav = ScaraRrpr::gravity(&setup.beta, &q);
+    assert!(grav.amax() > 1.0, "the SCARA has gravity: {grav}");
+    let qm = q + grav.component_div(&setup.flexible.k);
+    let z = SVector::zeros();
+    let m = Measurement { t: 0.0, ql: q, qld: z, qm, qmd: z };
+    for _ in 0..3 {
+        let tau = c.step(&m, &Jet::at_rest(q));
+        assert!(rel_err(&tau, &grav) < 1e-12, "{tau} vs g = {grav}");
+    }
+}
+
+/// A state vector component in a range of the rig's operation.
+fn comp(range: f64) -> impl Strategy<Value = f64> {
+    -range..range
+}
+
+fn vec2(range: f64) -> impl Strategy<Value = V2> {
+    (comp(range), comp(range)).prop_map(|(a, b)| v2(a, b))
+}
+
+fn pos_diag() -> impl Strategy<Value = Matrix2<f64>> {
+    (0.05..20.0f64, 0.05..20.0f64).prop_map(|(a, b)| diag(a, b))
+}
+
+fn dcbd_gains_strategy() -> impl Strategy<Value = DcbdGains<2>> {
+    (pos_diag(), pos_diag(), pos_diag(), pos_diag())
+        .prop_map(|(lambda, kp_zeta, kd_zeta, ks)| DcbdGains { lambda, kp_zeta, kd_zeta, ks })
+}
+
+fn measurement_strategy() -> impl Strategy<Value = Measurement<2>> {
+    (vec2(1.6), vec2(3.0), vec2(0.2), vec2(3.0))
+        .prop_map(|(ql, qld, dz, qmd)| meas(0.0, ql, qld, ql + dz, qmd))
+}
+
+fn reference_strategy() -> impl Strategy<Value = Jet<2>> {
+    (vec2(1.6), vec2(2.2), vec2(5.0)).prop_map(|(q, qd, qdd)| jet(q, qd, qdd))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// (78)–(79) on random states, references and gains, over two samples (ζ̇ = 0,
+    /// then the backward difference).
+    #[test]
+    fn dcbd_matches_eqs_78_79_on_random_states(
+        g in dcbd_gains_strategy(),
+        m1 in measurement_strategy(),
+        m2 in measurement_strategy(),
+        r1 in reference_strategy(),
+        r2 in reference_strategy(),
+    ) {
+        let period = 1e-3;
+        let mut c = Dcbd::<Quanser2dof, 2, 5>::new(g, rig_setup(period, DerivativeSource::Analytic)).unwrap();
+        let tau1 = c.step(&m1, &r1);
+        let want1 = dcbd_law(&g, &m1, &r1, &V2::zeros());
+        prop_assert!(rel_err(&tau1, &want1) < 1e-12, "{} vs {}", tau1, want1);
+        let tau2 = c.step(&m2, &r2);
+        let want2 = dcbd_law(&g, &m2, &r2, &(((m2.qm - m2.ql) - (m1.qm - m1.ql)) / period));
+        prop_assert!(rel_err(&tau2, &want2) < 1e-12, "{} vs {}", tau2, want2);
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// AJTF
+
+/// Hand-picked AJTF gains, different on each joint (bounds set per test).
+fn ajtf_gains(lower: SVector<f64, 5>, upper: SVector<f64, 5>, rho: f64, eps2: f64) -> AjtfGains<2, 5> {
+    AjtfGains {
+        k_ld: diag(1.7, 0.6),
+        k_tau_d: diag(0.9, 0.15),
+        lambda: diag(6.0, 11.0),
+        lambda_tau: diag(7.5, 14.0),
+        gamma2: SVector::from([0.8, 2.5, 3.0, 1.5, 4.0]),
+        lower,
+        upper,
+        rho,
+        eps2,
+    }
+}
+
+/// el, vl, v̇l, rl of SPEC §3 (AJTF).
+struct LinkErrors {
+    vl: V2,
+    vld: V2,
+    rl: V2,
+}
+
+fn link_errors(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> LinkErrors {
+    let (el, eld) = (m.ql - r.q, m.qld - r.qd);
+    let vl = r.qd - g.lambda * el;
+    let vld = r.qdd - g.lambda * eld;
+    LinkErrors { vl, vld, rl: m.qld - vl }
+}
+
+/// Φτs(ql, q̇l, vl, v̇l) as printed in Sec. 5.1 (columns θ1, θ2, θ3, θ6, θ7).
+fn phi_tau_s(m: &Measurement<2>, le: &LinkErrors) -> SMatrix<f64, 2, 5> {
+    let (q, qd, v, vd) = (m.ql, m.qld, le.vl, le.vld);
+    let (s2, c2) = (q[1].sin(), q[1].cos());
+    let phi12 = 2.0 * c2 * vd[0] + c2 * vd[1] - s2 * v[1] * (qd[0] + qd[1]) - s2 * v[0] * qd[1];
+    SMatrix::from_row_slice(&[
+        vd[0], phi12, vd[1], v[0], 0.0, //
+        0.0, s2 * qd[0] * v[0] + c2 * vd[0], vd[0] + vd[1], 0.0, v[1],
+    ])
+}
+
+/// The unprojected rate of (81): −Γ2 Φτsᵀ rl.
+fn ajtf_rate(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> SVector<f64, 5> {
+    let le = link_errors(g, m, r);
+    -SMatrix::<f64, 5, 5>::from_diagonal(&g.gamma2) * phi_tau_s(m, &le).transpose() * le.rl
+}
+
+/// The rig AJTF's derivative filters, rebuilt here from SPEC §3–§5: λ = 10 rad/s,
+/// zero-order hold at T; q̈l = G1²(ql) (75), τ̇sd = G1(τsd), v̇τ = G1(vτ) (74).
+struct RigFilters {
+    qdd: DerivativeFilter<2, 2>,
+    tau_sd: DerivativeFilter<2, 1>,
+    v_tau: DerivativeFilter<2, 1>,
+}
+
+fn rig_filter<const S: usize>(period: f64) -> DerivativeFilter<2, S> {
+    DerivativeFilter::new(10.0, period, Discretization::Zoh).unwrap()
+}
+
+impl RigFilters {
+    fn new(period: f64) -> Self {
+        Self { qdd: rig_filter(period), tau_sd: rig_filter(period), v_tau: rig_filter(period) }
+    }
+}
+
+/// The terms of (83) at one sample.
+struct TorqueTerms {
+    /// τm = Φτ(θτ + Δμ) − KτD rτ (the implemented reading, MISPRINTS "(83)").
+    tau: V2,
+    /// Φτ Δμ alone, Δμ = −ρ s/‖s‖ if ‖s‖ > ε2, −(ρ/ε2) s otherwise.
+    robust: V2,
+    /// ‖s‖ = ‖Φτᵀ rτ‖.
+    s_norm: f64,
+    /// The filtered q̈l and v̇τ (Φτ's first and last columns).
+    qdd: V2,
+    v_tau_d: V2,
+}
+
+/// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`,
+/// written out in the paper's 10-column layout: θτ = [θ4 θ5 θ8 θ9 1 1 θ8/θ10 θ9/θ11
+/// θ4/θ10 θ5/θ11] and Φτ's rows [q̈l1 0 q̇l1 0 τs1 0 vτ1 0 v̇τ1 0],
+/// [0 q̈l2 0 q̇l2 0 τs2 0 vτ2 0 v̇τ2] (SPEC: q̈l in the first columns).
+fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>, f: &mut RigFilters) -> TorqueTerms {
+    let k = diag(TH[9], TH[10]);
+    let le = link_errors(g, m, r);
+    let tau_s = k * (m.qm - m.ql);
+    let tau_s_d = k * (m.qmd - m.qld);
+    let tau_sd = phi_tau_s(m, &le) * theta - g.k_ld * le.rl;
+    let qdd = f.qdd.update(m.ql);
+    let v_tau = f.tau_sd.update(tau_sd) - g.lambda_tau * (tau_s - tau_sd);
+    let v_tau_d = f.v_tau.update(v_tau);
+    let r_tau = tau_s_d - v_tau;
+    let theta_tau = SVector::<f64, 10>::from([
+        TH[3], TH[4], TH[7], TH[8], 1.0, 1.0, TH[7] / TH[9], TH[8] / TH[10], TH[3] / TH[9], TH[4] / TH[10],
+    ]);
+    let mut phi = SMatrix::<f64, 2, 10>::zeros();
+    for i in 0..2 {
+        for (block, sig) in [qdd, m.qld, tau_s, v_tau, v_tau_d].iter().enumerate() {
+            phi[(i, 2 * block + i)] = sig[i];
+        }
+    }
+    let s = phi.transpose() * r_tau;
+    let delta_mu = if s.norm() > g.eps2 { -s * (g.rho / s.norm()) } else { -s * (g.rho / g.eps2) };
+    let robust = phi * delta_mu;
+    TorqueTerms { tau: phi * theta_tau + robust - g.k_tau_d * r_tau, robust, s_norm: s.norm(), qdd, v_tau_d }
+}
+
+/// A hand-picked sample off the reference (every error and rate non-zero).
+fn ajtf_sample() -> (Measurement<2>, Jet<2>) {
+    let m = meas(0.0, v2(0.35, -0.2), v2(0.5, 0.9), v2(0.36, -0.17), v2(0.62, 0.7));
+    (m, jet(v2(0.3, -0.25), v2(0.55, 1.0), v2(-1.2, 0.8)))
+}
+
+/// The hand-picked sample moved along smooth paths for `k` samples of `period`, so
+/// that the filtered q̈l, τ̇sd, v̇τ become non-zero.
+fn ajtf_path(k: usize, period: f64) -> (Measurement<2>, Jet<2>) {
+    let (m0, r0) = ajtf_sample();
+    let t = k as f64 * period;
+    let wave = |a: V2, w: f64| a * (w * t).sin();
+    let m = Measurement {
+        t,
+        ql: m0.ql + m0.qld * t + wave(v2(0.02, -0.03), 7.0),
+        qld: m0.qld + wave(v2(0.4, 0.3), 5.0),
+        qm: m0.qm + m0.qmd * t + wave(v2(0.025, -0.02), 9.0),
+        qmd: m0.qmd + wave(v2(-0.3, 0.5), 6.0),
+    };
+    (m, jet(r0.q + r0.qd * t, r0.qd + r0.qdd * t, r0.qdd + wave(v2(1.0, -0.5), 3.0)))
+}
+
+/// (80), (83) and Δμ, sample by sample over 200 samples of the filtered (rig) AJTF,
+/// against [`ajtf_filtered_torque`] with θ̂ ← clamp(θ̂ + T(−Γ2 Φτsᵀ rl), l, b), in
+/// both branches of Δμ. The Δμ part and the filtered columns (q̈l, v̇τ) are large
+/// enough that a missing term or the printed sign Φτ(θτ − Δμ) fails the check.
+#[test]
+fn ajtf_torque_is_eq_83_with_delta_mu() {
+    let period = 1e-3;
+    let setup = rig_setup(period, DerivativeSource::Filtered);
+    let beta = setup.beta;
+    let (lower, upper) = (beta * -10.0, beta * 10.0);
+    // ε2 = 1e-3 ≪ ‖s‖: the unit-vector branch; ε2 = 1e6 ≫ ‖s‖: the boundary layer.
+    for (rho, eps2, in_layer) in [(0.4, 1e-3, false), (4e4, 1e6, true)] {
+        let g = ajtf_gains(lower, upper, rho, eps2);
+        let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
+        let mut f = RigFilters::new(period);
+        assert_eq!(c.theta(), beta, "θ̂(0) = β inside the bounds");
+        let mut theta = beta;
+        let (mut max_qdd, mut max_v_tau_d) = (0.0f64, 0.0f64);
+        for k in 0..200 {
+            let (m, r) = ajtf_path(k, period);
+            let tau = c.step(&m, &r);
+            let want = ajtf_filtered_torque(&g, &theta, &m, &r, &mut f);
+            assert_eq!(want.s_norm <= eps2, in_layer, "branch of Δμ: ‖s‖ = {}", want.s_norm);
+            assert!(rel_err(&tau, &want.tau) < 1e-10, "ρ = {rho}, ε2 = {eps2}, sample {k}: {tau} vs {}", want.tau);
+            assert!(want.robust.amax() > 1e-4, "Δμ must matter here: Φτ Δμ = {}", want.robust);
+            let printed_sign = want.tau - want.robust * 2.0;
+            assert!((tau - printed_sign).amax() > 1e-4, "Φτ(θτ − Δμ) is not what is implemented");
+            theta = (theta + ajtf_rate(&g, &m, &r) * period).zip_zip_map(&lower, &upper, |x, l, b| x.clamp(l, b));
+            assert!((c.theta() - theta).amax() < 1e-13, "θ̂ at sample {k}: {} vs {theta}, bounds {lower} {upper}", c.theta());
+            max_qdd = max_qdd.max(want.qdd.amax());
+            max_v_tau_d = max_v_tau_d.max(want.v_tau_d.amax());
+        }
+        assert!(max_qdd > 1e-2 && max_v_tau_d > 1e-2, "the filtered columns are exercised");
+    }
+}
+
+/// (81)–(82): one Euler step θ̂ + T(−Γ2 Φτsᵀ rl), each component reset into [l, b].
+/// Per component of θ̂: (0) at the bound the rate points out of, with β given *over*
+/// it (θ̂(0) clamped onto it), stays exactly there; (1) the same with β exactly on
+/// the bound; (2) at the bound the rate points away from, and (3) strictly inside,
+/// moves by the unprojected step; (4) inside but half a step from the bound it moves
+/// towards, stops exactly on it. Both derivative sources (bounds ±20 % around Table 1
+/// keep the analytic mode's M positive definite).
+#[test]
+fn ajtf_projection_82_keeps_estimates_in_bounds() {
+    let period = 1e-3;
+    for source in [DerivativeSource::Filtered, DerivativeSource::Analytic] {
+        let mut setup = rig_setup(period, source);
+        let (m, r) = ajtf_sample();
+        let nominal = setup.beta;
+        let (mut lower, mut upper) = (nominal * 0.8, nominal * 1.2);
+        let rate = ajtf_rate(&ajtf_gains(lower, upper, 0.01, 1e-3), &m, &r);
+        assert!(rate.iter().all(|x| x.abs() > 1e-3), "every component moves: {rate}");
+        let step = rate * period;
+        let up = rate.map(|x| x > 0.0);
+        let mut beta = nominal;
+        beta[0] = if up[0] { upper[0] * 1.1 } else { lower[0] * 0.9 };
+        beta[1] = if up[1] { upper[1] } else { lower[1] };
+        beta[2] = if up[2] { lower[2] } else { upper[2] };
+        if up[4] {
+            upper[4] = beta[4] + 0.5 * step[4];
+        } else {
+            lower[4] = beta[4] + 0.5 * step[4];
+        }
+        setup.beta = beta;
+        let g = ajtf_gains(lower, upper, 0.01, 1e-3);
+        let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
+        let outward = |x: usize| if up[x] { upper[x] } else { lower[x] };
+        let theta0 = c.theta();
+        assert_eq!(theta0[0], outward(0), "{source:?}: θ̂(0) clamped onto the bound");
+        c.step(&m, &r);
+        assert!(c.fault().is_none(), "{source:?}");
+        let theta1 = c.theta();
+        assert_eq!(theta1[0], outward(0), "{source:?}: held at the bound (β given over it)");
+        assert_eq!(theta1[1], outward(1), "{source:?}: held at the bound");
+        for x in [2, 3] {
+            let want = theta0[x] + step[x];
+            assert!((theta1[x] - want).abs() < 1e-14, "{source:?} {x}: unprojected step, {} vs {want}", theta1[x]);
+        }
+        assert_eq!(theta1[4], outward(4), "{source:?}: a step across the bound stops on it");
+        assert!((0..5).all(|x| lower[x] <= theta1[x] && theta1[x] <= upper[x]));
+    }
+}
+
+fn vec5(lo: f64, hi: f64) -> impl Strategy<Value = SVector<f64, 5>> {
+    proptest::array::uniform5(lo..hi).prop_map(SVector::from)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Random bounds, initial β (possibly outside them), states and references over a
+    /// few samples, both derivative sources: θ̂ stays in [l, b], and each step is
+    /// θ̂ ← clamp(θ̂ + T(−Γ2 Φτsᵀ rl), l, b) (the unprojected Euler step inside the
+    /// bounds; held at a bound it pushes out of).
+    #[test]
+    fn ajtf_estimate_stays_within_bounds(
+        centre in vec5(0.8, 1.2),
+        half in vec5(1e-3, 0.1),
+        offset in vec5(-1.5, 1.5),
+        gamma in vec5(1e-3, 1.0),
+        steps in proptest::collection::vec((measurement_strategy(), reference_strategy()), 4),
+        filtered in any::<bool>(),
+    ) {
+        let period = 1e-3;
+        let source = if filtered { DerivativeSource::Filtered } else { DerivativeSource::Analytic };
+        let mut setup = rig_setup(period, source);
+        // Bounds and β as fractions of Table 1's β (within ±35 %: M stays positive
+        // definite for the analytic mode's model).
+        let nominal = setup.beta;
+        let (lower, upper) = ((centre - half).component_mul(&nominal), (centre + half).component_mul(&nominal));
+        setup.beta = (centre + half.component_mul(&offset)).component_mul(&nominal);
+        let g = AjtfGains { gamma2: gamma, ..ajtf_gains(lower, upper, 0.01, 1e-3) };
+        let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
+        let clamp = |t: SVector<f64, 5>| t.zip_zip_map(&lower, &upper, |x, l, b| x.clamp(l, b));
+        prop_assert_eq!(c.theta(), clamp(setup.beta));
+        for (k, (m, r)) in steps.iter().enumerate() {
+            let m = Measurement { t: k as f64 * period, ..*m };
+            let before = c.theta();
+            c.step(&m, r);
+            if c.fault().is_some() {
+                break; // a diverging torque on a wild random state latches; θ̂ is then frozen
+            }
+            let after = c.theta();
+            let want = clamp(before + ajtf_rate(&g, &m, r) * period);
+            prop_assert!((after - want).amax() < 1e-13, "{} vs {}", after, want);
+            prop_assert!((0..5).all(|i| lower[i] <= after[i] && after[i] <= upper[i]));
+        }
+    }
+}
