@@ -152,12 +152,15 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Ajtf<R, N, P> {
     }
 }
 
+/// Whether component i is held by the projection (82): at a bound with its unprojected
+/// rate pointing outward.
+fn held<const P: usize>(i: usize, rate: &SVector<f64, P>, theta: &SVector<f64, P>, g_l: &SVector<f64, P>, g_b: &SVector<f64, P>) -> bool {
+    (theta[i] <= g_l[i] && rate[i] < 0.0) || (theta[i] >= g_b[i] && rate[i] > 0.0)
+}
+
 /// θ̂̇ with the components held at a bound (and pushing outward) zeroed.
 fn projected<const P: usize>(rate: SVector<f64, P>, theta: &SVector<f64, P>, g_l: &SVector<f64, P>, g_b: &SVector<f64, P>) -> SVector<f64, P> {
-    SVector::from_fn(|i, _| {
-        let out = (theta[i] <= g_l[i] && rate[i] < 0.0) || (theta[i] >= g_b[i] && rate[i] > 0.0);
-        if out { 0.0 } else { rate[i] }
-    })
+    SVector::from_fn(|i, _| if held(i, &rate, theta, g_l, g_b) { 0.0 } else { rate[i] })
 }
 
 /// τm of (83) from Φτ's entries (q̈l, q̇l, τs, vτ, v̇τ), rτ and the nominal J, Fvm, K.
@@ -207,9 +210,12 @@ fn compute<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
                 let vlddd = r.qdddd - g.lambda * elddd;
                 let (rld, rldd) = (lj.qdd - vld, lj.qddd - vldd);
                 let yj = R::regressor_jet(&lj, &SignalJet { value: vl, d1: vld, d2: vldd }, &SignalJet { value: vld, d1: vldd, d2: vlddd });
-                let theta_d = projected(-g.gamma2.component_mul(&(yj.value.transpose() * rl)), &st.theta, &g.lower, &g.upper);
+                let rate = -g.gamma2.component_mul(&(yj.value.transpose() * rl));
+                let theta_d = projected(rate, &st.theta, &g.lower, &g.upper);
+                // θ̂̈ is zero only where (82) holds θ̂ — not wherever θ̂̇ happens to be 0
+                // (rl = 0 gives θ̂̇ = 0 with θ̂̈ = −Γ2 Yᵀ ṙl ≠ 0).
                 let theta_dd_raw = -g.gamma2.component_mul(&(yj.d1.transpose() * rl + yj.value.transpose() * rld));
-                let theta_dd = SVector::from_fn(|i, _| if theta_d[i] == 0.0 { 0.0 } else { theta_dd_raw[i] });
+                let theta_dd = SVector::from_fn(|i, _| if held(i, &rate, &st.theta, &g.lower, &g.upper) { 0.0 } else { theta_dd_raw[i] });
                 let tau_sd = yj.value * st.theta - g.k_ld * rl;
                 let tau_sd_d = yj.d1 * st.theta + yj.value * theta_d - g.k_ld * rld;
                 let tau_sd_dd = yj.d2 * st.theta + yj.d1 * theta_d * 2.0 + yj.value * theta_dd - g.k_ld * rldd;

@@ -449,3 +449,26 @@ proptest! {
         }
     }
 }
+
+/// Analytic AJTF: where rl = 0 exactly (e.g. at rest on a reference at rest) θ̂̇ = 0,
+/// but θ̂̈ = −Γ2(Ẏᵀ rl + Yᵀ ṙl) = −Γ2 Yᵀ ṙl need not be, and no component is held at
+/// a bound — so τm (through τ̈sd ∋ Φτs θ̂̈ and v̇τ) must be continuous there: moving q̇l
+/// by δ moves τm by O(δ).
+#[test]
+fn ajtf_analytic_torque_is_continuous_where_rl_vanishes() {
+    let setup = rig_setup(1e-3, DerivativeSource::Analytic);
+    let g = ajtf_gains(setup.beta * -10.0, setup.beta * 10.0, 0.01, 1e-3);
+    let r = jet(v2(0.3, -0.25), v2(0.55, 1.0), v2(-1.2, 0.8));
+    let ql = v2(0.35, -0.2);
+    // rl = q̇l − (q̇ld − Λ(ql − qld)) = 0.
+    let qld = r.qd - g.lambda * (ql - r.q);
+    let at = |d: f64| {
+        let m = meas(0.0, ql, qld + v2(d, -d), v2(0.5, -0.1), v2(0.62, 0.7));
+        assert!(d != 0.0 || link_errors(&g, &m, &r).rl == V2::zeros());
+        Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap().step(&m, &r)
+    };
+    let delta = 1e-8;
+    let (t0, t1, t2) = (at(0.0), at(delta), at(2.0 * delta));
+    assert!((t2 - t1).amax() < 1e-4, "τm is smooth off rl = 0: {}", (t2 - t1).amax());
+    assert!((t1 - t0).amax() < 1e-4, "τm jumps by {} where rl = 0: {t0} vs {t1}", (t1 - t0).amax());
+}
