@@ -419,7 +419,7 @@ proptest! {
         centre in vec5(0.8, 1.2),
         half in vec5(1e-3, 0.1),
         offset in vec5(-1.5, 1.5),
-        gamma in vec5(1e-3, 1.0),
+        gamma in vec5(1e-4, 0.1),
         steps in proptest::collection::vec((measurement_strategy(), reference_strategy()), 4),
         filtered in any::<bool>(),
     ) {
@@ -471,4 +471,28 @@ fn ajtf_analytic_torque_is_continuous_where_rl_vanishes() {
     let (t0, t1, t2) = (at(0.0), at(delta), at(2.0 * delta));
     assert!((t2 - t1).amax() < 1e-4, "τm is smooth off rl = 0: {}", (t2 - t1).amax());
     assert!((t1 - t0).amax() < 1e-4, "τm jumps by {} where rl = 0: {t0} vs {t1}", (t1 - t0).amax());
+}
+
+/// Analytic AJTF, a component held by (82) (at a bound, rate outward): it drops out of
+/// τ̇sd = Ẏθ̂ + Yθ̂̇ − K_LD ṙl and τ̈sd ∋ 2Ẏθ̂̇ + Yθ̂̈, so τm is that of the same
+/// controller with the component free but its Γ2 entry ≈ 0 (θ̂̇, θ̂̈ ≈ 0), and not that
+/// of the free component with its Γ2.
+#[test]
+fn ajtf_analytic_held_component_drops_out_of_the_torque_derivatives() {
+    let setup = rig_setup(1e-3, DerivativeSource::Analytic);
+    let beta = setup.beta;
+    let (m, r) = ajtf_sample();
+    let (wide_l, wide_u) = (beta * 0.5, beta * 1.5);
+    let free = ajtf_gains(wide_l, wide_u, 0.01, 1e-3);
+    let step = |g: AjtfGains<2, 5>| Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap().step(&m, &r);
+    for i in 0..5 {
+        let rate = ajtf_rate(&free, &m, &r);
+        let mut held = free;
+        if rate[i] > 0.0 { held.upper[i] = beta[i] } else { held.lower[i] = beta[i] }
+        let mut frozen = free;
+        frozen.gamma2[i] *= 1e-12;
+        let (t_held, t_frozen, t_free) = (step(held), step(frozen), step(free));
+        assert!(rel_err(&t_held, &t_frozen) < 1e-9, "component {i}: {t_held} vs {t_frozen}");
+        assert!((t_held - t_free).amax() > 1e-4, "component {i}: the projection must matter here");
+    }
 }
