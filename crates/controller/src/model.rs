@@ -168,10 +168,11 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
 }
 
 /// M = L D Lᵀ of a symmetric N × N matrix (L unit lower triangular, D diagonal),
-/// for solves with M: no inverse and no square roots. Reads the lower triangle only.
+/// for solves with M: no inverse and no square roots; D⁻¹ is kept, so a solve has
+/// no division. Reads the lower triangle only.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Ldlt<const N: usize> {
-    /// L strictly below the diagonal, D on it.
+    /// L strictly below the diagonal, D⁻¹ on it.
     ld: SMatrix<f64, N, N>,
 }
 
@@ -181,27 +182,30 @@ impl<const N: usize> Ldlt<N> {
     #[inline]
     pub(crate) fn new(m: &SMatrix<f64, N, N>) -> Option<Self> {
         let mut ld = SMatrix::<f64, N, N>::zeros();
+        let mut d = SVector::<f64, N>::zeros();
         for j in 0..N {
-            let mut d = m[(j, j)];
+            let mut dj = m[(j, j)];
             for k in 0..j {
-                d -= ld[(j, k)] * ld[(j, k)] * ld[(k, k)];
+                dj -= ld[(j, k)] * ld[(j, k)] * d[k];
             }
-            if !(d > 0.0) {
+            if !(dj > 0.0) {
                 return None;
             }
-            ld[(j, j)] = d;
+            d[j] = dj;
+            let inv = 1.0 / dj;
+            ld[(j, j)] = inv;
             for i in j + 1..N {
                 let mut s = m[(i, j)];
                 for k in 0..j {
-                    s -= ld[(i, k)] * ld[(j, k)] * ld[(k, k)];
+                    s -= ld[(i, k)] * ld[(j, k)] * d[k];
                 }
-                ld[(i, j)] = s / d;
+                ld[(i, j)] = s * inv;
             }
         }
         Some(Self { ld })
     }
 
-    /// X with M X = B (each column: L z = b, D y = z, Lᵀ x = y).
+    /// X with M X = B (each column: L z = b, y = D⁻¹ z, Lᵀ x = y).
     #[inline]
     pub(crate) fn solve<const C: usize>(&self, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
         let ld = &self.ld;
@@ -213,7 +217,7 @@ impl<const N: usize> Ldlt<N> {
                 }
             }
             for i in 0..N {
-                x[(i, c)] /= ld[(i, i)];
+                x[(i, c)] *= ld[(i, i)];
             }
             for i in (0..N).rev() {
                 for k in i + 1..N {

@@ -183,19 +183,42 @@ pub struct Nac<R, const N: usize, const P: usize, const S: usize, const L: usize
 /// take the rational branch, a few multiplications and one division.
 #[inline]
 fn tanh(x: f64) -> f64 {
+    if x.abs() < TANH_RATIONAL_BELOW {
+        tanh_rational(x)
+    } else {
+        (1.0 - 2.0 / (libm::exp(2.0 * x.abs()) + 1.0)).copysign(x)
+    }
+}
+
+/// Where [`tanh`] switches from the rational form to the exponential.
+const TANH_RATIONAL_BELOW: f64 = 0.625;
+
+/// [`tanh`] for |x| < [`TANH_RATIONAL_BELOW`]: branch-free (a select keeps −0), so a
+/// whole vector of small arguments is evaluated with packed arithmetic.
+#[inline]
+fn tanh_rational(x: f64) -> f64 {
     const P: [f64; 3] = [-9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3];
     const Q: [f64; 3] = [1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3];
-    let z = x.abs();
-    if z < 0.625 {
-        if x == 0.0 {
-            return x;
-        }
-        let s = x * x;
-        let p = (P[0] * s + P[1]) * s + P[2];
-        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
-        x + x * s * (p / q)
+    let s = x * x;
+    let p = (P[0] * s + P[1]) * s + P[2];
+    let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
+    let r = x + x * s * (p / q);
+    if x == 0.0 {
+        x
     } else {
-        (1.0 - 2.0 / (libm::exp(2.0 * z) + 1.0)).copysign(x)
+        r
+    }
+}
+
+/// σ = tanh(a) elementwise: [`tanh_rational`] on the whole vector when every |a_i| is
+/// small (the usual case with a small V), else [`tanh`] element by element; the two
+/// give identical values.
+#[inline]
+fn tanh_vector<const L: usize>(a: &SVector<f64, L>) -> SVector<f64, L> {
+    if a.iter().all(|x| x.abs() < TANH_RATIONAL_BELOW) {
+        a.map(tanh_rational)
+    } else {
+        a.map(tanh)
     }
 }
 
@@ -335,7 +358,7 @@ where
             xf[5 * N + i] = qmd_dd[i];
         }
         xf[6 * N] = 1.0;
-        let sigma = (self.vt * xf).map(tanh);
+        let sigma = tanh_vector(&(self.vt * xf));
         let tau = st.w.tr_mul(&sigma) + d.kp0.component_mul(&y) + d.delta.component_mul(&y.map(sign));
         // Ŵ(k+1) = Ŵ + T N (σ (αy)ᵀ − κ‖y‖ Ŵ), N diagonal: row i scaled by N_i.
         let ay = d.alpha.component_mul(&y);
@@ -386,7 +409,8 @@ where
 
 #[cfg(test)]
 mod tests {
-    use super::tanh;
+    use super::{tanh, tanh_vector};
+    use nalgebra::SVector;
 
     /// Distance in units in the last place (same sign assumed; ±0 are 0 apart).
     fn ulps(a: f64, b: f64) -> u64 {
@@ -423,6 +447,12 @@ mod tests {
         }
         assert!(worst.0 <= 2, "{} ulp at {}", worst.0, worst.1);
         assert!(tanh(0.0).to_bits() == 0 && tanh(-0.0).to_bits() == (-0.0f64).to_bits());
+        let small = SVector::<f64, 5>::from([0.3, -0.0, 0.0, -0.6, 1e-9]);
+        let mixed = SVector::<f64, 5>::from([0.3, -0.0, 0.7, -30.0, f64::NAN]);
+        for a in [small, mixed] {
+            let (v, s) = (tanh_vector(&a), a.map(tanh));
+            assert!(v.iter().zip(s.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "{v} {s}");
+        }
         assert!(tanh(f64::INFINITY) == 1.0 && tanh(f64::NEG_INFINITY) == -1.0 && tanh(f64::NAN).is_nan());
     }
 }
