@@ -11,6 +11,7 @@
 //! * [`output_dynamics`]: V1 of (51) along the output dynamics (49)–(50);
 //! * [`rig_output`]: V1 of (51) along the rig's NAC closed loop, with an estimated W;
 //! * [`zero_dynamics`]: V2 of (59) along the zero dynamics (56)–(58);
+//! * [`summary`]: one [`summary::Outcome`] per claim, for the tests and `verify_summary`;
 //! * [`closed_loop`]: simulations of the NAC (Theorem 1) and MB ((32)–(33)) loops.
 
 pub mod closed_loop;
@@ -21,4 +22,5 @@ pub mod output_dynamics;
 pub mod rig;
 pub mod rig_output;
 pub mod search;
+pub mod summary;
 pub mod zero_dynamics;

@@ -1,5 +1,5 @@
 //! V1 of (51) along the *rig's* NAC closed loop (Table 1, exact model, analytic q̇md,
-//! q̈md, 1 kHz, torque held; [`crate::closed_loop::nac_simulate`]), where no exact
+//! q̈md, 1 kHz, torque held, as [`crate::closed_loop::nac_run`]), where no exact
 //! ideal W exists.
 //!
 //! Recorded at every sample t_k: y, Ŵ(t_k) (the weights τm(t_k) used), σ = tanh(Vᵀx̄f)
