@@ -1,7 +1,9 @@
 //! DC-BD (78)–(79) and AJTF (80)–(83) sample by sample against recomputations written
 //! out here from SPEC §3 and the paper's Sec. 5.1 (the rig's M, C, Fvl, J, Fvm, K in
 //! closed form from Table 1, the printed regressors Φτs and Φτ in the paper's column
-//! layout) — not through the controllers' own helpers or the generated model.
+//! layout) — not through the controllers' own helpers or the generated model (only the
+//! SCARA gravity check takes g from the generated model, and the filtered AJTF's
+//! replica filters are the crate's tested `DerivativeFilter`).
 
 use fjr_controller::{
     Ajtf, AjtfGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
@@ -206,7 +208,7 @@ fn ajtf_gains(lower: SVector<f64, 5>, upper: SVector<f64, 5>, rho: f64, eps2: f6
     }
 }
 
-/// el, vl, v̇l, rl of SPEC §3 (AJTF).
+/// vl, v̇l, rl of SPEC §3 (AJTF), from el = ql − qld.
 struct LinkErrors {
     vl: V2,
     vld: V2,
@@ -263,8 +265,9 @@ struct TorqueTerms {
     robust: V2,
     /// ‖s‖ = ‖Φτᵀ rτ‖.
     s_norm: f64,
-    /// The filtered q̈l and v̇τ (Φτ's first and last columns).
+    /// The filtered q̈l (Φτ's first columns).
     qdd: V2,
+    /// The filtered v̇τ (Φτ's last columns).
     v_tau_d: V2,
 }
 
