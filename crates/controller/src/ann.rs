@@ -73,11 +73,17 @@ impl AnnGains<2, 10> {
 }
 
 impl<const N: usize, const LY: usize> AnnGains<N, LY> {
-    /// K_i diagonal positive definite, Q positive, γ's, σ², δ positive.
+    /// K_i diagonal positive definite with A_T Hurwitz on every joint, Q positive,
+    /// γ's, σ², δ positive.
     pub fn validate(&self) -> Result<(), GainError> {
         const K: [&str; 4] = ["K1", "K2", "K3", "K4"];
         for (k, name) in self.k.iter().zip(K) {
             diagonal_positive(name, k)?;
+        }
+        for i in 0..N {
+            if !companion_is_hurwitz([0, 1, 2, 3].map(|o| self.k[o][(i, i)])) {
+                return Err(GainError::NotHurwitz("K1..K4"));
+            }
         }
         for q in &self.q {
             positive_vector("Q", q)?;
@@ -94,6 +100,8 @@ impl<const N: usize, const LY: usize> AnnGains<N, LY> {
 }
 
 /// Solves A x = b by Gaussian elimination with partial pivoting; `None` if singular.
+/// (nalgebra's LU needs `Const<N>: DimMin` bounds that a const-generic N cannot
+/// state on stable Rust.)
 pub(crate) fn solve<const D: usize>(mut a: SMatrix<f64, D, D>, mut b: SVector<f64, D>) -> Option<SVector<f64, D>> {
     for c in 0..D {
         let p = (c..D).max_by(|&i, &j| a[(i, c)].abs().total_cmp(&a[(j, c)].abs()))?;
@@ -117,13 +125,24 @@ pub(crate) fn solve<const D: usize>(mut a: SMatrix<f64, D, D>, mut b: SVector<f6
     Some(b)
 }
 
+/// Whether s⁴ + k4 s³ + k3 s² + k2 s + k1 (`k = [k1, k2, k3, k4]`) is Hurwitz, by
+/// the Routh–Hurwitz conditions for a quartic: every coefficient positive,
+/// k4 k3 > k2 and k4 k3 k2 > k2² + k4² k1. A_T must be Hurwitz for (85)'s P to exist
+/// and be positive definite; positive K1..K4 alone do not make it so (k = 1, 1, 1, 1
+/// is not).
+pub fn companion_is_hurwitz(k: [f64; 4]) -> bool {
+    let [k1, k2, k3, k4] = k;
+    k.iter().all(|&c| c > 0.0) && k4 * k3 > k2 && k4 * k3 * k2 > k2 * k2 + k4 * k4 * k1
+}
+
 /// P of A_Tᵀ P + P A_T = −Q for one joint: A = companion of s⁴ + k4 s³ + k3 s² +
 /// k2 s + k1 (rows [0 1 0 0], [0 0 1 0], [0 0 0 1], [−k1 −k2 −k3 −k4]), Q = diag(q).
 ///
 /// With diagonal K_i and Q the 4n×4n equation decouples into n such 4×4 equations
 /// (permute x̃ joint by joint). Solved exactly by the Kronecker form
 /// (I ⊗ Aᵀ + Aᵀ ⊗ I) vec P = −vec Q (16 × 16, pivoted elimination, one step of
-/// iterative refinement), then symmetrized. `None` if A is not Hurwitz-solvable.
+/// iterative refinement; nalgebra's LU), then symmetrized. `None` unless the
+/// solution exists and is positive definite (A Hurwitz and Q > 0).
 pub fn lyapunov_companion(k: [f64; 4], q: [f64; 4]) -> Option<SMatrix<f64, 4, 4>> {
     let mut a = SMatrix::<f64, 4, 4>::zeros();
     for i in 0..3 {
@@ -142,10 +161,12 @@ pub fn lyapunov_companion(k: [f64; 4], q: [f64; 4]) -> Option<SMatrix<f64, 4, 4>
         }
     }
     let rhs = SVector::<f64, 16>::from_fn(|r, _| if r % 5 == 0 { -q[r / 5] } else { 0.0 });
-    let x = solve(l, rhs)?;
-    let x = x + solve(l, rhs - l * x)?;
+    let lu = l.lu();
+    let x = lu.solve(&rhs)?;
+    let x = x + lu.solve(&(rhs - l * x))?;
     let p = SMatrix::<f64, 4, 4>::from_column_slice(x.as_slice());
-    Some((p + p.transpose()) * 0.5)
+    let p = (p + p.transpose()) * 0.5;
+    p.cholesky().map(|_| p)
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -185,7 +206,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const LY: usize> An
         for (i, pi) in p.iter_mut().enumerate() {
             let k = [0, 1, 2, 3].map(|o| gains.k[o][(i, i)]);
             let q = [0, 1, 2, 3].map(|o| gains.q[o][i]);
-            *pi = lyapunov_companion(k, q).ok_or(GainError::NonPositive("K1..K4 (A_T not Hurwitz)"))?;
+            *pi = lyapunov_companion(k, q).ok_or(GainError::NotHurwitz("K1..K4"))?;
         }
         let filters = match setup.derivatives {
             DerivativeSource::Analytic => None,

@@ -54,8 +54,13 @@ pub enum GainError {
     /// An entry that must be positive (a diagonal of a positive definite gain, a
     /// positive scalar) is zero or negative.
     NonPositive(&'static str),
+    /// An entry that must be non-negative (a friction coefficient) is negative.
+    Negative(&'static str),
     /// An off-diagonal entry of a gain that must be diagonal is non-zero.
     NotDiagonal(&'static str),
+    /// Gains whose closed-loop companion matrix is not Hurwitz (the ANN's A_T of
+    /// (85): no positive definite P exists).
+    NotHurwitz(&'static str),
     /// A dimension does not match what the controller needs (e.g. the NAC's input
     /// dimension is not 6n + 1).
     WrongSize(&'static str),
@@ -68,7 +73,9 @@ impl core::fmt::Display for GainError {
         match self {
             Self::NonFinite(g) => write!(f, "gain {g} is not finite"),
             Self::NonPositive(g) => write!(f, "gain {g} must be positive"),
+            Self::Negative(g) => write!(f, "gain {g} must be non-negative"),
             Self::NotDiagonal(g) => write!(f, "gain {g} must be diagonal"),
+            Self::NotHurwitz(g) => write!(f, "gains {g} do not make the error dynamics Hurwitz"),
             Self::WrongSize(g) => write!(f, "gain {g} has the wrong size"),
             Self::EmptyInterval(g) => write!(f, "bounds {g}: lower bound not below upper bound"),
         }
@@ -120,7 +127,7 @@ pub(crate) fn nonnegative_vector<const R: usize>(
     if v.iter().all(|&x| x >= 0.0) {
         Ok(())
     } else {
-        Err(GainError::NonPositive(name))
+        Err(GainError::Negative(name))
     }
 }
 

@@ -25,7 +25,9 @@ fn assert_rejected(result: Result<(), GainError>, want: GainError, context: &str
     let (name, says) = match want {
         GainError::NonFinite(n) => (n, "not finite"),
         GainError::NonPositive(n) => (n, "positive"),
+        GainError::Negative(n) => (n, "non-negative"),
         GainError::NotDiagonal(n) => (n, "diagonal"),
+        GainError::NotHurwitz(n) => (n, "Hurwitz"),
         GainError::WrongSize(n) => (n, "wrong size"),
         GainError::EmptyInterval(n) => (n, "lower bound not below upper bound"),
     };
@@ -316,6 +318,22 @@ fn ann_non_positive() {
     reject_scalars(g, &ANN_SCALARS, &NON_POSITIVE_SCALAR, GainError::NonPositive, ann_check);
 }
 
+/// Positive K1..K4 whose companion s⁴ + k4 s³ + k3 s² + k2 s + k1 is not Hurwitz are
+/// refused (no positive definite P of (85) exists): all ones (roots with positive real
+/// part) and k = 1, 1, 2, 1 (roots ±i, on the imaginary axis).
+#[test]
+fn ann_not_hurwitz() {
+    for (joint, k) in [(0, [1.0, 1.0, 1.0, 1.0]), (1, [1.0, 1.0, 2.0, 1.0])] {
+        let mut g = AnnGains::paper_rig();
+        for (order, &value) in k.iter().enumerate() {
+            g.k[order][(joint, joint)] = value;
+        }
+        assert_rejected(ann_check(g), GainError::NotHurwitz("K1..K4"), &format!("joint {joint}, k = {k:?}"));
+    }
+    assert!(fjr_controller::ann::companion_is_hurwitz([58320.0, 15336.0, 1908.0, 78.0]));
+    assert!(fjr_controller::ann::lyapunov_companion([1.0, 1.0, 1.0, 1.0], [1.0; 4]).is_none());
+}
+
 #[test]
 fn ann_not_diagonal() {
     reject_edits(AnnGains::paper_rig(), &ANN_K, &OFF_DIAGONAL, GainError::NotDiagonal, ann_check);
@@ -388,7 +406,7 @@ fn flexible_non_positive() {
     }
     let mut f = FlexibleParameters::paper_rig();
     f.fvm[1] = -1e-6;
-    flexible_check(f, GainError::NonPositive("Fvm"), "Fvm = −1e-6");
+    flexible_check(f, GainError::Negative("Fvm"), "Fvm = −1e-6");
     f.fvm[1] = 0.0;
     assert_eq!(f.validate(), Ok(()));
     assert_eq!(Setup { flexible: f, ..setup() }.validate(), Ok(()));

@@ -109,7 +109,7 @@ impl<const N: usize, const P: usize> PlantParameters<N, P> {
         }
         flexible.validate().map_err(|e| match e {
             GainError::NonFinite(what) => PlantError::Invalid { what, reason: "must be finite" },
-            GainError::NonPositive("Fvm") => PlantError::Invalid { what: "Fvm", reason: "must be non-negative" },
+            GainError::Negative(what) => PlantError::Invalid { what, reason: "must be non-negative" },
             GainError::NonPositive(what) => PlantError::Invalid { what, reason: "must be positive" },
             _ => PlantError::Invalid { what: "flexible parameters", reason: "rejected" },
         })?;
