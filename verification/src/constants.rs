@@ -5,7 +5,9 @@
 //! **kC1.** C(q, x) y is bilinear in (x, y), so the tight constant is
 //! kC1 = sup_q sup_{‖x‖=‖y‖=1} ‖C(q, x) y‖ = sup_q sup_{‖x‖=1} ‖C(q, x)‖₂
 //! ([`coriolis_gain_at`]: for n = 2, x = (cos φ, sin φ), φ ∈ [0, π] since
-//! C(q, −x) = −C(q, x)).
+//! C(q, −x) = −C(q, x); [`coriolis_gain_at_any`]: any n, by alternating maximization
+//! of zᵀC(q, x)y over unit x, y, z; [`coriolis_gain_survey`]: sampled q plus local
+//! refinement — a lower bound on the supremum).
 //!
 //! **Analytic upper bound** ([`christoffel_bounds`]). With the Christoffel symbols
 //! c_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), C(q, x)_ij = Σ_k c_ijk x_k, so
@@ -15,7 +17,10 @@
 //! q̇ = e_k). The bound the paper's number follows is the coarser
 //! n² max_{ijk,q} |c_ijk| (|(Cy)_i| ≤ max|c| ‖x‖₁‖y‖₁ ≤ n max|c| ‖x‖‖y‖, then
 //! ‖·‖ ≤ √n max_i |·|, which gives n^{3/2} max|c| ≤ n² max|c|).
-//! The sup over q is taken on the workspace by [`crate::search`].
+//! The sup over q is taken on the workspace by [`crate::search`] (the rig: q1 does not
+//! enter, a 1-D sweep of q2) or over sampled q ([`coriolis_gain_survey`]): the bound
+//! ‖c(q)‖_F is rigorous at every q, its supremum over q is a numerical estimate (no
+//! analytic bound over all q is derived here).
 
 use fjr_controller::ReferenceTrajectory;
 use fjr_robots::{JointJet, RigidDynamics};
@@ -129,4 +134,100 @@ pub fn rig_constants() -> crate::rig::Constants {
         mass_min: min.value,
         kc1: coriolis_gain::<Rig, 5>(&b, configuration, ws).value,
     }
+}
+
+/// sup over unit x, y of ‖C(q, x) y‖ at one q for any number of joints: the largest
+/// zᵀC(q, x)y over unit x, y, z by alternating maximization — for fixed x, (z, y) the
+/// top singular pair of C(q, x); for fixed (y, z), x ∥ g with g_k = zᵀC(q, e_k)y (C is
+/// linear in its second argument, checked by [`crate::identities`]) — from `restarts`
+/// reproducible random x. Each step cannot decrease the value, so it converges to a
+/// local maximum; the restarts make the global one likely (a lower bound in any case).
+pub fn coriolis_gain_at_any<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+    beta: &SVector<f64, P>,
+    q: &SVector<f64, N>,
+    restarts: usize,
+    seed: u64,
+) -> f64 {
+    let basis: [SMatrix<f64, N, N>; N] =
+        core::array::from_fn(|k| R::coriolis_matrix(beta, q, &SVector::from_fn(|i, _| if i == k { 1.0 } else { 0.0 })));
+    let mut best = 0.0f64;
+    for r in 0..restarts as u64 {
+        let mut x = crate::identities::uniform::<N>((seed << 32) + r, 1.0).normalize();
+        let mut value = 0.0f64;
+        for _ in 0..200 {
+            let c: SMatrix<f64, N, N> = (0..N).map(|k| basis[k] * x[k]).sum();
+            let svd = DMatrix::from_column_slice(N, N, c.as_slice()).svd(true, true);
+            let top = svd.singular_values.imax();
+            let (u, v_t) = (svd.u.expect("u"), svd.v_t.expect("v"));
+            let (z, y) = (SVector::<f64, N>::from_fn(|i, _| u[(i, top)]), SVector::<f64, N>::from_fn(|i, _| v_t[(top, i)]));
+            let g = SVector::<f64, N>::from_fn(|k, _| z.dot(&(basis[k] * y)));
+            let next = g.norm();
+            if next == 0.0 {
+                break;
+            }
+            x = g / next;
+            let done = next - value <= 1e-13 * next;
+            value = value.max(next);
+            if done {
+                break;
+            }
+        }
+        best = best.max(value);
+    }
+    best
+}
+
+/// Property 2's tight kC1 estimated for any generated robot, and the per-q analytic
+/// bound beside it ([`coriolis_gain_survey`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoriolisSurvey<const N: usize> {
+    /// The largest [`coriolis_gain_at_any`] found (a lower bound on the tight kC1).
+    pub tight: f64,
+    /// Where.
+    pub at: SVector<f64, N>,
+    /// The largest ‖c(q)‖_F at the configurations evaluated (a sampled estimate of
+    /// sup_q ‖c(q)‖_F: rigorous at each q, not over all q).
+    pub frobenius: f64,
+    /// min over the evaluated q of ‖c(q)‖_F − the gain at q (≥ 0: the bound holds there).
+    pub bound_margin: f64,
+}
+
+/// [`coriolis_gain_at_any`] (4 restarts) over `samples` reproducible random
+/// q ∈ (−π, π)ⁿ (the generated robots carry no joint limits; prismatic coordinates
+/// are sampled on the same interval), then `sweeps` sweeps of coordinate-wise
+/// golden-section refinement on ±0.3 around the best q.
+pub fn coriolis_gain_survey<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+    beta: &SVector<f64, P>,
+    (samples, sweeps): (usize, usize),
+    seed: u64,
+) -> CoriolisSurvey<N> {
+    let gain = |q: &SVector<f64, N>| coriolis_gain_at_any::<R, N, P>(beta, q, 4, seed);
+    let frobenius = |q: &SVector<f64, N>| christoffel_bounds::<R, N, P>(beta, q).0;
+    let mut survey = CoriolisSurvey { tight: 0.0, at: SVector::zeros(), frobenius: 0.0, bound_margin: f64::INFINITY };
+    let visit = |q: &SVector<f64, N>, s: &mut CoriolisSurvey<N>| {
+        let (g, f) = (gain(q), frobenius(q));
+        s.frobenius = s.frobenius.max(f);
+        s.bound_margin = s.bound_margin.min(f - g);
+        if g > s.tight {
+            s.tight = g;
+            s.at = *q;
+        }
+        g
+    };
+    for c in 0..samples as u64 {
+        visit(&crate::identities::uniform::<N>((seed << 40) + c, core::f64::consts::PI), &mut survey);
+    }
+    for _ in 0..sweeps {
+        for i in 0..N {
+            let base = survey.at;
+            let at = |s: f64| {
+                let mut q = base;
+                q[i] = s;
+                q
+            };
+            let best = maximize(|s| gain(&at(s)), base[i] - 0.3, base[i] + 0.3, 11);
+            visit(&at(best.at), &mut survey);
+        }
+    }
+    survey
 }

@@ -127,6 +127,35 @@ pub fn property2_rig() -> Outcome {
     o
 }
 
+/// Property 2 (eq (9)) on every generated robot: the tight kC1 estimated by
+/// [`crate::constants::coriolis_gain_survey`], checked against the per-q
+/// Christoffel–Frobenius bound ‖c(q)‖_F at every q evaluated; margin min over robots
+/// and q of (‖c(q)‖_F − the gain at q)/‖c(q)‖_F. The details list kC1 per robot (a
+/// sampled supremum, not a bound over all q).
+pub fn property2_all(budget: Budget) -> Outcome {
+    let (samples, sweeps) = budget.pick((8, 1), (512, 3));
+    let mut worst = f64::INFINITY;
+    let mut details = Vec::new();
+    macro_rules! each {
+        ($m:ident, $t:ident, $n:literal, $p:literal, $s:literal) => {
+            let beta = <fjr_robots::generated::$t as fjr_robots::RigidDynamics<$n, $p>>::nominal_base_parameters();
+            let s = crate::constants::coriolis_gain_survey::<fjr_robots::generated::$t, $n, $p>(&beta, (samples, sweeps), 1);
+            details.push(format!("{}: kC1 ≥ {:.5} (sampled sup), max ‖c(q)‖_F at the q tried {:.5}", stringify!($m), s.tight, s.frobenius));
+            worst = worst.min(s.bound_margin / s.frobenius);
+        };
+    }
+    fjr_robots::for_each_robot!(each);
+    let mut o = Outcome::new(
+        "Property 2 (9): sup ‖C(q,x)y‖ ≤ ‖c(q)‖_F (any n)",
+        format!("{} × {samples} q + {sweeps} refinement sweeps", robot_names!()),
+        worst,
+        Some(true),
+    );
+    o.holds = worst >= -1e-12;
+    o.details = details;
+    o
+}
+
 fn identities_claim(budget: Budget, claim: &str, pick: fn(&crate::identities::Residuals) -> f64) -> Outcome {
     let cases = budget.pick(48, 2000);
     let mut worst = 0.0f64;
@@ -333,7 +362,7 @@ pub fn mb_linear(budget: Budget) -> Outcome {
 
 /// Every claim with `budget`, in the order of the paper.
 pub fn all(budget: Budget) -> Vec<Outcome> {
-    let mut out = vec![property1(budget), rig_mass_extremes(), property2_rig(), property3(budget), assumption1(budget), reference_speed_bound()];
+    let mut out = vec![property1(budget), rig_mass_extremes(), property2_rig(), property2_all(budget), property3(budget), assumption1(budget), reference_speed_bound()];
     out.extend(gain_conditions());
     out.push(v1_synthetic(budget));
     out.extend(v1_rig(budget));

@@ -7,7 +7,8 @@ use fjr_codegen::numeric::NumericDynamics;
 use fjr_reference::testing::{robot_model, state};
 use fjr_robots::RigidDynamics;
 use fjr_verification::constants::{
-    christoffel_bound_range, christoffel_bounds, coriolis_gain, mass_eigenvalue_range, reference_speed,
+    christoffel_bound_range, christoffel_bounds, coriolis_gain, coriolis_gain_at_any, coriolis_gain_survey, mass_eigenvalue_range,
+    reference_speed,
 };
 use fjr_verification::identities::{is_symmetric_positive_definite_dyn, worst_mass_definiteness};
 use fjr_verification::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, RUN_END};
@@ -103,4 +104,17 @@ fn rig_reference_speed_bound() {
     // bound it is exceeded by ~3e-5 near t = 0.697 s (harmless for (67)–(69)).
     assert!((speed.value - Constants::printed().speed).abs() < 5e-5, "tight to the printed digits");
     assert!(speed.value > Constants::printed().speed, "the printed value is rounded down");
+}
+
+#[test]
+fn kc1_any_n_method_reproduces_the_rigs_sweep() {
+    // The alternating maximization of `coriolis_gain_at_any` (used for every robot by
+    // `summary::property2_all`) equals the rig's 2-D direction sweep, and its sampled
+    // survey finds the same supremum (q1 does not enter M).
+    let sweep = coriolis_gain::<Rig, 5>(&beta(), configuration, WS);
+    let at_sweep = coriolis_gain_at_any::<Rig, 2, 5>(&beta(), &configuration(sweep.at), 4, 1);
+    let survey = coriolis_gain_survey::<Rig, 2, 5>(&beta(), (16, 1), 1);
+    println!("rig kC1: sweep {:.6}, alternating maximization there {at_sweep:.6}, sampled survey {:.6}", sweep.value, survey.tight);
+    assert!((at_sweep - sweep.value).abs() < 1e-9 * sweep.value);
+    assert!((survey.tight - sweep.value).abs() < 1e-6 * sweep.value);
 }
