@@ -100,11 +100,15 @@ pub(crate) fn nac_simulate(
     let r0 = reference.jet(0.0);
     let e = |i: usize| -> V2d { x0.fixed_rows::<2>(2 * i).into() };
     let (ql, qld) = (r0.q - e(0), r0.qd - e(1));
-    // qmd(0) and q̇md(0) do not depend on q̇m (q̇md uses q̈l only): probe once.
-    let mut probe = RigNac::new(gains, setup).expect("paper gains are valid");
-    probe.step(&Measurement { t: 0.0, ql, qld, qm: ql, qmd: V2d::zeros() }, &r0);
-    let sig = probe.signals();
-    let mut s = PlantState { ql, qld, qm: sig.qmd - e(2), qmd: sig.qmd_d - e(3) };
+    // qmd(0) does not depend on qm; q̇md(0) depends on qm (through q̈l) but not on q̇m:
+    // probe for qmd, set qm(0), probe again for q̇md.
+    let probe = |qm: V2d| {
+        let mut nac = RigNac::new(gains, setup).expect("paper gains are valid");
+        nac.step(&Measurement { t: 0.0, ql, qld, qm, qmd: V2d::zeros() }, &r0);
+        nac.signals()
+    };
+    let qm = probe(ql).qmd - e(2);
+    let mut s = PlantState { ql, qld, qm, qmd: probe(qm).qmd_d - e(3) };
     let mut nac = RigNac::new(gains, setup).expect("paper gains are valid");
     let model = plant();
     let steps = (t_end / period).round() as usize;

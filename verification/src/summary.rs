@@ -228,8 +228,9 @@ pub fn v1_synthetic(budget: Budget) -> Outcome {
 /// V1 of (51) along the rig's NAC loop with the least-squares W* ([`crate::rig_output`]):
 /// (a) the derived (54) attainable by some W along the run (margin −the unattainability
 /// margin; expected to fail), (b) the ultimate-boundedness form V̇1 ≤ bound with
-/// ‖ε(t)‖ (margin −excess/bound range), (c) y → 0 (margin 1 − RMS‖y‖ last/first 5 s,
-/// reported: the paper's claim needs (54)).
+/// ‖ε(t)‖ (margin −excess/bound range; holds also needs the closed form below its
+/// bound and the (37) sandwich at > 99 % of periods), (c) y → 0 (margin 1 − RMS‖y‖
+/// last/first 5 s, reported: the paper's claim needs (54)).
 pub fn v1_rig(budget: Budget) -> Vec<Outcome> {
     let seconds = budget.pick(RUN_END, 200.0);
     let run = record(NacGains::paper_rig(), &SVector::zeros(), seconds, 2);
@@ -243,12 +244,11 @@ pub fn v1_rig(budget: Budget) -> Vec<Outcome> {
     let mut bounded = Outcome::new(
         "V̇1 ≤ re-derived bound with ‖ε(t)‖ (rig, ultimate boundedness)",
         cases.clone(),
-        -a.worst_bound_excess.max(a.worst_closed_form_excess) / a.bound_scale,
+        -a.worst_bound_excess / a.bound_scale,
         Some(true),
     );
-    if a.between_ends_fraction <= 0.99 {
-        bounded.holds = false;
-    }
+    // The closed form meets its bound (both 0) at y = 0: checked to rounding instead.
+    bounded.holds &= a.worst_closed_form_excess <= 1e-9 * a.bound_scale && a.between_ends_fraction > 0.99;
     bounded.details = vec![format!(
         "V̇1 ≤ 0 at {:.1} % of samples, worst V̇1 {:.3}, V1 {:.1} → {:.1}; (37) sandwich at {:.2} % of periods",
         100.0 * a.decreasing_fraction, a.worst_rate, a.v1_first_last.0, a.v1_first_last.1, 100.0 * a.between_ends_fraction
