@@ -19,8 +19,11 @@
 //! ‖·‖ ≤ √n max_i |·|, which gives n^{3/2} max|c| ≤ n² max|c|).
 //! The sup over q is taken on the workspace by [`crate::search`] (the rig: q1 does not
 //! enter, a 1-D sweep of q2) or over sampled q ([`coriolis_gain_survey`]): the bound
-//! ‖c(q)‖_F is rigorous at every q, its supremum over q is a numerical estimate (no
-//! analytic bound over all q is derived here).
+//! ‖c(q)‖_F is rigorous at every q, its supremum over q is a numerical estimate —
+//! except along a one-parameter family of revolute configurations (the rig's q2),
+//! where [`frobenius_certificate`] bounds it over every q via Bernstein's inequality
+//! for the trigonometric polynomial ‖c‖_F² (no such certificate for n > 2 here: a
+//! tensor grid in n − 1 angles is too large).
 
 use fjr_controller::ReferenceTrajectory;
 use fjr_robots::{JointJet, RigidDynamics};
@@ -230,4 +233,44 @@ pub fn coriolis_gain_survey<R: RigidDynamics<N, P>, const N: usize, const P: usi
         }
     }
     survey
+}
+
+/// A certified upper bound on sup over all s of ‖c(q(s))‖_F along a 2π-periodic
+/// one-parameter family `config` (the rig: q = (0, q2), q1 does not enter M).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrobeniusCertificate {
+    /// The bound √(max_grid T / (1 − ½(dπ/m)²)), T = ‖c‖_F², on m points.
+    pub bound: f64,
+    /// The largest |Fourier coefficient| of T above degree d, relative to the largest
+    /// one: ≈ 0 (rounding) confirms T is a trigonometric polynomial of degree ≤ d.
+    pub high_degree: f64,
+}
+
+/// Certifies sup_s ‖c(q(s))‖_F for a family on which T(s) = ‖c(q(s))‖_F² is a
+/// trigonometric polynomial of degree ≤ `degree` (true for revolute joints, whose M
+/// is polynomial in their cos, sin; checked by the DFT of T on the `points` grid). At
+/// the maximizer s* of T, T'(s*) = 0 and Bernstein's inequality ‖T''‖ ≤ d²‖T‖ give
+/// T(s*) − T(g) ≤ ½d²‖T‖(π/m)² for the nearest of m equispaced grid points g, hence
+/// ‖T‖ ≤ max_grid T / (1 − ½(dπ/m)²): an upper bound over all s, not only the grid.
+pub fn frobenius_certificate<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+    beta: &SVector<f64, P>,
+    config: impl Fn(f64) -> SVector<f64, N>,
+    points: usize,
+    degree: usize,
+) -> FrobeniusCertificate {
+    let step = 2.0 * core::f64::consts::PI / points as f64;
+    let t: Vec<f64> = (0..points).map(|i| christoffel_bounds::<R, N, P>(beta, &config(i as f64 * step)).0.powi(2)).collect();
+    let coefficient = |k: usize| {
+        let (c, s) = t.iter().enumerate().fold((0.0, 0.0), |(c, s), (i, v)| {
+            let a = (k * i) as f64 * step;
+            (c + v * a.cos(), s + v * a.sin())
+        });
+        (c * c + s * s).sqrt() / points as f64
+    };
+    let coefficients: Vec<f64> = (0..=points / 2).map(coefficient).collect();
+    let largest = coefficients.iter().copied().fold(0.0, f64::max);
+    let high = coefficients.iter().skip(degree + 1).copied().fold(0.0, f64::max);
+    let max_grid = t.iter().copied().fold(0.0, f64::max);
+    let shrink = 1.0 - 0.5 * (degree as f64 * core::f64::consts::PI / points as f64).powi(2);
+    FrobeniusCertificate { bound: (max_grid / shrink).sqrt(), high_degree: high / largest }
 }

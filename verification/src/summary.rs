@@ -127,6 +127,22 @@ pub fn property2_rig() -> Outcome {
     o
 }
 
+/// The printed kC1 = 0.0703 certified as a valid constant for (9) on the rig, for every
+/// q: margin 0.0703 − the certified sup ‖c(q)‖_F ([`crate::constants::frobenius_certificate`],
+/// degree 4, 512 points); fails if T is not of degree ≤ 4.
+pub fn property2_certificate() -> Outcome {
+    let cert = crate::constants::frobenius_certificate::<Rig, 2, 5>(&beta(), configuration, 512, 4);
+    let mut o = Outcome::new(
+        "Property 2 (9): kC1 = 0.0703 valid for all q (certified bound)",
+        "rig, ‖c(0, q2)‖_F² as a trig. polynomial of degree ≤ 4, 512 points".into(),
+        Constants::printed().kc1 - cert.bound,
+        Some(true),
+    );
+    o.holds &= cert.high_degree < 1e-12;
+    o.details = vec![format!("certified sup_q ‖c(q)‖_F ≤ {:.6}; DFT residue above degree 4: {:.1e}", cert.bound, cert.high_degree)];
+    o
+}
+
 /// Property 2 (eq (9)) on every generated robot: the tight kC1 estimated by
 /// [`crate::constants::coriolis_gain_survey`], checked against the per-q
 /// Christoffel–Frobenius bound ‖c(q)‖_F at every q evaluated; margin min over robots
@@ -362,7 +378,7 @@ pub fn mb_linear(budget: Budget) -> Outcome {
 
 /// Every claim with `budget`, in the order of the paper.
 pub fn all(budget: Budget) -> Vec<Outcome> {
-    let mut out = vec![property1(budget), rig_mass_extremes(), property2_rig(), property2_all(budget), property3(budget), assumption1(budget), reference_speed_bound()];
+    let mut out = vec![property1(budget), rig_mass_extremes(), property2_rig(), property2_certificate(), property2_all(budget), property3(budget), assumption1(budget), reference_speed_bound()];
     out.extend(gain_conditions());
     out.push(v1_synthetic(budget));
     out.extend(v1_rig(budget));
@@ -406,7 +422,8 @@ pub fn constants_markdown() -> String {
         ("λmax{M} (workspace)", c.mass_max, format!("{}", p.mass_max)),
         ("λmin{M} (workspace)", c.mass_min, format!("{}", p.mass_min)),
         ("kC1, tight sup ‖C(q,x)y‖/(‖x‖‖y‖)", c.kc1, format!("{}", p.kc1)),
-        ("kC1, Christoffel–Frobenius bound sup_q ‖c(q)‖_F", frobenius.value, "—".into()),
+        ("kC1, Christoffel–Frobenius bound sup_q ‖c(q)‖_F (workspace)", frobenius.value, "—".into()),
+        ("kC1, certified bound on sup_q ‖c(q)‖_F (all q)", crate::constants::frobenius_certificate::<Rig, 2, 5>(&beta(), configuration, 512, 4).bound, "—".into()),
         ("kC1, n²·max \\|c_ijk\\|", n2.value, format!("{}", p.kc1)),
         ("λmin{Kd} bound kC1‖q̇ld‖/λmin{K} (69), printed constants", p.kc1 * p.speed / k_min, format!("> {PRINTED_KD_MIN}")),
         ("λmin{Kd} bound (69), recomputed constants", c.kc1 * c.speed / k_min, format!("> {PRINTED_KD_MIN}")),

@@ -8,7 +8,7 @@ use fjr_reference::testing::{robot_model, state};
 use fjr_robots::RigidDynamics;
 use fjr_verification::constants::{
     christoffel_bound_range, christoffel_bounds, coriolis_gain, coriolis_gain_at_any, coriolis_gain_survey, mass_eigenvalue_range,
-    reference_speed,
+    frobenius_certificate, reference_speed,
 };
 use fjr_verification::identities::{is_symmetric_positive_definite_dyn, worst_mass_definiteness};
 use fjr_verification::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, RUN_END};
@@ -117,4 +117,17 @@ fn kc1_any_n_method_reproduces_the_rigs_sweep() {
     println!("rig kC1: sweep {:.6}, alternating maximization there {at_sweep:.6}, sampled survey {:.6}", sweep.value, survey.tight);
     assert!((at_sweep - sweep.value).abs() < 1e-9 * sweep.value);
     assert!((survey.tight - sweep.value).abs() < 1e-6 * sweep.value);
+}
+
+#[test]
+fn rig_kc1_certified_bound() {
+    // ‖c(0, q2)‖_F² is a trigonometric polynomial of degree ≤ 4 in q2 (revolute
+    // joints); the certificate bounds its supremum over every q2, not just a grid.
+    let cert = frobenius_certificate::<Rig, 2, 5>(&beta(), configuration, 512, 4);
+    let sampled = christoffel_bound_range::<Rig, 2, 5>(&beta(), configuration, WS).0.value;
+    println!("rig: certified sup_q ‖c(q)‖_F ≤ {:.6} (high-degree DFT residue {:.1e}); sampled on the workspace {sampled:.6}; paper kC1 {}", cert.bound, cert.high_degree, Constants::printed().kc1);
+    assert!(cert.high_degree < 1e-12, "not a trigonometric polynomial of degree ≤ 4: {}", cert.high_degree);
+    assert!(cert.bound >= sampled && cert.bound < sampled * (1.0 + 1e-3));
+    // Hence the printed kC1 = 0.0703 is a valid (rigorous) constant for (9).
+    assert!(cert.bound < Constants::printed().kc1);
 }

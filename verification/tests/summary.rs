@@ -18,6 +18,7 @@ fn properties_and_assumption1() {
         summary::property1(Budget::Quick),
         summary::rig_mass_extremes(),
         summary::property2_rig(),
+        summary::property2_certificate(),
         summary::property2_all(Budget::Quick),
         summary::property3(Budget::Quick),
         summary::assumption1(Budget::Quick),
