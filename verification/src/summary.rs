@@ -326,7 +326,7 @@ pub fn initial_errors(size: f64, seed: u64) -> SVector<f64, 8> {
 /// the worst ‖x(0)‖ − that), and, not claimed, the runs from 10r and 50r stay bounded.
 pub fn theorem1(budget: Budget) -> Vec<Outcome> {
     let r = radius(&Config::paper());
-    let (seconds, seeds) = budget.pick((10.0, 1..=2u64), (RUN_END, 1..=3u64));
+    let (seconds, seeds) = budget.pick((10.0, 1..=1u64), (RUN_END, 1..=3u64));
     let sizes = |inside: bool| if inside { vec![0.5 * r, 0.99 * r] } else { budget.pick(vec![10.0 * r], vec![10.0 * r, 50.0 * r]) };
     let mut out = Vec::new();
     for inside in [true, false] {
