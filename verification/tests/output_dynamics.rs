@@ -96,8 +96,10 @@ fn rig_v1(seconds: f64) -> V1OnRig {
     assert!(a.torque_residual < 1e-12, "torque residual {}", a.torque_residual);
     // (37) on the plant: by the mean value theorem the difference quotient of the y
     // term is its derivative yᵀα(F − τm) somewhere in the period; it lies between the
-    // values at the two ends wherever that derivative is monotone over 1 ms. A wrong F
-    // (a term of (37) dropped) moves both ends by yᵀαδ and breaks this at most periods.
+    // values at the two ends wherever that derivative is monotone over 1 ms and the
+    // Euler jumps of θ̂ at the samples (which move y and F by O(TΓ)) are negligible:
+    // measured at 99.5 % of periods (50 s), 99.8 % (200 s). A wrong F moves both ends
+    // by yᵀαδ: with its Fvm q̇m term scaled by 0.9 the fraction drops to 11.8 %.
     assert!(a.between_ends_fraction > 0.99, "sandwich at {}", a.between_ends_fraction);
     // The ultimate-boundedness form: V̇1 ≤ the re-derived bound with ‖ε(t)‖ (+ the
     // Euler term and the one-period change of the held-torque derivative).
