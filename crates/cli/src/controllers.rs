@@ -391,7 +391,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         let q_default = |o: usize| paper::<N>(rig, p.q[o].as_slice());
         let q = match &c.q {
             Some(q) => [0, 1, 2, 3].map(|o| q[o].resolve::<N>("ann.q")),
-            None => [0, 1, 2, 3].map(|o| q_default(o).ok_or_else(|| fjr_plant::PlantError::Invalid { what: "ann.q", reason: "has no default for this robot" })),
+            None => [0, 1, 2, 3].map(|o| q_default(o).ok_or(fjr_plant::PlantError::Invalid { what: "ann.q", reason: "has no default for this robot" })),
         };
         let [q0, q1, q2, q3] = q;
         Ok(AnnGains {

@@ -316,13 +316,13 @@ impl<C: Controller<N>, const N: usize> Controller<N> for Recorder<'_, C, N> {
 
     fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N> {
         let tau = self.inner.step(measurement, reference);
-        if self.has_probe && self.count % PROBE_EVERY == 0 && self.inner.fault().is_none() {
+        if self.has_probe && self.count.is_multiple_of(PROBE_EVERY) && self.inner.fault().is_none() {
             let mut v = Vec::new();
             (self.probe)(&self.inner, &mut v);
             self.out.push((measurement.t, v));
         }
         self.count += 1;
-        if self.count % 100 == 0 {
+        if self.count.is_multiple_of(100) {
             self.progress.inc(100);
         }
         tau

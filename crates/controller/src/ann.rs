@@ -105,7 +105,7 @@ impl<const N: usize, const LY: usize> AnnGains<N, LY> {
 pub(crate) fn solve<const D: usize>(mut a: SMatrix<f64, D, D>, mut b: SVector<f64, D>) -> Option<SVector<f64, D>> {
     for c in 0..D {
         let p = (c..D).max_by(|&i, &j| a[(i, c)].abs().total_cmp(&a[(j, c)].abs()))?;
-        if !(a[(p, c)].abs() > 0.0) {
+        if a[(p, c)].abs().partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
             return None;
         }
         a.swap_rows(c, p);

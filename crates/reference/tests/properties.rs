@@ -30,27 +30,27 @@ fn round_off_scale(
 /// RNEA (Table 5.1) equals M q̈ + C q̇ + g assembled from CRBA, the Christoffel
 /// Coriolis matrix and RNEA at rest.
 fn rnea_is_m_qdd_plus_c_qd_plus_g(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
-    let tau = inverse_dynamics(&model, &s.q, &s.qd, &s.qdd);
-    let assembled = mass_matrix(&model, &s.q) * DVector::from_column_slice(&s.qdd)
-        + coriolis_matrix(&model, &s.q, &s.qd) * DVector::from_column_slice(&s.qd)
-        + gravity_torque(&model, &s.q);
+    let tau = inverse_dynamics(model, &s.q, &s.qd, &s.qdd);
+    let assembled = mass_matrix(model, &s.q) * DVector::from_column_slice(&s.qdd)
+        + coriolis_matrix(model, &s.q, &s.qd) * DVector::from_column_slice(&s.qd)
+        + gravity_torque(model, &s.q);
     close("RNEA vs M q̈ + C q̇ + g", tau.as_slice(), assembled.as_slice(), 1e-10, 1.0)?;
     Ok(())
 }
 
 /// The standard regressor reproduces RNEA: Y(q, q̇, q̈) π = τ.
 fn regressor_times_parameters_is_rnea(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
-    let y = standard_regressor(&model, &s.q, &s.qd, &s.qdd);
+    let y = standard_regressor(model, &s.q, &s.qd, &s.qdd);
     prop_assert_eq!(y.shape(), (model.dof(), 10 * model.dof()));
     let tau = y * DVector::from_vec(model.standard_parameters());
-    let rnea = inverse_dynamics(&model, &s.q, &s.qd, &s.qdd);
+    let rnea = inverse_dynamics(model, &s.q, &s.qd, &s.qdd);
     close("Y π vs RNEA", tau.as_slice(), rnea.as_slice(), 1e-10, 1.0)?;
     Ok(())
 }
 
 /// M is symmetric and positive definite for links with mass.
 fn mass_matrix_is_symmetric_positive_definite(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
-    let m = mass_matrix(&model, &s.q);
+    let m = mass_matrix(model, &s.q);
     close("M vs Mᵀ", m.as_slice(), m.transpose().as_slice(), 1e-14, 0.0)?;
     let eigenvalues = m.clone().symmetric_eigenvalues();
     prop_assert!(eigenvalues.min() > 0.0, "eigenvalues of M: {}", eigenvalues);
@@ -61,11 +61,11 @@ fn mass_matrix_is_symmetric_positive_definite(model: &RobotModel, s: &State) -> 
 /// The analytic ∂M/∂q_k match central finite differences of the CRBA mass matrix.
 fn mass_matrix_partials_match_finite_differences(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
     let n = model.dof();
-    let partials = mass_matrix_partials(&model, &s.q);
+    let partials = mass_matrix_partials(model, &s.q);
     prop_assert_eq!(partials.len(), n);
-    let scale = mass_matrix(&model, &s.q).norm();
+    let scale = mass_matrix(model, &s.q).norm();
     for (k, analytic) in partials.iter().enumerate() {
-        let fd = mass_matrix_directional_fd(&model, &s.q, &unit(n, k));
+        let fd = mass_matrix_directional_fd(model, &s.q, &unit(n, k));
         close(&format!("∂M/∂q_{k}"), analytic.as_slice(), fd.as_slice(), 1e-6, scale)?;
     }
     Ok(())
@@ -73,17 +73,17 @@ fn mass_matrix_partials_match_finite_differences(model: &RobotModel, s: &State) 
 
 /// Ṁ = Σ ∂M/∂q_k q̇_k matches the central finite difference of M along q̇.
 fn mass_matrix_derivative_matches_finite_differences(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
-    let analytic = mass_matrix_derivative(&model, &s.q, &s.qd);
-    let fd = mass_matrix_directional_fd(&model, &s.q, &s.qd);
-    let scale = mass_matrix(&model, &s.q).norm() * norm(&s.qd);
+    let analytic = mass_matrix_derivative(model, &s.q, &s.qd);
+    let fd = mass_matrix_directional_fd(model, &s.q, &s.qd);
+    let scale = mass_matrix(model, &s.q).norm() * norm(&s.qd);
     close("Ṁ vs finite differences", analytic.as_slice(), fd.as_slice(), 1e-6, scale)?;
     Ok(())
 }
 
 /// Property 3: Ṁ − 2C is skew-symmetric and Ṁ = C + Cᵀ.
 fn mdot_minus_two_c_is_skew_symmetric(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
-    let mdot = mass_matrix_derivative(&model, &s.q, &s.qd);
-    let c = coriolis_matrix(&model, &s.q, &s.qd);
+    let mdot = mass_matrix_derivative(model, &s.q, &s.qd);
+    let c = coriolis_matrix(model, &s.q, &s.qd);
     let n_mat = &mdot - &c * 2.0;
     let scale = mdot.norm().max(c.norm());
     close("Ṁ − 2C vs −(Ṁ − 2C)ᵀ", n_mat.as_slice(), (-n_mat.transpose()).as_slice(), 1e-12, scale)?;
@@ -94,10 +94,10 @@ fn mdot_minus_two_c_is_skew_symmetric(model: &RobotModel, s: &State) -> Result<(
 /// C(q, q̇) q̇ is the velocity part of RNEA: RNEA(q, q̇, 0) − g(q).
 fn coriolis_times_velocity_is_rnea_velocity_part(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
     let zeros = vec![0.0; model.dof()];
-    let g = gravity_torque(&model, &s.q);
-    let velocity_part = inverse_dynamics(&model, &s.q, &s.qd, &zeros) - &g;
-    let c_qd = coriolis_matrix(&model, &s.q, &s.qd) * DVector::from_column_slice(&s.qd);
-    let floor = round_off_scale(&model, &s.q, &s.qd, &g);
+    let g = gravity_torque(model, &s.q);
+    let velocity_part = inverse_dynamics(model, &s.q, &s.qd, &zeros) - &g;
+    let c_qd = coriolis_matrix(model, &s.q, &s.qd) * DVector::from_column_slice(&s.qd);
+    let floor = round_off_scale(model, &s.q, &s.qd, &g);
     close("C q̇ vs RNEA(q, q̇, 0) − g", c_qd.as_slice(), velocity_part.as_slice(), 1e-10, floor)?;
     Ok(())
 }
@@ -108,8 +108,8 @@ fn coriolis_times_velocity_is_rnea_velocity_part(model: &RobotModel, s: &State) 
 fn coriolis_matches_polarized_rnea(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
     let n = model.dof();
     let zeros = vec![0.0; n];
-    let g = gravity_torque(&model, &s.q);
-    let c_of = |x: &[f64]| inverse_dynamics(&model, &s.q, x, &zeros) - &g;
+    let g = gravity_torque(model, &s.q);
+    let c_of = |x: &[f64]| inverse_dynamics(model, &s.q, x, &zeros) - &g;
     let c_qd = c_of(&s.qd);
     let polarized = DMatrix::from_columns(
         &(0..n)
@@ -120,10 +120,10 @@ fn coriolis_matches_polarized_rnea(model: &RobotModel, s: &State) -> Result<(), 
             })
             .collect::<Vec<_>>(),
     );
-    let c = coriolis_matrix(&model, &s.q, &s.qd);
-    let floor = round_off_scale(&model, &s.q, &s.qd, &g);
+    let c = coriolis_matrix(model, &s.q, &s.qd);
+    let floor = round_off_scale(model, &s.q, &s.qd, &g);
     close("Christoffel C vs polarized RNEA", c.as_slice(), polarized.as_slice(), 1e-10, floor)?;
-    for (i, gamma) in christoffel_symbols(&model, &s.q).iter().enumerate() {
+    for (i, gamma) in christoffel_symbols(model, &s.q).iter().enumerate() {
         close(&format!("Γ_{i}jk symmetric in (j, k)"), gamma.as_slice(), gamma.transpose().as_slice(), 1e-14, 1e-12)?;
     }
     Ok(())

@@ -7,7 +7,7 @@ use fjr_codegen::derive::derive;
 use fjr_codegen::emit_robot::module_name;
 use fjr_codegen::numeric::NumericDynamics;
 use fjr_description::RobotModel;
-use fjr_robots::{JointJet, JointVector, RigidDynamics, ScaledRegressor, SignalJet};
+use fjr_robots::{JointJet, JointVector, ScaledRegressor, SignalJet};
 use nalgebra::SMatrix;
 
 /// The description whose generated module is `module`.
