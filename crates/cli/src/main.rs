@@ -3,6 +3,7 @@
 mod conditions;
 mod controllers;
 mod deploy;
+mod divergence;
 mod dynamics;
 mod experiment;
 mod plots;

@@ -8,6 +8,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use fjr_plant::{PerJoint, Sensing};
 
+use crate::divergence::{self, Anatomy, ENVELOPE_WINDOW_S, GROWTH_FACTOR, PHASE_SPAN, SMOOTHING_S};
 use crate::plots::Figure;
 use crate::runner::{Env, Outcome, Searched};
 use crate::settings::Derivatives;
@@ -173,7 +174,69 @@ pub fn table_text<const N: usize, const P: usize>(runs: &[Searched<N>], env: &En
     s
 }
 
-/// One note per diverging controller: when, why, and what the search tried.
+/// The anatomy's verdict in one line: the signal that grew first, or that none did.
+fn anatomy_summary(a: &Anatomy) -> String {
+    let [b0, b1] = a.baseline_window;
+    let Some(g) = a.first() else {
+        return format!("no logged signal stayed above {GROWTH_FACTOR} × its {b0:.2}–{b1:.2} s level before the divergence");
+    };
+    let onset = g.onset.unwrap_or(f64::NAN);
+    let mut text = format!(
+        "first to grow: joint {} {}, above {GROWTH_FACTOR} × its {b0:.2}–{b1:.2} s level from {onset:.2} s",
+        g.joint + 1,
+        g.signal.label(),
+    );
+    if let Some(r) = g.rate {
+        text += &format!(", growing at {r:.2} /s (doubling every {:.2} s)", std::f64::consts::LN_2 / r);
+    }
+    if let Some(f) = g.frequency {
+        text += &format!(", oscillating at {f:.2} Hz");
+    }
+    if let Some([p0, p1]) = g.phase {
+        text += &format!(" (growth phase {p0:.2}–{p1:.2} s)");
+    }
+    if let Some((next, t)) = a.rows.get(1).and_then(|n| Some((n, n.onset?))) {
+        // Onsets closer than one envelope window are not ordered: each is smeared
+        // over its window, and a mode shared by the joints shows on all of them.
+        let order = if t - onset < ENVELOPE_WINDOW_S { "within one envelope window (not ordered)" } else { "next" };
+        text += &format!("; {order}: joint {} {} from {t:.2} s", next.joint + 1, next.signal.label());
+    }
+    text
+}
+
+/// The anatomy as a Markdown paragraph and table, every signal of every joint.
+fn anatomy_markdown(a: &Anatomy) -> String {
+    let [b0, b1] = a.baseline_window;
+    let opt = |v: Option<f64>, digits: usize| v.map_or("—".to_string(), |x| format!("{x:.digits$}"));
+    let mut s = format!(
+        "Anatomy of the divergence — {}. Envelope: half range (max − min)/2 over a trailing {ENVELOPE_WINDOW_S} s; \
+         baseline: its median over {b0:.2}–{b1:.2} s; onset: from when it stays above {GROWTH_FACTOR} × baseline to the \
+         divergence; growth rate (log-slope of the envelope) and frequency (zero crossings about the signal's \
+         least-squares line, smoothed over {SMOOTHING_S} s) over the growth phase, from the last envelope at most \
+         {GROWTH_FACTOR}/{PHASE_SPAN} × baseline before the onset to the first at least {GROWTH_FACTOR}·{PHASE_SPAN} × \
+         baseline after it.\n\n| joint | signal | baseline | onset [s] | growth phase [s] | growth rate [1/s] | frequency [Hz] | peak \
+         envelope |\n|---:|---|---:|---:|---:|---:|---:|---:|\n",
+        anatomy_summary(a)
+    );
+    for g in &a.rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.3e} | {} | {} | {} | {} | {:.3e} |",
+            g.joint + 1,
+            g.signal.label(),
+            g.baseline,
+            opt(g.onset, 3),
+            g.phase.map_or("—".to_string(), |[p0, p1]| format!("{p0:.2}–{p1:.2}")),
+            opt(g.rate, 2),
+            opt(g.frequency, 2),
+            g.peak
+        );
+    }
+    s
+}
+
+/// One note per diverging controller: when, why, what grew first, and what the search
+/// tried.
 fn divergence_notes<const N: usize>(runs: &[Searched<N>]) -> Vec<String> {
     runs.iter()
         .filter(|s| !s.configured.converged())
@@ -182,7 +245,14 @@ fn divergence_notes<const N: usize>(runs: &[Searched<N>]) -> Vec<String> {
                 Some(n) => format!("nearest converging: {}", n.change.as_deref().unwrap_or("")),
                 None => "no converging settings within the bounded search".into(),
             };
-            format!("{} ({}) {}; search tried: {}; {found}", s.configured.controller, settings_text(&s.configured), s.configured.status(), s.tried.join("; "))
+            let grew = divergence::anatomy(&s.configured.log).map_or(String::new(), |a| format!("; {}", anatomy_summary(&a)));
+            format!(
+                "{} ({}) {}{grew}; search tried: {}; {found}",
+                s.configured.controller,
+                settings_text(&s.configured),
+                s.configured.status(),
+                s.tried.join("; ")
+            )
         })
         .collect()
 }
@@ -259,6 +329,9 @@ pub fn markdown<const N: usize, const P: usize>(
     for (o, _) in rows(runs) {
         let _ = writeln!(s, "### {} — {}\n", o.controller, settings_text(o));
         let _ = writeln!(s, "Result: {}. Log: [`{}.csv`]({}.csv).\n", o.status(), o.slug, o.slug);
+        if let Some(a) = divergence::anatomy(&o.log) {
+            let _ = writeln!(s, "{}", anatomy_markdown(&a));
+        }
         for (name, value) in &o.gains {
             let _ = writeln!(s, "- {name} = {value}");
         }
@@ -331,7 +404,8 @@ pub fn write_run_csv<const N: usize>(dir: &Path, o: &Outcome<N>, every: usize) -
 
 #[cfg(test)]
 mod tests {
-    use super::{diagnosis_notes, kept_rows, parse_log_every};
+    use super::{anatomy_summary, diagnosis_notes, kept_rows, parse_log_every};
+    use crate::divergence::{Anatomy, Growth, Signal};
     use crate::runner::{Outcome, Searched};
     use crate::settings::Derivatives;
     use fjr_plant::{Divergence, DivergenceCause, RunLog};
@@ -362,6 +436,23 @@ mod tests {
         assert!(diagnosis_notes(&[searched("NAC", true, false, f)]).is_empty());
         assert!(diagnosis_notes(&[searched("NAC", true, true, Derivatives::Analytic)]).is_empty());
         assert!(diagnosis_notes(&[searched("AJTF", true, true, f)]).is_empty());
+    }
+
+    fn growth(signal: Signal, joint: usize, onset: Option<f64>) -> Growth {
+        Growth { signal, joint, baseline: 0.01, onset, phase: onset.map(|t| [t - 0.5, t + 0.5]), rate: Some(1.5), frequency: Some(4.0), peak: 1.0 }
+    }
+
+    #[test]
+    fn the_anatomy_names_the_first_signal_and_whether_the_next_is_ordered() {
+        let rows = |next| vec![growth(Signal::Deflection, 0, Some(4.0)), growth(Signal::Torque, 1, Some(next)), growth(Signal::RotorVelocity, 1, None)];
+        let close = anatomy_summary(&Anatomy { baseline_window: [1.0, 2.0], rows: rows(4.1) });
+        assert!(close.starts_with("first to grow: joint 1 deflection q_m − q_l, above 10 × its 1.00–2.00 s level from 4.00 s"), "{close}");
+        assert!(close.contains("4.00 Hz") && close.contains("doubling every 0.46 s"), "{close}");
+        assert!(close.contains("within one envelope window (not ordered): joint 2 torque"), "{close}");
+        let apart = anatomy_summary(&Anatomy { baseline_window: [1.0, 2.0], rows: rows(5.0) });
+        assert!(apart.contains("; next: joint 2 torque τm (commanded) from 5.00 s"), "{apart}");
+        let none = anatomy_summary(&Anatomy { baseline_window: [1.0, 2.0], rows: vec![growth(Signal::Torque, 0, None)] });
+        assert!(none.starts_with("no logged signal stayed above 10 ×"), "{none}");
     }
 
     #[test]
