@@ -14,7 +14,7 @@
 //! its duration without a detected divergence.
 
 use anyhow::{bail, Result};
-use fjr_controller::{Controller, DerivativeSource, Fault, Jet, Measurement, PaperTrajectory, Setup};
+use fjr_controller::{Controller, DerivativeSource, Fault, FilterSettings, Jet, Measurement, PaperTrajectory, Setup};
 use fjr_plant::{
     run_closed_loop, DivergenceCause, EncoderConfig, FlexibleJointModel, PlantEffects, PlantParameters,
     PlantState, RunConfig, RunLog, Sensing, Simulator, SimulatorConfig,
@@ -57,6 +57,8 @@ pub struct Env<const N: usize, const P: usize> {
     pub run: RunConfig,
     /// How derivative sources are chosen.
     pub derivatives: DerivativePolicy,
+    /// The controllers' derivative filters (74)–(75), when they filter.
+    pub filter: FilterSettings,
 }
 
 /// A finished run and the settings it ran with.
@@ -168,7 +170,8 @@ impl<const N: usize, const P: usize> Env<N, P> {
             t.c.map_or(Ok(trajectory.c), |v| v.resolve::<N>("trajectory.c"))?,
             t.w.map_or(Ok(trajectory.w), |v| v.resolve::<N>("trajectory.w"))?,
         );
-        Ok(Self { nominal, plant, simulator, trajectory, duration, run, derivatives })
+        let filter = config.filter.unwrap_or_default();
+        Ok(Self { nominal, plant, simulator, trajectory, duration, run, derivatives, filter })
     }
 }
 
@@ -271,6 +274,7 @@ where
         flexible: env.nominal.flexible,
         period: env.simulator.period,
         derivatives: source,
+        filter: env.filter,
     };
     let controller = K::build(gains, setup)?;
     let mut recorder = Recorder::<K::Ctl, N> {

@@ -24,6 +24,10 @@
 //! [trajectory]                # q_ld,i = (1 − e^{−2t³})(b_i + c_i sin(w_i t))
 //! b = [0.6, 0.6]
 //!
+//! [filter]                    # the derivative filters (74)–(75) of "filtered" derivatives
+//! lambda = 10.0               # rad/s (the rig's)
+//! discretization = "zoh"      # or "tustin"
+//!
 //! [mb]                        # derivatives = "analytic" | "filtered"
 //! [mb.output]                 # Kp0, Kp, Kd, α1, α2, β1, β2
 //! kp0 = [1.1, 0.08]
@@ -64,6 +68,9 @@ pub struct Config {
     /// The reference (76)–(77) per joint; default: the paper's on the rig, scaled to
     /// the joint limits elsewhere.
     pub trajectory: Option<TrajectoryConfig>,
+    /// λ and discretization of the derivative filters (74)–(75) that every controller
+    /// with filtered derivatives builds; default the rig's (λ = 10 rad/s, ZOH).
+    pub filter: Option<fjr_controller::FilterSettings>,
     /// MB gains.
     #[serde(default)]
     pub mb: MbConfig,

@@ -183,3 +183,25 @@ fn log_every_zero_is_rejected() {
         assert!(!o.status.success() && stderr.contains("--log-every") && stderr.contains("at least 1"), "{stderr}");
     }
 }
+
+/// `[filter]` sets the λ of every filtered derivative: the NAC with the rig's sensing
+/// and filtered derivatives diverges with the rig's λ = 10 rad/s and converges with
+/// λ = 30 (configs/nac-diagnosis/README.md); bad values are errors naming the key.
+#[test]
+fn filter_bandwidth_from_the_config_reaches_the_controller() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let base = "rms_window = [7.0, 8.0]\n[nac]\nderivatives = \"filtered\"\n[effects]\nsensing = \"rig\"\n[effects.quantization]\n";
+    let nac = |name: &str, filter: &str| {
+        let cfg = write(dir.path(), name, &format!("{base}{filter}"));
+        fjr(&["simulate", "--robot", "quanser_2dof", "--controller", "NAC", "--config", &cfg, "--duration", "8", "--out", out.to_str().unwrap()])
+    };
+    let rig = nac("rig.toml", "");
+    assert!(rig.status.success() && text(&rig.stdout).contains("diverged"), "{}", text(&rig.stdout));
+    let wide = nac("wide.toml", "[filter]\nlambda = 30.0\n");
+    assert!(wide.status.success() && text(&wide.stdout).contains("converged"), "{}", text(&wide.stdout));
+    let bad = nac("bad.toml", "[filter]\nlambda = -1.0\n");
+    assert!(!bad.status.success() && text(&bad.stderr).contains("lambda"), "{}", text(&bad.stderr));
+    let unknown = nac("unknown.toml", "[filter]\ndiscretization = \"euler\"\n");
+    assert!(!unknown.status.success() && text(&unknown.stderr).contains("euler"), "{}", text(&unknown.stderr));
+}

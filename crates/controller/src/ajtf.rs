@@ -29,7 +29,7 @@ use fjr_robots::{RigidDynamics, SignalJet};
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
-use crate::filters::{DerivativeFilter, Discretization, RIG_LAMBDA};
+use crate::filters::DerivativeFilter;
 use crate::model::{DerivativeSource, RobotModel, Setup};
 use crate::params::{diagonal_positive, finite, positive_scalar, positive_vector, GainError};
 use crate::trajectory::Jet;
@@ -133,12 +133,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Ajtf<R, N, P> {
         let filters = match setup.derivatives {
             DerivativeSource::Analytic => None,
             DerivativeSource::Filtered => {
-                let bad = |_| GainError::NonPositive("T");
-                let p = setup.period;
                 Some(AjtfFilters {
-                    qdd: DerivativeFilter::new(RIG_LAMBDA, p, Discretization::Zoh).map_err(bad)?,
-                    tau_sd: DerivativeFilter::new(RIG_LAMBDA, p, Discretization::Zoh).map_err(bad)?,
-                    v_tau: DerivativeFilter::new(RIG_LAMBDA, p, Discretization::Zoh).map_err(bad)?,
+                    qdd: setup.derivative_filter()?,
+                    tau_sd: setup.derivative_filter()?,
+                    v_tau: setup.derivative_filter()?,
                 })
             }
         };

@@ -28,7 +28,7 @@ use fjr_robots::{JointJet, RigidDynamics};
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
-use crate::filters::{DerivativeFilter, Discretization, RIG_LAMBDA};
+use crate::filters::DerivativeFilter;
 use crate::model::{DerivativeSource, RobotModel, Setup};
 use crate::params::{diagonal_positive, finite, positive_scalar, positive_vector, GainError};
 use crate::trajectory::Jet;
@@ -211,11 +211,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const LY: usize> An
         let filters = match setup.derivatives {
             DerivativeSource::Analytic => None,
             DerivativeSource::Filtered => {
-                let bad = |_| GainError::NonPositive("T");
-                Some(AnnFilters {
-                    qdd: DerivativeFilter::new(RIG_LAMBDA, setup.period, Discretization::Zoh).map_err(bad)?,
-                    qddd: DerivativeFilter::new(RIG_LAMBDA, setup.period, Discretization::Zoh).map_err(bad)?,
-                })
+                Some(AnnFilters { qdd: setup.derivative_filter()?, qddd: setup.derivative_filter()? })
             }
         };
         let initial = AnnState { phi: SMatrix::zeros(), psi: [SMatrix::zeros(); N], filters };

@@ -157,12 +157,40 @@ impl<const N: usize, const CAP: usize> AverageVelocityFilter<N, CAP> {
 /// λT/2 relative) and warps frequency (ω → (2/T) tan(ωT/2)). The tests in
 /// `tests/runner/filters.rs` measure both.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
 pub enum Discretization {
     /// Zero-order hold of the input, exact sampled state-space solution (step invariant).
     #[default]
     Zoh,
     /// Bilinear (Tustin, trapezoidal) transform s = (2/T)(z − 1)/(z + 1).
     Tustin,
+}
+
+/// The derivative filters (74)–(75) a controller builds for its filtered derivative
+/// signals: bandwidth λ and discretization. The default is the rig's (λ = 10 rad/s,
+/// ZOH); other values exist to study how the closed loop depends on them (the
+/// paper's λ was chosen on hardware).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(default, deny_unknown_fields))]
+pub struct FilterSettings {
+    /// λ \[rad/s\] of G1(s) = λs/(s + λ).
+    pub lambda: f64,
+    /// How G1^S is discretized at the sample period.
+    pub discretization: Discretization,
+}
+
+impl Default for FilterSettings {
+    /// The rig's: λ = 10 rad/s ([`RIG_LAMBDA`]), ZOH.
+    fn default() -> Self {
+        Self { lambda: RIG_LAMBDA, discretization: Discretization::Zoh }
+    }
+}
+
+impl FilterSettings {
+    /// The filter G1^S of these settings at `period`.
+    pub fn build<const N: usize, const S: usize>(&self, period: f64) -> Result<DerivativeFilter<N, S>, FilterError> {
+        DerivativeFilter::new(self.lambda, period, self.discretization)
+    }
 }
 
 /// A continuous single-input single-output state-space system of order S:

@@ -21,6 +21,7 @@ pub mod model;
 pub mod nac;
 pub mod params;
 pub mod rng;
+pub mod spd;
 pub mod trajectory;
 
 pub use ajtf::{Ajtf, AjtfGains};
@@ -28,7 +29,7 @@ pub use ann::{lyapunov_companion, Ann, AnnGains};
 pub use controller::{Controller, Fault, Measurement};
 pub use dcbd::{Dcbd, DcbdGains};
 pub use filters::{
-    AverageVelocityFilter, DerivativeFilter, Discretization, FilterError, FirstDerivativeFilter,
+    AverageVelocityFilter, DerivativeFilter, Discretization, FilterError, FilterSettings, FirstDerivativeFilter,
     RigVelocityFilter, SecondDerivativeFilter,
 };
 pub use mb::{Mb, MbGains, OutputGains, RotorSignals, TrackingErrors};

@@ -123,10 +123,10 @@ pub(crate) enum QmdSource<const N: usize> {
 }
 
 impl<const N: usize> QmdSource<N> {
-    pub(crate) fn new(source: DerivativeSource, period: f64) -> Result<Self, GainError> {
-        Ok(match source {
+    pub(crate) fn new<const P: usize>(setup: &Setup<N, P>) -> Result<Self, GainError> {
+        Ok(match setup.derivatives {
             DerivativeSource::Analytic => Self::Analytic,
-            DerivativeSource::Filtered => Self::Filtered(Differentiator::rig(period)?),
+            DerivativeSource::Filtered => Self::Filtered(Differentiator::new(setup)?),
         })
     }
 }
@@ -177,7 +177,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Mb<R, N, P> {
         gains.validate()?;
         setup.validate()?;
         let initial = MbState {
-            source: QmdSource::new(setup.derivatives, setup.period)?,
+            source: QmdSource::new(&setup)?,
             signals: RotorSignals::zero(),
         };
         Ok(Self {

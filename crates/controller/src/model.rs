@@ -16,8 +16,9 @@ use fjr_robots::{JointJet, RigidDynamics, SignalJet};
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::Measurement;
-use crate::filters::RIG_PERIOD;
+use crate::filters::{DerivativeFilter, FilterError, FilterSettings, RIG_PERIOD};
 use crate::params::{positive_scalar, FlexibleParameters, GainError};
+use crate::spd::Ldlt;
 
 /// Where a controller takes the time derivatives of its internal signals from
 /// (q̇md, q̈md for MB and NAC; q̈l, q⃛l for ANN; τ̇sd, v̇τ, q̈l for AJTF).
@@ -49,6 +50,10 @@ pub struct Setup<const N: usize, const P: usize> {
     pub period: f64,
     /// Analytic or filtered derivative signals.
     pub derivatives: DerivativeSource,
+    /// λ and discretization of the derivative filters (74)–(75) when `derivatives`
+    /// is [`DerivativeSource::Filtered`]; the rig's by default.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub filter: FilterSettings,
 }
 
 impl<const N: usize, const P: usize> Setup<N, P> {
@@ -59,6 +64,7 @@ impl<const N: usize, const P: usize> Setup<N, P> {
             flexible,
             period: RIG_PERIOD,
             derivatives: DerivativeSource::Analytic,
+            filter: FilterSettings::default(),
         }
     }
 
@@ -68,11 +74,21 @@ impl<const N: usize, const P: usize> Setup<N, P> {
         self
     }
 
-    /// β finite, K, J positive, Fvm non-negative, T positive.
+    /// β finite, K, J positive, Fvm non-negative, T and the filters' λ positive.
     pub fn validate(&self) -> Result<(), GainError> {
         crate::params::finite("beta", &self.beta)?;
         self.flexible.validate()?;
-        positive_scalar("T", self.period)
+        positive_scalar("T", self.period)?;
+        positive_scalar("lambda", self.filter.lambda)
+    }
+
+    /// A derivative filter G1^S of [`Setup::filter`] at T, for a controller's
+    /// filtered derivative signals.
+    pub fn derivative_filter<const S: usize>(&self) -> Result<DerivativeFilter<N, S>, GainError> {
+        self.filter.build(self.period).map_err(|e| match e {
+            FilterError::InvalidBandwidth => GainError::NonPositive("lambda"),
+            FilterError::InvalidPeriod | FilterError::WindowExceedsCapacity => GainError::NonPositive("T"),
+        })
     }
 }
 
@@ -167,68 +183,6 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     }
 }
 
-/// M = L D Lᵀ of a symmetric N × N matrix (L unit lower triangular, D diagonal),
-/// for solves with M: no inverse and no square roots; D⁻¹ is kept, so a solve has
-/// no division. Reads the lower triangle only.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Ldlt<const N: usize> {
-    /// L strictly below the diagonal, D⁻¹ on it.
-    ld: SMatrix<f64, N, N>,
-}
-
-impl<const N: usize> Ldlt<N> {
-    /// The factorization, or `None` unless every pivot is positive, i.e. unless the
-    /// matrix is positive definite (a NaN pivot fails too).
-    #[inline]
-    pub(crate) fn new(m: &SMatrix<f64, N, N>) -> Option<Self> {
-        let mut ld = SMatrix::<f64, N, N>::zeros();
-        let mut d = SVector::<f64, N>::zeros();
-        for j in 0..N {
-            let mut dj = m[(j, j)];
-            for k in 0..j {
-                dj -= ld[(j, k)] * ld[(j, k)] * d[k];
-            }
-            if !(dj > 0.0) {
-                return None;
-            }
-            d[j] = dj;
-            let inv = 1.0 / dj;
-            ld[(j, j)] = inv;
-            for i in j + 1..N {
-                let mut s = m[(i, j)];
-                for k in 0..j {
-                    s -= ld[(i, k)] * ld[(j, k)] * d[k];
-                }
-                ld[(i, j)] = s * inv;
-            }
-        }
-        Some(Self { ld })
-    }
-
-    /// X with M X = B (each column: L z = b, y = D⁻¹ z, Lᵀ x = y).
-    #[inline]
-    pub(crate) fn solve<const C: usize>(&self, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
-        let ld = &self.ld;
-        let mut x = *b;
-        for c in 0..C {
-            for i in 0..N {
-                for k in 0..i {
-                    x[(i, c)] -= ld[(i, k)] * x[(k, c)];
-                }
-            }
-            for i in 0..N {
-                x[(i, c)] *= ld[(i, i)];
-            }
-            for i in (0..N).rev() {
-                for k in i + 1..N {
-                    x[(i, c)] -= ld[(k, i)] * x[(k, c)];
-                }
-            }
-        }
-        x
-    }
-}
-
 /// The filtered first and second derivatives (74)–(75) of one N-vector signal.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Differentiator<const N: usize> {
@@ -237,14 +191,9 @@ pub(crate) struct Differentiator<const N: usize> {
 }
 
 impl<const N: usize> Differentiator<N> {
-    /// λ = 10 rad/s, ZOH at `period`.
-    pub(crate) fn rig(period: f64) -> Result<Self, GainError> {
-        use crate::filters::{DerivativeFilter, Discretization, RIG_LAMBDA};
-        let bad = |_| GainError::NonPositive("T");
-        Ok(Self {
-            first: DerivativeFilter::new(RIG_LAMBDA, period, Discretization::Zoh).map_err(bad)?,
-            second: DerivativeFilter::new(RIG_LAMBDA, period, Discretization::Zoh).map_err(bad)?,
-        })
+    /// The filters of `setup` ([`Setup::derivative_filter`]).
+    pub(crate) fn new<const P: usize>(setup: &Setup<N, P>) -> Result<Self, GainError> {
+        Ok(Self { first: setup.derivative_filter()?, second: setup.derivative_filter()? })
     }
 
     /// (d/dt u, d²/dt² u) filtered, for the sample u(k).
@@ -340,22 +289,5 @@ mod tests {
     fn link_jet_and_fourth_order_match_separate_evaluations() {
         check_robot::<Quanser2dof, 2, 5>(3);
         check_robot::<ScaraRrpr, 4, 12>(4);
-    }
-
-    #[test]
-    fn ldlt_solves_like_cholesky_and_rejects_indefinite() {
-        let mut rng = SplitMix64::new(11);
-        for _ in 0..100 {
-            let b = SMatrix::<f64, 5, 5>::from_fn(|_, _| 2.0 * rng.next_f64() - 1.0);
-            let a = b * b.transpose() + SMatrix::identity() * 0.1;
-            let rhs = SMatrix::<f64, 5, 3>::from_fn(|_, _| 2.0 * rng.next_f64() - 1.0);
-            let x = Ldlt::new(&a).unwrap().solve(&rhs);
-            assert!(close(&x, &a.cholesky().unwrap().solve(&rhs), 1e-9));
-            assert!(close(&(a * x), &rhs, 1e-12));
-        }
-        let indefinite = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 1.0);
-        assert!(Ldlt::new(&indefinite).is_none() && indefinite.cholesky().is_none());
-        assert!(Ldlt::new(&SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 0.0)).is_none());
-        assert!(Ldlt::new(&SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 1.0)).is_none());
     }
 }

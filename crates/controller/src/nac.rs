@@ -250,7 +250,7 @@ where
         let initial = NacState {
             theta: SVector::zeros(),
             w: SMatrix::zeros(),
-            source: QmdSource::new(setup.derivatives, setup.period)?,
+            source: QmdSource::new(&setup)?,
             signals: RotorSignals { y: SVector::zeros(), qmd: SVector::zeros(), qmd_d: SVector::zeros(), qmd_dd: SVector::zeros() },
         };
         let v: SMatrix<f64, X, L> = gains.weights.draw();

@@ -7,7 +7,7 @@
 
 use fjr_controller::{
     Ajtf, AjtfGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
-    Discretization, FlexibleParameters, Jet, Measurement, Setup,
+    Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Setup,
 };
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_robots::RigidDynamics;
@@ -36,6 +36,7 @@ fn rig_setup(period: f64, derivatives: DerivativeSource) -> Setup<2, 5> {
         flexible: FlexibleParameters { k: v2(TH[9], TH[10]), j: v2(TH[3], TH[4]), fvm: v2(TH[7], TH[8]) },
         period,
         derivatives,
+        filter: FilterSettings::default(),
     }
 }
 

@@ -5,8 +5,8 @@
 //! variant, the gain it names, and that the Display message says both.
 
 use fjr_controller::{
-    Ajtf, AjtfGains, Ann, AnnGains, Dcbd, DcbdGains, FlexibleParameters, GainError, Mb, MbGains,
-    Nac, NacGains, Setup,
+    Ajtf, AjtfGains, Ann, AnnGains, Dcbd, DcbdGains, FilterSettings, FlexibleParameters, GainError,
+    Mb, MbGains, Nac, NacGains, Setup,
 };
 use fjr_robots::generated::Quanser2dof;
 use fjr_robots::RigidDynamics;
@@ -351,6 +351,21 @@ fn reject_setup(s: Setup<2, 5>, want: GainError, context: &str) {
     assert_rejected(Mb::<Rig, 2, 5>::new(MbGains::paper_rig(), s).map(|_| ()), want, &format!("MB, {context}"));
     assert_rejected(RigNac::new(NacGains::paper_rig(), s).map(|_| ()), want, &format!("NAC, {context}"));
     assert_rejected(Ann::<Rig, 2, 5, 10>::new(AnnGains::paper_rig(), s).map(|_| ()), want, &format!("ANN, {context}"));
+}
+
+/// The derivative filters' λ must be finite and positive (checked by every
+/// constructor, whether or not it filters).
+#[test]
+fn setup_filter_bandwidth() {
+    for (lambda, want) in [
+        (0.0, GainError::NonPositive("lambda")),
+        (-10.0, GainError::NonPositive("lambda")),
+        (f64::NAN, GainError::NonFinite("lambda")),
+        (f64::INFINITY, GainError::NonFinite("lambda")),
+    ] {
+        let s = Setup { filter: FilterSettings { lambda, ..FilterSettings::default() }, ..setup() };
+        reject_setup(s, want, &format!("lambda = {lambda}"));
+    }
 }
 
 #[test]

@@ -20,7 +20,6 @@ pub mod run;
 pub mod sensing;
 pub mod sensor;
 pub mod simulator;
-mod spd;
 pub mod stops;
 
 pub use effects::{CoulombConfig, EncoderConfig, NoiseConfig, PerJoint, PlantEffects, Sensing};

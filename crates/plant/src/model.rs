@@ -16,6 +16,7 @@
 
 use core::marker::PhantomData;
 
+use fjr_controller::spd::Ldlt;
 use fjr_controller::{FlexibleParameters, GainError};
 use fjr_description::RobotModel;
 use fjr_robots::RigidDynamics;
@@ -265,7 +266,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
     /// Solves (1)–(2) for the accelerations at state `x`, motor torque `tau_m` and
     /// external link torque `tau_link`:
     /// q̈l = M⁻¹(τext − C q̇l − g − Fvl q̇l − Fcl sgn q̇l − K(ql − qm)) by M's
-    /// square-root-free Cholesky factorization LDLᵀ ([`crate::spd`]),
+    /// square-root-free Cholesky factorization LDLᵀ ([`fjr_controller::spd::Ldlt`]),
     /// q̈m = J⁻¹(τm − Fvm q̇m − Fcm sgn q̇m − K(qm − ql)). Errors when M is not
     /// positive definite.
     pub fn accelerations(
@@ -283,10 +284,8 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
             link -= c.torque(&c.link, &x.qld);
             rotor -= c.torque(&c.rotor, &x.qmd);
         }
-        if !crate::spd::solve_in_place(&mass, &mut link) {
-            return Err(IndefiniteMass { ql: x.ql });
-        }
-        Ok(Accelerations { qldd: link, qmdd: rotor.component_mul(&self.inverse_rotor_inertia) })
+        let factor = Ldlt::new(&mass).ok_or(IndefiniteMass { ql: x.ql })?;
+        Ok(Accelerations { qldd: factor.solve(&link), qmdd: rotor.component_mul(&self.inverse_rotor_inertia) })
     }
 
     /// ½q̇lᵀM q̇l + ½q̇mᵀJ q̇m + ½(ql − qm)ᵀK(ql − qm): the total energy of (1)–(2)

@@ -1,6 +1,9 @@
 //! MB (20), (31), (35), (36) in closed loop with the exact model.
 
-use fjr_controller::{paper_rig, Controller, DerivativeSource, FlexibleParameters, Mb, MbGains, Setup};
+use fjr_controller::{
+    paper_rig, Controller, DerivativeFilter, DerivativeSource, Discretization, FilterSettings, FlexibleParameters, Mb,
+    MbGains, Setup,
+};
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
@@ -125,4 +128,26 @@ fn name_and_fault_latch() {
     let mut c = rig_mb(DerivativeSource::Analytic, 1e-3);
     assert_eq!(c.name(), "MB");
     crate::faults::check_latch(&mut c);
+}
+
+/// In filtered mode q̇md and q̈md are G1(qmd) and G1²(qmd) with the setup's own filter
+/// settings (here λ = 30 rad/s, Tustin; not the rig's λ = 10, ZOH).
+#[test]
+fn filtered_qmd_uses_the_configured_filter() {
+    let filter = FilterSettings { lambda: 30.0, discretization: Discretization::Tustin };
+    let setup = Setup { filter, ..Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig()) }
+        .with_derivatives(DerivativeSource::Filtered);
+    let mut c = Mb::<Quanser2dof, 2, 5>::new(MbGains::paper_rig(), setup).unwrap();
+    let mut first = DerivativeFilter::<2, 1>::new(30.0, 1e-3, Discretization::Tustin).unwrap();
+    let mut second = DerivativeFilter::<2, 2>::new(30.0, 1e-3, Discretization::Tustin).unwrap();
+    let mut rig = DerivativeFilter::<2, 1>::new(10.0, 1e-3, Discretization::Zoh).unwrap();
+    let (mut p, mut worst, mut rig_gap) = (rig_plant(SVector::from([0.1, -0.1])), 0.0f64, 0.0f64);
+    run(&mut c, &mut p, &paper_rig(), 0.5, 1e-3, 1, 0.0, |_, _, _, _, c| {
+        let s = c.signals();
+        let (d1, d2) = (first.update(s.qmd), second.update(s.qmd));
+        worst = worst.max((d1 - s.qmd_d).amax()).max((d2 - s.qmd_dd).amax());
+        rig_gap = rig_gap.max((rig.update(s.qmd) - s.qmd_d).amax());
+    });
+    assert!(worst < 1e-12, "q̇md, q̈md differ from the configured filter's by {worst}");
+    assert!(rig_gap > 1e-3, "the rig's filter would give the same q̇md (gap {rig_gap})");
 }
