@@ -4,8 +4,8 @@
 //!
 //! For each joint and each [`Signal`] the envelope at a sample is the half range
 //! (max − min)/2 of the signal over the trailing [`ENVELOPE_WINDOW_S`]; its baseline is
-//! the median of the envelope over [`BASELINE_S`] (for a run shorter than twice its
-//! end, over [t_end/4, t_end/2]); the onset is the time from which the envelope stays
+//! the median of the envelope over [`BASELINE_S`] (for a run ending before 4 s, twice
+//! that window's end, over [t_end/4, t_end/2]); the onset is the time from which the envelope stays
 //! above [`GROWTH_FACTOR`] × baseline up to the divergence. The growth phase spans a
 //! factor [`PHASE_SPAN`] on either side of that threshold: from the last envelope
 //! at most baseline × [`GROWTH_FACTOR`] / [`PHASE_SPAN`] before the onset to the first
@@ -21,8 +21,9 @@ use fjr_plant::{RunLog, Sample};
 /// of an oscillation at 4 Hz or faster is its amplitude, without ripple.
 pub const ENVELOPE_WINDOW_S: f64 = 0.25;
 
-/// Where the baseline is taken \[s\]: after the trajectory's rise (76)–(77)
-/// (1 − e^{−2t³} > 0.86 from 1 s), before any divergence of the default experiment.
+/// Where the baseline is taken \[s\]: after most of the trajectory's rise (76)–(77)
+/// (1 − e^{−2t³} > 0.86 from 1 s). Runs ending before 4 s (the default experiment's
+/// AJTF and ANN) take it from [t_end/4, t_end/2] instead, during the rise.
 pub const BASELINE_S: [f64; 2] = [1.0, 2.0];
 
 /// An envelope this many times its baseline, for good, is growth: well above the
@@ -258,7 +259,7 @@ mod tests {
                 }
             })
             .collect();
-        let divergence = diverged.then(|| Divergence { t: end, cause: DivergenceCause::PositionBound { joint, value: 1e3 } });
+        let divergence = diverged.then_some(Divergence { t: end, cause: DivergenceCause::PositionBound { joint, value: 1e3 } });
         RunLog { controller: "test", period: T, samples, divergence, rms_window: [20.0, 50.0], rms: None }
     }
 
