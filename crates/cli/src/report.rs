@@ -317,7 +317,7 @@ pub fn markdown<const N: usize, const P: usize>(
     let notes = divergence_notes(runs);
     if !notes.is_empty() {
         let _ = writeln!(s, "\n## Divergence\n");
-        let _ = writeln!(s, "A run diverges when the controller's state or torque becomes non-finite, the plant cannot advance, or a position leaves ±{} rad. The search for the nearest converging settings tries, in order, the analytic derivative source (if the run used filtered ones), then the controller's fastest-loop gains scaled by 0.5, 0.25, 0.125 (DC-BD: its rotor damping Kdζ by 2, 4, 8), and stops at the first run that completes.\n", env.run.position_bound);
+        let _ = writeln!(s, "A run diverges when the controller's state or torque becomes non-finite, the plant cannot advance, or a position leaves ±{} rad. The search for the nearest converging settings tries, in order, if the run used filtered derivatives: the same filters with λ × 3, then the analytic derivative source; then the controller's fastest-loop gains scaled by 0.5, 0.25, 0.125 (DC-BD: its rotor damping Kdζ by 2, 4, 8), and stops at the first run that completes.\n", env.run.position_bound);
         for n in notes {
             let _ = writeln!(s, "- {n}");
         }

@@ -4,13 +4,15 @@
 //!
 //! The search, in this fixed order, stopping at the first run that does not diverge:
 //!
-//! 1. if the controller used filtered derivatives: the analytic ones, same gains;
-//! 2. then, keeping step 1's derivative source, the gains [`Kind::ADJUSTED`] names
+//! 1. if the controller used filtered derivatives: the same filters with a 3 × wider
+//!    bandwidth λ ([`FILTER_WIDENING`]; still filtered, as on the rig), then the
+//!    analytic derivatives, same gains;
+//! 2. then, keeping the analytic derivative source, the gains [`Kind::ADJUSTED`] names
 //!    scaled by [`Kind::FACTORS`] (0.5, 0.25, 0.125: the fastest loop of each
 //!    controller; for DC-BD 2, 4, 8 on the rotor damping Kdζ, where the evidence is
 //!    that less gain diverges sooner).
 //!
-//! At most four extra runs per controller; a run is "converging" when it completes
+//! At most five extra runs per controller; a run is "converging" when it completes
 //! its duration without a detected divergence.
 
 use anyhow::{bail, Result};
@@ -25,6 +27,12 @@ use nalgebra::SVector;
 
 use crate::controllers::{Kind, RobotContext};
 use crate::settings::{Config, Derivatives};
+
+/// The first candidate of the search for a run with filtered derivatives: λ × 3
+/// (30 rad/s for the rig's 10). Why 3: the NAC's divergence with the rig's filters is
+/// a ≈ 4 Hz mode that λ = 10 passes ≈ 66° late; λ = 30 converges
+/// (configs/nac-diagnosis/README.md).
+pub const FILTER_WIDENING: f64 = 3.0;
 
 /// Internal signals are logged every this many samples (10 ms at T = 1 ms).
 const PROBE_EVERY: usize = 10;
@@ -205,7 +213,8 @@ where
     R: RigidDynamics<N, P>,
 {
     let gains = K::gains(config, &env.nominal)?;
-    let mut outcome = run_once::<K, R, N, P, S>(&gains, derivatives_for::<K, R, N, P, S>(config, env), None, env, progress)?;
+    let derivatives = derivatives_for::<K, R, N, P, S>(config, env);
+    let mut outcome = run_once::<K, R, N, P, S>(&gains, derivatives, env.filter, None, env, progress)?;
     outcome.default_gains = K::gains(&Config::default(), &env.nominal).is_ok_and(|d| d == gains);
     Ok(outcome)
 }
@@ -226,23 +235,27 @@ where
     if searched.configured.converged() {
         return Ok(searched);
     }
+    // (gains, derivative source, filters, what changed)
     let mut candidates = Vec::new();
     let mut source = derivatives;
     let mut prefix = String::new();
     if derivatives == Some(Derivatives::Filtered) {
+        let wide = FilterSettings { lambda: env.filter.lambda * FILTER_WIDENING, ..env.filter };
+        let what = format!("derivative filters' λ × {FILTER_WIDENING} ({} rad/s)", wide.lambda);
+        candidates.push((gains.clone(), source, wide, what));
         source = Some(Derivatives::Analytic);
         prefix = "analytic derivatives instead of filtered".into();
-        candidates.push((gains, prefix.clone()));
+        candidates.push((gains.clone(), source, env.filter, prefix.clone()));
     }
     for f in K::FACTORS {
         let what = format!("{} × {f}", K::ADJUSTED);
         let change = if prefix.is_empty() { what } else { format!("{prefix}; {what}") };
-        candidates.push((K::adjust(&gains, f), change));
+        candidates.push((K::adjust(&gains, f), source, env.filter, change));
     }
     let per_run = samples_per_run(env);
-    for (g, change) in candidates {
+    for (g, source, filter, change) in candidates {
         progress.inc_length(per_run);
-        let mut outcome = run_once::<K, R, N, P, S>(&g, source, Some(change.clone()), env, progress)?;
+        let mut outcome = run_once::<K, R, N, P, S>(&g, source, filter, Some(change.clone()), env, progress)?;
         searched.tried.push(format!("{change}: {}", outcome.status()));
         if outcome.converged() {
             outcome.slug = format!("{}_nearest", K::SLUG);
@@ -257,6 +270,7 @@ where
 fn run_once<K, R, const N: usize, const P: usize, const S: usize>(
     gains: &K::Gains,
     derivatives: Option<Derivatives>,
+    filter: FilterSettings,
     change: Option<String>,
     env: &Env<N, P>,
     progress: &ProgressBar,
@@ -274,7 +288,7 @@ where
         flexible: env.nominal.flexible,
         period: env.simulator.period,
         derivatives: source,
-        filter: env.filter,
+        filter,
     };
     let controller = K::build(gains, setup)?;
     let mut recorder = Recorder::<K::Ctl, N> {
