@@ -120,11 +120,6 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
         Ok(Self { beta, flexible, robot: PhantomData })
     }
 
-    /// h = C(q, q̇) q̇ + Fvl q̇ + g(q) = Y(q, q̇, q̇, 0) β.
-    pub fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        R::regressor(q, qd, qd, &SVector::zeros()) * self.beta
-    }
-
     /// The link-side forward dynamics (1) at the measurement, differentiated once:
     /// the jet (q_l, q̇_l, q̈_l, q⃛_l) with
     ///

@@ -122,8 +122,8 @@ struct NacState<const N: usize, const S: usize, const L: usize> {
 struct NacCore<R, const N: usize, const P: usize, const S: usize, const L: usize, const X: usize> {
     gains: NacGains<N, S, L>,
     diag: DiagonalGains<N>,
-    v: SMatrix<f64, X, L>,
-    /// Vᵀ, stored so that Vᵀ x̄f is a sum of contiguous columns (not L strided dots).
+    /// Vᵀ (V itself is its transpose), stored so that Vᵀ x̄f is a sum of contiguous
+    /// columns (not L strided dots).
     vt: SMatrix<f64, L, X>,
     model: RobotModel<R, N, P>,
     period: f64,
@@ -258,7 +258,6 @@ where
             core: NacCore {
                 gains,
                 diag: DiagonalGains::of(&gains),
-                v,
                 vt: v.transpose(),
                 model: RobotModel::new(setup.beta, setup.flexible)?,
                 period: setup.period,
@@ -286,7 +285,7 @@ where
 
     /// The constant input weights V.
     pub fn input_weights(&self) -> SMatrix<f64, X, L> {
-        self.core.v
+        self.core.vt.transpose()
     }
 }
 
