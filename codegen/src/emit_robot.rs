@@ -65,19 +65,27 @@ struct Store {
     value: Expr,
 }
 
+/// What one emitted function costs.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FunctionStats {
+    /// The trait method's name.
+    pub name: &'static str,
+    /// Operations of its straight-line program.
+    pub operations: OpCount,
+    /// Length of its temporary array (slots live at once, 8 bytes each on the stack).
+    pub temporaries: u32,
+}
+
 /// A function body computing `stores` (zeros are skipped: outputs start at zero),
-/// with sin/cos of the joints it needs computed once up front.
-fn body(graph: &Graph, stores: &[Store], names: &Arguments, count: &mut OpCount) -> TokenStream {
+/// with sin/cos of the joints it needs computed once up front, and its cost.
+fn body(graph: &Graph, stores: &[Store], names: &Arguments, name: &'static str) -> (TokenStream, FunctionStats) {
     let live: Vec<&Store> = stores
         .iter()
         .filter(|s| graph.as_const(s.value) != Some(0.0))
         .collect();
     let outputs: Vec<Expr> = live.iter().map(|s| s.value).collect();
     let program = graph.schedule(&outputs);
-    let ops = program.operation_count();
-    count.adds += ops.adds;
-    count.muls += ops.muls;
-    count.negs += ops.negs;
+    let operations = program.operation_count();
     let mut atoms: Vec<Node> = graph
         .reachable(&outputs)
         .into_iter()
@@ -101,11 +109,12 @@ fn body(graph: &Graph, stores: &[Store], names: &Arguments, count: &mut OpCount)
             _ => unreachable!("atoms are sorted and unique per joint and kind"),
         }
     });
-    let (statements, values) = emit::slotted(&program, names);
+    let (statements, values, temporaries) = emit::slotted(&program, names);
     let assignments = live.iter().zip(values).flat_map(|(store, value)| {
         store.places.iter().map(move |p| quote!(#p = #value;)).collect::<Vec<_>>()
     });
-    quote!(#(#trig)* #statements #(#assignments)*)
+    let tokens = quote!(#(#trig)* #statements #(#assignments)*);
+    (tokens, FunctionStats { name, operations, temporaries })
 }
 
 /// The joint of a sin/cos atom.
@@ -212,8 +221,8 @@ pub struct ModuleInfo<'a> {
     pub description: &'a str,
 }
 
-/// The emitted module's source tokens and its total operation count.
-pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStream, OpCount) {
+/// The emitted module's source tokens and the cost of each function in it.
+pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStream, Vec<FunctionStats>) {
     let n = dynamics.dof;
     let p = dynamics.base.len();
     let s = dynamics.scaled_layout.len();
@@ -223,12 +232,12 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
         Literal::usize_unsuffixed(p),
         Literal::usize_unsuffixed(s),
     );
-    let mut count = OpCount::default();
     let plain = Arguments::plain();
     let jets = Arguments::jets();
 
+    // Only the jets a controller or the plant calls are emitted (Ṁ, M̈ and Ẏ, Ÿ);
+    // Φ's are the rows of Y's.
     let mass_jet = jet(&mut dynamics.graph, &dynamics.mass.clone());
-    let coriolis_jet = jet(&mut dynamics.graph, &dynamics.coriolis.clone());
     let regressor_jet = jet(&mut dynamics.graph, &dynamics.regressor.clone());
     let bias: Vec<Expr> = (0..n)
         .map(|i| {
@@ -239,31 +248,25 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
     let g = &dynamics.graph;
     let out = quote!(out);
 
-    let report = |name: &str, before: usize, count: &OpCount| {
-        if std::env::var_os("FJR_CODEGEN_VERBOSE").is_some() {
-            eprintln!("  {name:<22} {:>8} operations", count.total() - before);
-        }
-    };
-    let timed = |name: &str, stores: Vec<Store>, names: &Arguments, count: &mut OpCount| {
-        let before = count.total();
-        let tokens = body(g, &stores, names, count);
-        report(name, before, count);
+    let mut stats = Vec::new();
+    let mut emit = |name: &'static str, stores: Vec<Store>, names: &Arguments| {
+        let (tokens, cost) = body(g, &stores, names, name);
+        stats.push(cost);
         tokens
     };
-    let mass = timed("M", matrix_stores(&out, &dynamics.mass, true), &plain, &mut count);
-    let coriolis = timed("C", matrix_stores(&out, &dynamics.coriolis, false), &plain, &mut count);
-    let gravity = timed("g", vector_stores(&out, &dynamics.gravity), &plain, &mut count);
-    let inverse_dynamics = timed("tau", vector_stores(&out, &dynamics.inverse_dynamics), &plain, &mut count);
-    let coriolis_torque = timed("C qd", vector_stores(&out, &dynamics.coriolis_torque), &plain, &mut count);
-    let friction = timed("friction", vector_stores(&out, &dynamics.friction), &plain, &mut count);
+    let mass = emit("mass_matrix", matrix_stores(&out, &dynamics.mass, true), &plain);
+    let coriolis = emit("coriolis_matrix", matrix_stores(&out, &dynamics.coriolis, false), &plain);
+    let gravity = emit("gravity", vector_stores(&out, &dynamics.gravity), &plain);
+    let inverse_dynamics = emit("inverse_dynamics", vector_stores(&out, &dynamics.inverse_dynamics), &plain);
+    let coriolis_torque = emit("coriolis_torque", vector_stores(&out, &dynamics.coriolis_torque), &plain);
+    let friction = emit("friction", vector_stores(&out, &dynamics.friction), &plain);
     let mut mass_and_bias_stores = matrix_stores(&quote!(mass), &dynamics.mass, true);
     mass_and_bias_stores.extend(vector_stores(&quote!(bias), &bias));
-    let mass_and_bias = timed("M and bias", mass_and_bias_stores, &plain, &mut count);
-    let regressor = timed("Y", matrix_stores(&out, &dynamics.regressor, false), &plain, &mut count);
-    let scaled = timed("Phi", matrix_stores(&out, &dynamics.scaled, false), &plain, &mut count);
-    let mass_jet = timed("M jet", jet_stores(&mass_jet, true), &jets, &mut count);
-    let coriolis_jet = timed("C jet", jet_stores(&coriolis_jet, false), &jets, &mut count);
-    let regressor_jet = timed("Y jet", jet_stores(&regressor_jet, false), &jets, &mut count);
+    let mass_and_bias = emit("mass_matrix_and_bias", mass_and_bias_stores, &plain);
+    let regressor = emit("regressor", matrix_stores(&out, &dynamics.regressor, false), &plain);
+    let mass_jet = emit("mass_matrix_jet", jet_stores(&mass_jet, true), &jets);
+    let regressor_jet = emit("regressor_jet", jet_stores(&regressor_jet, false), &jets);
+    let total = stats.iter().map(|f| f.operations.total()).sum::<usize>();
 
     let robot = info.robot;
     let joint_names = &info.joint_names;
@@ -277,7 +280,7 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
         format!("Generated by `cargo xtask codegen` from `{}`: do not edit.", info.description),
         "Regenerate with `cargo xtask codegen`; `cargo xtask codegen --check` fails when this file is stale.".to_string(),
         String::new(),
-        format!("Rigid link dynamics of `{robot}`: n = {n} joints, P = {p} base parameters, S = {s} columns of Φ; {} emitted operations.", count.total()),
+        format!("Rigid link dynamics of `{robot}`: n = {n} joints, P = {p} base parameters, S = {s} columns of Φ; {total} emitted operations."),
     ];
     let struct_doc: Vec<String> = std::iter::once(format!("The `{robot}` robot. Base parameters β:"))
         .chain(std::iter::once(String::new()))
@@ -362,12 +365,6 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
                 Jet { value, d1, d2 }
             }
 
-            fn coriolis_matrix_jet(beta: &ParameterVector<#p_lit>, jq: &JointJet<#n_lit>) -> Jet<JointMatrix<#n_lit>> {
-                let (mut value, mut d1, mut d2) = (JointMatrix::zeros(), JointMatrix::zeros(), JointMatrix::zeros());
-                #coriolis_jet
-                Jet { value, d1, d2 }
-            }
-
             fn regressor_jet(jq: &JointJet<#n_lit>, jv: &SignalJet<#n_lit>, ja: &SignalJet<#n_lit>) -> Jet<SMatrix<f64, #n_lit, #p_lit>> {
                 let (mut value, mut d1, mut d2) = (SMatrix::zeros(), SMatrix::zeros(), SMatrix::zeros());
                 #regressor_jet
@@ -377,14 +374,7 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
 
         impl ScaledRegressor<#n_lit, #p_lit, #s_lit> for #ty {
             const THETA_LAYOUT: [(usize, usize); #s_lit] = [#(#layout),*];
-
-            fn scaled_regressor(q: &JointVector<#n_lit>, qd: &JointVector<#n_lit>, a: &JointVector<#n_lit>) -> SMatrix<f64, #n_lit, #s_lit> {
-                let mut out = SMatrix::zeros();
-                #scaled
-                out
-            }
-
         }
     };
-    (tokens, count)
+    (tokens, stats)
 }

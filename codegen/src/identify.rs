@@ -2,10 +2,10 @@
 //!
 //! The regressor of the full parameter vector π (10 standard inertial parameters per
 //! link, then one viscous friction coefficient per joint) has linearly dependent and
-//! zero columns. Stacking it at random states and factoring with QR and column
-//! pivoting (faer) splits the columns into an independent set I and a dependent set D
-//! with Y_D = Y_I K, so Y π = Y_I (π_I + K π_D): the base parameters are
-//! β = π_I + K π_D and the base regressor is Y_I (Gautier's numerical method).
+//! zero columns. Stacking it at random states and taking columns greedily in a
+//! preferred order (Gram–Schmidt) splits them into an independent set I and a
+//! dependent set D with Y_D = Y_I K, so Y π = Y_I (π_I + K π_D): the base parameters
+//! are β = π_I + K π_D and the base regressor is Y_I (Gautier's numerical method).
 //!
 //! A description may instead name its own parametrization θ = C π (the paper's rig,
 //! Table 1). It is accepted only if it is a valid base: every direction of π the
@@ -116,32 +116,79 @@ fn clean(x: f64) -> Option<f64> {
     (x.abs() > COEFFICIENT_EPSILON).then_some(x)
 }
 
+/// The coefficients of `x` in an orthonormal `basis` and what is left of it
+/// (Gram–Schmidt, twice for numerical orthogonality).
+fn project(basis: &[Vec<f64>], mut x: Vec<f64>) -> (Vec<f64>, Vec<f64>) {
+    let mut coefficients = vec![0.0; basis.len()];
+    for _ in 0..2 {
+        for (k, b) in basis.iter().enumerate() {
+            let along: f64 = b.iter().zip(&x).map(|(u, v)| u * v).sum();
+            coefficients[k] += along;
+            x.iter_mut().zip(b).for_each(|(v, u)| *v -= along * u);
+        }
+    }
+    (coefficients, x)
+}
+
+fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
 /// Base parameters of a regressor from stacked samples `stacked` (rows: samples × n,
 /// columns: the full parameter vector), with `names[c]` the name of column c.
 ///
-/// Each base parameter is named after its independent column, with the dependent
-/// columns it absorbs listed (e.g. `izz1 + 0.18·m2`) in [`BaseParameters::definitions`].
-pub fn base_parameters(stacked: &Mat<f64>, names: &[String]) -> BaseParameters {
-    let (order, rank, r) = pivoted_qr(stacked);
-    // Keep the independent columns in their original order for readable output.
-    let mut independent: Vec<(usize, usize)> =
-        order[..rank].iter().enumerate().map(|(k, &c)| (c, k)).collect();
-    independent.sort_unstable();
-    let mut definitions: Vec<Vec<(usize, f64)>> =
-        independent.iter().map(|&(c, _)| vec![(c, 1.0)]).collect();
-    for (k, &dep) in order.iter().enumerate().skip(rank) {
-        let column: Vec<f64> = (0..rank).map(|i| r[(i, k)]).collect();
-        let coefficients = back_substitute(&r, rank, &column);
-        for (b, &(_, pivot_pos)) in independent.iter().enumerate() {
-            if let Some(x) = clean(coefficients[pivot_pos]) {
-                definitions[b].push((dep, x));
+/// Columns are taken greedily in the order `preference` (every column once): a column
+/// is independent when what is left of it after projecting out the columns already
+/// taken exceeds the rank tolerance relative to the largest column. So the base is
+/// the earliest independent set in that order — deterministic, insensitive to
+/// round-off in the samples, and, with the shallowest links first, the one whose
+/// columns have the shortest way to travel in a recursive regressor. Each base
+/// parameter is named after its independent column, with the dependent columns it
+/// absorbs listed (e.g. `izz1 + 0.18·m2`) in [`BaseParameters::definitions`].
+///
+/// # Panics
+/// If `preference` does not list every column exactly once.
+pub fn base_parameters(stacked: &Mat<f64>, names: &[String], preference: &[usize]) -> BaseParameters {
+    let columns = stacked.ncols();
+    let mut sorted = preference.to_vec();
+    sorted.sort_unstable();
+    assert!(sorted.iter().copied().eq(0..columns), "the preference lists every column once");
+    let column = |c: usize| -> Vec<f64> { (0..stacked.nrows()).map(|i| stacked[(i, c)]).collect() };
+    let scale = (0..columns).map(|c| norm(&column(c))).fold(0.0, f64::max);
+    let mut basis: Vec<Vec<f64>> = Vec::new();
+    // independent[k]: its column and its coefficients in basis[..=k] (a column of R).
+    let mut independent: Vec<(usize, Vec<f64>)> = Vec::new();
+    let mut dependent: Vec<(usize, Vec<f64>)> = Vec::new();
+    for &c in preference {
+        let (mut coefficients, rest) = project(&basis, column(c));
+        let left = norm(&rest);
+        if scale > 0.0 && left > RANK_TOLERANCE * scale {
+            coefficients.push(left);
+            basis.push(rest.iter().map(|v| v / left).collect());
+            independent.push((c, coefficients));
+        } else {
+            dependent.push((c, coefficients));
+        }
+    }
+    // A dependent column in the independent ones: solve R x = its coefficients.
+    let r = Mat::from_fn(independent.len(), independent.len(), |i, k| {
+        independent[k].1.get(i).copied().unwrap_or(0.0)
+    });
+    let mut order: Vec<usize> = (0..independent.len()).collect();
+    order.sort_unstable_by_key(|&k| independent[k].0);
+    let mut definitions: Vec<Vec<(usize, f64)>> = order.iter().map(|&k| vec![(independent[k].0, 1.0)]).collect();
+    for (d, coefficients) in &dependent {
+        let x = back_substitute(&r, coefficients.len(), coefficients);
+        for (b, &k) in order.iter().enumerate() {
+            if let Some(x) = x.get(k).copied().and_then(clean) {
+                definitions[b].push((*d, x));
             }
         }
     }
     BaseParameters {
-        names: independent.iter().map(|&(c, _)| names[c].clone()).collect(),
+        names: order.iter().map(|&k| names[independent[k].0].clone()).collect(),
         definitions,
-        regressor_columns: independent.iter().map(|&(c, _)| vec![(c, 1.0)]).collect(),
+        regressor_columns: order.iter().map(|&k| vec![(independent[k].0, 1.0)]).collect(),
     }
 }
 

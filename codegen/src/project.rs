@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use quote::{format_ident, quote};
 
 use crate::derive::{self, DeriveError};
-use crate::emit_robot::{self, ModuleInfo};
+use crate::emit_robot::{self, FunctionStats, ModuleInfo};
 
 /// Why generation failed.
 #[derive(Debug, thiserror::Error)]
@@ -50,8 +50,20 @@ pub struct GeneratedModule {
     pub base_parameters: usize,
     /// Number of columns of Φ.
     pub scaled_columns: usize,
+    /// The cost of each emitted function.
+    pub functions: Vec<FunctionStats>,
+}
+
+impl GeneratedModule {
     /// Total emitted operations (adds, muls, negs) over every function.
-    pub operation_count: usize,
+    pub fn operation_count(&self) -> usize {
+        self.functions.iter().map(|f| f.operations.total()).sum()
+    }
+
+    /// Lines of the module's source.
+    pub fn lines(&self) -> usize {
+        self.source.lines().count()
+    }
 }
 
 /// Where generated modules live, relative to the workspace root.
@@ -122,7 +134,7 @@ pub fn generate_file(root: &Path, path: &Path) -> Result<GeneratedModule, Genera
         full_parameter_names: &names,
         description: &shown,
     };
-    let (tokens, count) = emit_robot::robot_module(&info, &mut dynamics);
+    let (tokens, functions) = emit_robot::robot_module(&info, &mut dynamics);
     Ok(GeneratedModule {
         module: emit_robot::module_name(&model.name),
         type_name: emit_robot::type_name(&model.name),
@@ -130,7 +142,7 @@ pub fn generate_file(root: &Path, path: &Path) -> Result<GeneratedModule, Genera
         dof: dynamics.dof,
         base_parameters: dynamics.base.len(),
         scaled_columns: dynamics.scaled_layout.len(),
-        operation_count: count.total(),
+        functions,
     })
 }
 

@@ -16,7 +16,8 @@ pub struct CodegenArgs {
     /// Generate only this description (default: every `robots/*.toml`).
     #[arg(long)]
     robot: Option<PathBuf>,
-    /// With `--robot`: write the module here instead of `crates/robots/src/generated/`.
+    /// With `--robot`: write the module to this file, or into this directory as
+    /// `<module>.rs`, instead of `crates/robots/src/generated/`.
     #[arg(long, requires = "robot")]
     out: Option<PathBuf>,
 }
@@ -38,6 +39,7 @@ pub fn run(args: &CodegenArgs) -> Result<()> {
             .with_context(|| format!("generating {}", robot.display()))?;
         print_stats(&module, started.elapsed());
         let out = match &args.out {
+            Some(out) if out.is_dir() => out.join(format!("{}.rs", module.module)),
             Some(out) => out.clone(),
             None => root.join(GENERATED_DIR).join(format!("{}.rs", module.module)),
         };
@@ -65,16 +67,22 @@ pub fn run(args: &CodegenArgs) -> Result<()> {
     Ok(())
 }
 
+/// One line per robot (time, operations, lines), then one per emitted function
+/// (operations and the length of its temporary array).
 fn print_stats(module: &fjr_codegen::project::GeneratedModule, elapsed: std::time::Duration) {
     eprintln!(
-        "{:<16} {:>8.2} s  {:>8} operations  (n = {}, P = {}, Φ columns = {})",
+        "{:<16} {:>6.2} s  {:>7} operations  {:>6} lines  (n = {}, P = {}, Φ columns = {})",
         module.module,
         elapsed.as_secs_f64(),
-        module.operation_count,
+        module.operation_count(),
+        module.lines(),
         module.dof,
         module.base_parameters,
         module.scaled_columns,
     );
+    for f in &module.functions {
+        eprintln!("    {:<22} {:>7} operations  {:>5} temporaries", f.name, f.operations.total(), f.temporaries);
+    }
 }
 
 /// Writes `contents` to `path` unless it is already there; in check mode, fails instead

@@ -40,7 +40,7 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     }
     run_checked(tests, "the verification suite")?;
     let mut summary = cargo();
-    summary.args(["run", "--profile", "test", "-p", "fjr-verification", "--features", "all-robots", "--bin", "verify_summary"]);
+    summary.args(["run", "--profile", "test", "-p", "fjr-verification", "--bin", "verify_summary"]);
     if !args.full {
         summary.args(["--", "--quick"]);
     }

@@ -1,17 +1,21 @@
 //! Derivations: a robot description → the symbolic rigid link dynamics.
 //!
-//! 1. Symbolic Newton–Euler with the 10 standard parameters per link as symbols
-//!    gives τ = M(q) a + g(q) ([`newton_euler`]); C(q, q̇) follows from M by
-//!    Christoffel symbols ([`christoffel`]).
-//! 2. The full regressor of the Slotine–Li form M a + C v + g is the derivative of
-//!    that expression in each standard parameter.
-//! 3. Base parameters β come from numeric samples of it ([`crate::identify`]), or from
-//!    the description's own named parametrization, checked to be a valid base.
-//!    Viscous friction adds one base parameter per joint, after the inertial ones.
-//! 4. M, C, g are re-expressed in β as symbols, and the K⁻¹-scaled row-split Φ of
-//!    SPEC §2 is laid out from the rows each base parameter appears in.
+//! Every output comes from a recursion over the links whose intermediates are graph
+//! nodes built once; only small outputs (M, g) are put in polynomial normal form.
+//!
+//! 1. The Slotine–Li recursion with the Christoffel-consistent Coriolis split
+//!    ([`slotine_li`]) and the 10 standard parameters per link as symbols gives
+//!    τ = M(q) a + C(q, q̇) v + g(q); being linear in the parameters, its derivative in
+//!    each is a column of the full regressor.
+//! 2. Base parameters β come from numeric samples of it ([`crate::identify`]), or from
+//!    the description's own named parametrization, checked to be a valid base; the
+//!    base regressor is a linear combination of full columns. Viscous friction adds one
+//!    base parameter per joint, after the inertial ones.
+//! 3. With the standard parameters realizing β: M = ∂τ/∂a of Newton–Euler at rest
+//!    ([`newton_euler`]), C's columns ∂(C v)/∂v_j of the Slotine–Li recursion, g, τ and
+//!    C q̇ from Newton–Euler, and the K⁻¹-scaled row-split Φ of the paper's eq (41) laid
+//!    out from the rows each base parameter appears in.
 
-mod christoffel;
 mod newton_euler;
 mod vector;
 
@@ -132,38 +136,27 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
     let n = model.dof();
     let mut g = Graph::new();
 
-    // τ = M a + g with standard parameters as symbols; then the Slotine–Li form.
-    let at_rest_motion = newton_euler::Motion {
-        velocity: None,
-        acceleration: (0..n).map(|j| g.signal(Family::A, 0, j as u16)).collect(),
+    // τ = M a + C v + g with the standard parameters as symbols, by the Slotine–Li
+    // recursion; it is linear in them, so the full regressor's columns are its
+    // derivatives in each parameter (transported body regressors, never expanded).
+    let symbols = |g: &mut Graph, family: Family| -> Vec<Expr> {
+        (0..n).map(|j| g.signal(family, 0, j as u16)).collect()
     };
-    let tau = newton_euler::torques(&mut g, model, &at_rest_motion, newton_euler::standard_parameter);
-    let mass_full: Vec<Vec<Expr>> = tau
-        .iter()
-        .map(|&t| (0..n).map(|j| g.diff(t, Var::signal(Family::A, 0, j as u16))).collect())
-        .collect();
+    let qd: Vec<Expr> = (0..n).map(|j| g.qd(j as u16)).collect();
+    let v = symbols(&mut g, Family::V);
+    let a = symbols(&mut g, Family::A);
+    let general = newton_euler::Motion {
+        velocity: Some(qd.clone()),
+        reference_velocity: Some(v.clone()),
+        acceleration: Some(a.clone()),
+        gravity: true,
+    };
+    let general_torque = newton_euler::torques(&mut g, model, &general, newton_euler::standard_parameter);
     let zero = g.constant(0.0);
-    let at_rest: FxHashMap<Var, Expr> = (0..n)
-        .map(|j| (Var::signal(Family::A, 0, j as u16), zero))
-        .collect();
-    let gravity_full = g.substitute_many(&tau, &at_rest);
-    let coriolis_full = christoffel::coriolis_matrix(&mut g, &mass_full);
-    let slotine_li: Vec<Expr> = (0..n)
-        .map(|i| {
-            let mut terms = vec![gravity_full[i]];
-            for j in 0..n {
-                let a = g.signal(Family::A, 0, j as u16);
-                let v = g.signal(Family::V, 0, j as u16);
-                terms.push(g.mul(mass_full[i][j], a));
-                terms.push(g.mul(coriolis_full[i][j], v));
-            }
-            g.sum(terms)
-        })
-        .collect();
     let inertial_columns = 10 * n;
     let mut full: Vec<Vec<Expr>> = vec![Vec::with_capacity(inertial_columns); n];
     for c in 0..inertial_columns {
-        let column = g.diff_many(&slotine_li, Var::Param(c as u32));
+        let column = g.diff_many(&general_torque, Var::Param(c as u32));
         for (row, e) in full.iter_mut().zip(column) {
             row.push(e);
         }
@@ -173,7 +166,9 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
     let stacked = stacked_samples(&g, &full, n);
     let names = full_parameter_names(model);
     let inertial_base = match &model.inertial_data {
-        InertialData::PerLink => identify::base_parameters(&stacked, &names[..inertial_columns]),
+        InertialData::PerLink => {
+            identify::base_parameters(&stacked, &names[..inertial_columns], &column_preference(model))
+        }
         InertialData::Lumped(lumped) => {
             let lumped_names: Vec<String> = lumped.iter().map(|p| p.name.clone()).collect();
             let definitions: Vec<Vec<(usize, f64)>> = lumped
@@ -233,30 +228,10 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
         })
         .collect();
 
-    let regressor = simplify_matrix(&mut g, &regressor);
 
-    // M, C, g, friction in β (Param(b) = β_b).
+    // M, C, g, τ, C q̇ by the recursions on the standard parameters π = G β that
+    // realize β (Y_full G = Y_base), so that every intermediate stays a shared node.
     let beta: Vec<Expr> = (0..p).map(|b| g.param(b as u32)).collect();
-    let rigid: Vec<Expr> = (0..n)
-        .map(|i| g.dot(beta[..inertial_count].iter().copied(), regressor[i][..inertial_count].iter().copied()))
-        .collect();
-    let linear_in = |g: &mut Graph, family: Family| -> Vec<Vec<Expr>> {
-        rigid
-            .iter()
-            .map(|&t| (0..n).map(|j| g.diff(t, Var::signal(family, 0, j as u16))).collect())
-            .collect()
-    };
-    let mass = linear_in(&mut g, Family::A);
-    let mass = simplify_matrix(&mut g, &mass);
-    let coriolis = linear_in(&mut g, Family::V);
-    let coriolis = simplify_matrix(&mut g, &coriolis);
-    let mut no_arguments = at_rest.clone();
-    no_arguments.extend((0..n).map(|j| (Var::signal(Family::V, 0, j as u16), zero)));
-    let gravity = g.substitute_many(&rigid, &no_arguments);
-    let gravity = g.simplify_many(&gravity);
-    // τ = M q̈ + C q̇ + g and C q̇ by Newton–Euler with velocities, on the standard
-    // parameters π = G β that realize β (Y_full G = Y_base): far cheaper than the
-    // expanded forms, since the recursion keeps its nesting.
     let realization: Vec<Vec<(usize, f64)>> = {
         let mut columns = vec![Vec::new(); inertial_columns];
         for (b, combination) in base.regressor_columns[..inertial_count].iter().enumerate() {
@@ -277,20 +252,31 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
             .collect();
         g.sum(terms)
     };
-    let qd: Vec<Expr> = (0..n).map(|j| g.qd(j as u16)).collect();
     let qdd: Vec<Expr> = (0..n).map(|j| g.qdd(j as u16)).collect();
-    let zeros = vec![zero; n];
-    let moving = newton_euler::Motion { velocity: Some(qd.clone()), acceleration: qdd };
-    let inverse_dynamics = newton_euler::torques(&mut g, model, &moving, &mut realized);
-    let coasting = newton_euler::Motion { velocity: Some(qd), acceleration: zeros.clone() };
-    let velocity_and_gravity = newton_euler::torques(&mut g, model, &coasting, &mut realized);
-    let resting = newton_euler::Motion { velocity: None, acceleration: zeros };
-    let realized_gravity = newton_euler::torques(&mut g, model, &resting, &mut realized);
-    let coriolis_torque: Vec<Expr> = velocity_and_gravity
-        .iter()
-        .zip(&realized_gravity)
-        .map(|(&t, &gr)| g.sub(t, gr))
-        .collect();
+    let mut pass = |g: &mut Graph, velocity: Option<&[Expr]>, reference: Option<&[Expr]>, acceleration: Option<&[Expr]>, gravity: bool| {
+        let motion = newton_euler::Motion {
+            velocity: velocity.map(<[Expr]>::to_vec),
+            reference_velocity: reference.map(<[Expr]>::to_vec),
+            acceleration: acceleration.map(<[Expr]>::to_vec),
+            gravity,
+        };
+        newton_euler::torques(g, model, &motion, &mut realized)
+    };
+    let transpose = |columns: Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
+        (0..n).map(|i| columns.iter().map(|c| c[i]).collect()).collect()
+    };
+    // M's columns ∂(M a)/∂a_j; small enough for the polynomial normal form.
+    let mass_times_a = pass(&mut g, None, None, Some(&a), false);
+    let mass_columns = (0..n).map(|j| g.diff_many(&mass_times_a, Var::signal(Family::A, 0, j as u16))).collect();
+    let mass = simplify_matrix(&mut g, &transpose(mass_columns));
+    // C's columns ∂(C v)/∂v_j.
+    let coriolis_times_v = pass(&mut g, Some(&qd), Some(&v), None, false);
+    let coriolis_columns = (0..n).map(|j| g.diff_many(&coriolis_times_v, Var::signal(Family::V, 0, j as u16))).collect();
+    let coriolis = transpose(coriolis_columns);
+    let inverse_dynamics = pass(&mut g, Some(&qd), Some(&qd), Some(&qdd), true);
+    let coriolis_torque = pass(&mut g, Some(&qd), Some(&qd), None, false);
+    let gravity = pass(&mut g, None, None, None, true);
+    let gravity = g.simplify_many(&gravity);
     let friction: Vec<Expr> = (0..n)
         .map(|i| {
             let qd = g.qd(i as u16);
@@ -317,7 +303,6 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
                 .collect()
         })
         .collect();
-    let scaled = simplify_matrix(&mut g, &scaled);
 
     Ok(Dynamics {
         graph: g,
@@ -334,6 +319,25 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
         scaled_layout,
         scaled,
     })
+}
+
+/// The order in which identification prefers full columns as base columns: links by
+/// depth in the tree (a base column of a shallow link is transported over fewer
+/// joints), and within a link the rotational inertia first, then the first moment,
+/// then the mass (a pure moment is the cheapest to transport).
+fn column_preference(model: &RobotModel) -> Vec<usize> {
+    let mut depth = vec![0usize; model.dof()];
+    for (i, joint) in model.joints.iter().enumerate() {
+        depth[i] = joint.parent.map_or(0, |p| depth[p] + 1);
+    }
+    let kind = |k: usize| match k {
+        0 => 2,
+        1..=3 => 1,
+        _ => 0,
+    };
+    let mut columns: Vec<usize> = (0..10 * model.dof()).collect();
+    columns.sort_by_key(|&c| (depth[c / 10], c / 10, kind(c % 10), c % 10));
+    columns
 }
 
 /// Every entry of a matrix simplified together (polynomial normal form, never worse).

@@ -1,15 +1,11 @@
-//! Symbolic recursive Newton–Euler with the standard inertial parameters as symbols.
-//!
-//! At rest (q̇ = 0) the recursion has no velocity terms, and one pass with the joint
-//! accelerations as symbols `a` and gravity as a base acceleration gives
-//! τ = M(q) a + g(q): M is its derivative in `a` and g its value at `a = 0`. The
-//! Coriolis matrix comes from M through the Christoffel symbols (see `christoffel`).
-//! The full pass with velocities gives the cheapest τ and C q̇ for emission.
+//! The symbolic recursive Newton–Euler algorithm in its Slotine–Li form, the one
+//! recursion every output of the generator comes from: τ = M(q) a + C(q, q̇) v + g(q)
+//! with any of q̇, v, a and gravity switched off. Its derivatives give the rest: in
+//! each standard parameter the regressor's columns, in a_j the columns of M, in v_j
+//! those of C.
 //!
 //! Link quantities are in the link's own frame (Luh–Walker–Paul / Craig, ch. 6), with
-//! h = m·c and I about the frame origin; inward F_i = f_i + Σ R_c F_c,
-//! N_i = n_i + Σ (R_c N_c + r_c × R_c F_c); τ_i = s_i · N_i (revolute) or s_i · F_i
-//! (prismatic).
+//! h = m·c and Ī about the frame origin.
 
 use fjr_description::{JointKind, RobotModel};
 
@@ -23,7 +19,7 @@ pub fn standard_parameter(g: &mut Graph, joint: usize, k: usize) -> Expr {
 
 /// Pose of joint `i`'s frame in its parent's: rotation Rᵢ(q) (child → parent) and the
 /// origin rᵢ(q), with sin/cos of q_i as atoms.
-fn joint_pose(g: &mut Graph, model: &RobotModel, i: usize) -> (Mat3, Vec3) {
+pub(super) fn joint_pose(g: &mut Graph, model: &RobotModel, i: usize) -> (Mat3, Vec3) {
     let joint = &model.joints[i];
     let origin = joint.origin.rotation.map(|row| row.map(snap));
     let k = joint.axis.map(snap);
@@ -67,23 +63,43 @@ fn joint_pose(g: &mut Graph, model: &RobotModel, i: usize) -> (Mat3, Vec3) {
     (rotation, translation)
 }
 
-/// The joint motion a Newton–Euler pass runs with.
+/// The joint motion a pass runs with; `None` is an identically zero signal.
 pub struct Motion {
-    /// Joint velocities, or `None` for a pass at rest (no velocity terms at all).
+    /// The link velocities' joint rates q̇.
     pub velocity: Option<Vec<Expr>>,
-    /// Joint accelerations.
-    pub acceleration: Vec<Expr>,
+    /// The Slotine–Li velocity argument v (pass the same expressions as `velocity`
+    /// for the ordinary Newton–Euler recursion).
+    pub reference_velocity: Option<Vec<Expr>>,
+    /// The acceleration argument a.
+    pub acceleration: Option<Vec<Expr>>,
+    /// Whether gravity acts (as an upward acceleration of the base).
+    pub gravity: bool,
 }
 
-/// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) for the robot and the given motion, with the
-/// standard parameter k (of 10) of link i given by `parameter(g, i, k)` — symbols for
-/// the derivation, or a realization of the base parameters for emission.
+/// τ = M(q) a + C(q, q̇) v + g(q) for the given motion, with C the Christoffel matrix
+/// (Ṁ − 2C skew-symmetric, C(q, x) y = C(q, y) x), and standard parameter k (of 10) of
+/// link i given by `parameter(g, i, k)` — symbols for the regressor, or a
+/// realization of the base parameters for emission.
 ///
-/// Outward (frame i, parent p, Eᵢ = Rᵢᵀ): ωᵢ = Eᵢ ω_p + sᵢ q̇ᵢ; αᵢ = Eᵢ α_p + sᵢ q̈ᵢ +
-/// (Eᵢ ω_p) × sᵢ q̇ᵢ; aᵢ = Eᵢ (a_p + α_p × rᵢ + ω_p × (ω_p × rᵢ)) (revolute), and for a
-/// prismatic joint ωᵢ = Eᵢ ω_p, αᵢ = Eᵢ α_p, aᵢ gains sᵢ q̈ᵢ + 2 ωᵢ × sᵢ q̇ᵢ.
-/// Link wrench about the origin: fᵢ = m aᵢ + αᵢ × h + ωᵢ × (ωᵢ × h),
-/// nᵢ = I αᵢ + ωᵢ × (I ωᵢ) + h × aᵢ.
+/// This is the Slotine–Li recursion with the Christoffel-consistent split of each
+/// body's Coriolis wrench (Echeandia & Wensing 2021), written with classical
+/// accelerations so that no linear velocity is ever needed. Outward (frame i, parent
+/// p, E = Rᵢᵀ, joint axis k, ω from q̇, w from v):
+///
+/// - revolute: ωᵢ = E ω_p + k q̇ᵢ, wᵢ = E w_p + k vᵢ, αᵢ = E α_p + k aᵢ + (E ω_p) × k vᵢ;
+/// - prismatic: ωᵢ = E ω_p, wᵢ = E w_p, αᵢ = E α_p, and zᵢ gains
+///   k aᵢ + ωᵢ × k vᵢ + wᵢ × k q̇ᵢ;
+/// - zᵢ = E (z_p + α_p × rᵢ + w_p × (ω_p × rᵢ)), z₀ = −gravity (with v = q̇, z is the
+///   classical acceleration of the frame origin).
+///
+/// Body wrench about the origin: fᵢ = m z + α × h + w × (ω × h),
+/// nᵢ = Ī α + ½ (ω × Ī w + w × Ī ω − Ī (ω × w)) + h × z. With v = q̇ these are the
+/// classical Newton–Euler f = m a + α × h + ω × (ω × h), n = Ī α + ω × Ī ω + h × a.
+/// Inward: F_p += Rᵢ Fᵢ, N_p += Rᵢ Nᵢ + rᵢ × Rᵢ Fᵢ; τᵢ = k · Nᵢ (revolute) or k · Fᵢ.
+///
+/// Every intermediate is a graph node built once, and rotations are applied as
+/// nested matrix–vector products, never multiplied together, so no product of
+/// sines and cosines of different joints is ever expanded.
 pub fn torques(
     g: &mut Graph,
     model: &RobotModel,
@@ -98,77 +114,93 @@ pub fn torques(
         .iter()
         .map(|j| vector::constant_vector(g, j.axis.map(snap)))
         .collect();
-    let base_acceleration = vector::constant_vector(g, model.gravity.map(|x| -x));
+    let base_acceleration = if motion.gravity {
+        vector::constant_vector(g, model.gravity.map(|x| -x))
+    } else {
+        [zero; 3]
+    };
+    let rate = |g: &mut Graph, signal: &Option<Vec<Expr>>, i: usize| -> Option<Vec3> {
+        signal.as_ref().map(|s| vector::scale(g, s[i], &axes[i]))
+    };
 
-    // Outward: velocities and accelerations of each frame, in its own coordinates.
+    // Outward: ω, w, α and z of each frame, in its own coordinates.
     let mut omega: Vec<Vec3> = Vec::with_capacity(n);
+    let mut reference: Vec<Vec3> = Vec::with_capacity(n);
     let mut alpha: Vec<Vec3> = Vec::with_capacity(n);
     let mut acc: Vec<Vec3> = Vec::with_capacity(n);
     for (i, joint) in model.joints.iter().enumerate() {
         let (rotation, origin) = &poses[i];
-        let (omega_p, alpha_p, acc_p) = match joint.parent {
-            Some(p) => (omega[p], alpha[p], acc[p]),
-            None => ([zero; 3], [zero; 3], base_acceleration),
+        let (omega_p, w_p, alpha_p, acc_p) = match joint.parent {
+            Some(p) => (omega[p], reference[p], alpha[p], acc[p]),
+            None => ([zero; 3], [zero; 3], [zero; 3], base_acceleration),
         };
         let lever = vector::cross(g, &alpha_p, origin);
-        let mut acc_at_origin = vector::add(g, &acc_p, &lever);
-        if motion.velocity.is_some() {
-            let w_r = vector::cross(g, &omega_p, origin);
-            let centripetal = vector::cross(g, &omega_p, &w_r);
-            acc_at_origin = vector::add(g, &acc_at_origin, &centripetal);
-        }
+        let w_r = vector::cross(g, &omega_p, origin);
+        let centripetal = vector::cross(g, &w_p, &w_r);
+        let at_origin = vector::add(g, &acc_p, &lever);
+        let at_origin = vector::add(g, &at_origin, &centripetal);
         let mut omega_i = vector::mat_t_vec(g, rotation, &omega_p);
+        let mut w_i = vector::mat_t_vec(g, rotation, &w_p);
         let mut alpha_i = vector::mat_t_vec(g, rotation, &alpha_p);
-        let mut acc_i = vector::mat_t_vec(g, rotation, &acc_at_origin);
-        let joint_acceleration = vector::scale(g, motion.acceleration[i], &axes[i]);
-        let joint_velocity = motion.velocity.as_ref().map(|v| vector::scale(g, v[i], &axes[i]));
+        let mut acc_i = vector::mat_t_vec(g, rotation, &at_origin);
+        let joint_velocity = rate(g, &motion.velocity, i);
+        let joint_reference = rate(g, &motion.reference_velocity, i);
+        let joint_acceleration = rate(g, &motion.acceleration, i);
+        let add = |g: &mut Graph, x: &mut Vec3, y: Option<Vec3>| {
+            if let Some(y) = y {
+                *x = vector::add(g, x, &y);
+            }
+        };
         match joint.kind {
             JointKind::Revolute => {
-                alpha_i = vector::add(g, &alpha_i, &joint_acceleration);
-                if let Some(w) = &joint_velocity {
-                    let coupling = vector::cross(g, &omega_i, w);
-                    alpha_i = vector::add(g, &alpha_i, &coupling);
-                    omega_i = vector::add(g, &omega_i, w);
-                }
+                add(g, &mut alpha_i, joint_acceleration);
+                let coupling = joint_reference.map(|kv| vector::cross(g, &omega_i, &kv));
+                add(g, &mut alpha_i, coupling);
+                add(g, &mut omega_i, joint_velocity);
+                add(g, &mut w_i, joint_reference);
             }
             JointKind::Prismatic => {
-                acc_i = vector::add(g, &acc_i, &joint_acceleration);
-                if let Some(w) = &joint_velocity {
-                    let coriolis = vector::cross(g, &omega_i, w);
-                    let two = g.constant(2.0);
-                    let coriolis = vector::scale(g, two, &coriolis);
-                    acc_i = vector::add(g, &acc_i, &coriolis);
-                }
+                add(g, &mut acc_i, joint_acceleration);
+                let coupling = joint_reference.map(|kv| vector::cross(g, &omega_i, &kv));
+                add(g, &mut acc_i, coupling);
+                let transport = joint_velocity.map(|kq| vector::cross(g, &w_i, &kq));
+                add(g, &mut acc_i, transport);
             }
         }
         omega.push(omega_i);
+        reference.push(w_i);
         alpha.push(alpha_i);
         acc.push(acc_i);
     }
 
     // Link wrenches about each frame origin.
+    let half = g.constant(0.5);
     let mut force: Vec<Vec3> = Vec::with_capacity(n);
     let mut moment: Vec<Vec3> = Vec::with_capacity(n);
     for i in 0..n {
         let p: [Expr; 10] = std::array::from_fn(|k| parameter(g, i, k));
         let (m, h) = (p[0], [p[1], p[2], p[3]]);
         let inertia: Mat3 = [[p[4], p[5], p[6]], [p[5], p[7], p[8]], [p[6], p[8], p[9]]];
+        let (w, v) = (&omega[i], &reference[i]);
         let linear = vector::scale(g, m, &acc[i]);
         let transport = vector::cross(g, &alpha[i], &h);
-        let mut f = vector::add(g, &linear, &transport);
+        let w_h = vector::cross(g, w, &h);
+        let centrifugal = vector::cross(g, v, &w_h);
+        let f = vector::add(g, &linear, &transport);
+        force.push(vector::add(g, &f, &centrifugal));
         let angular = vector::mat_vec(g, &inertia, &alpha[i]);
         let offset = vector::cross(g, &h, &acc[i]);
-        let mut nm = vector::add(g, &angular, &offset);
-        if motion.velocity.is_some() {
-            let w_h = vector::cross(g, &omega[i], &h);
-            let centrifugal = vector::cross(g, &omega[i], &w_h);
-            f = vector::add(g, &f, &centrifugal);
-            let i_w = vector::mat_vec(g, &inertia, &omega[i]);
-            let gyroscopic = vector::cross(g, &omega[i], &i_w);
-            nm = vector::add(g, &nm, &gyroscopic);
-        }
-        force.push(f);
-        moment.push(nm);
+        let i_v = vector::mat_vec(g, &inertia, v);
+        let i_w = vector::mat_vec(g, &inertia, w);
+        let w_v = vector::cross(g, w, v);
+        let i_wv = vector::mat_vec(g, &inertia, &w_v);
+        let first = vector::cross(g, w, &i_v);
+        let second = vector::cross(g, v, &i_w);
+        let sum = vector::add(g, &first, &second);
+        let sum = vector::sub(g, &sum, &i_wv);
+        let gyroscopic = vector::scale(g, half, &sum);
+        let nm = vector::add(g, &angular, &offset);
+        moment.push(vector::add(g, &nm, &gyroscopic));
     }
 
     // Inward: accumulate children (children always come after their parent).

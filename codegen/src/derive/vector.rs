@@ -60,3 +60,8 @@ pub fn mat_vec(g: &mut Graph, m: &Mat3, v: &Vec3) -> Vec3 {
 pub fn mat_t_vec(g: &mut Graph, m: &Mat3, v: &Vec3) -> Vec3 {
     [0, 1, 2].map(|i| g.dot((0..3).map(|r| m[r][i]), v.iter().copied()))
 }
+
+/// a − b.
+pub fn sub(g: &mut Graph, a: &Vec3, b: &Vec3) -> Vec3 {
+    [0, 1, 2].map(|i| g.sub(a[i], b[i]))
+}

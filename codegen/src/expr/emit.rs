@@ -246,9 +246,10 @@ fn allocate_slots(program: &Program) -> (Vec<u32>, u32) {
     (slot, slots)
 }
 
-/// The statements computing `program` with temporaries in reused array slots, and the
-/// value of each output as an expression valid after them.
-pub fn slotted<N: Naming + ?Sized>(program: &Program, naming: &N) -> (TokenStream, Vec<TokenStream>) {
+/// The statements computing `program` with temporaries in reused array slots, the
+/// value of each output as an expression valid after them, and the number of slots
+/// (the length of the temporary array, i.e. the function's stack cost in `f64`s).
+pub fn slotted<N: Naming + ?Sized>(program: &Program, naming: &N) -> (TokenStream, Vec<TokenStream>, u32) {
     let (slot, count) = allocate_slots(program);
     let slots = Slots { inner: naming, slot };
     let declaration = if count == 0 {
@@ -263,5 +264,5 @@ pub fn slotted<N: Naming + ?Sized>(program: &Program, naming: &N) -> (TokenStrea
         quote!(#target = #value;)
     });
     let outputs = program.outputs.iter().map(|&op| operand(op, &slots)).collect();
-    (quote!(#declaration #(#assignments)*), outputs)
+    (quote!(#declaration #(#assignments)*), outputs, count)
 }

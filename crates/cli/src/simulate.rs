@@ -91,12 +91,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         };
     }
     fjr_robots::for_each_robot!(dispatch);
-    if ROBOTS.contains(&args.robot.as_str()) {
-        bail!(
-            "robot \"{}\" is generated but not compiled into this fjr: build it with `--features all-robots`",
-            args.robot
-        )
-    }
     bail!("unknown robot \"{}\": the generated robots are {}", args.robot, ROBOTS.join(", "))
 }
 

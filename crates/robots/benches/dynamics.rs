@@ -1,12 +1,14 @@
 //! Generated dynamics beside the reference implementation on the same states:
-//! the rig's M + C + g; a 6-DOF arm's τ = M q̈ + C q̇ + g, M, C, Y and the Φ jet;
-//! for both, the forward-dynamics pass (M and C q̇ + g + Fvl q̇ together).
+//! the rig's M + C + g; for the UR5 and the iiwa 14, τ = M q̈ + C q̇ + g, M, C, g, Y
+//! and the M and Φ jets; for all, the forward-dynamics pass (M and C q̇ + g + Fvl q̇
+//! together). Pinocchio's timings on the same URDFs are the anchor these are
+//! reported against (`docs/benchmarks.md`).
 
 use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fjr_robots::generated::{Quanser2dof, Ur5};
+use fjr_robots::generated::{Iiwa14, Quanser2dof, Ur5};
 use fjr_robots::{JointJet, JointVector, RigidDynamics, ScaledRegressor, SignalJet};
 
 fn model(file: &str) -> fjr_description::RobotModel {
@@ -45,45 +47,55 @@ fn rig(c: &mut Criterion) {
     group.finish();
 }
 
-fn ur5(c: &mut Criterion) {
-    let model = model("ur5.toml");
-    let beta = Ur5::nominal_base_parameters();
-    let [q, qd, qdd, qddd] = state::<6>(0.7);
+/// An arm's generated functions beside the reference implementation.
+fn arm<R, const N: usize, const P: usize, const S: usize>(c: &mut Criterion, file: &str)
+where
+    R: ScaledRegressor<N, P, S>,
+{
+    let model = model(file);
+    let beta = R::nominal_base_parameters();
+    let [q, qd, qdd, qddd] = state::<N>(0.7);
     let (qs, qds, qdds) = (q.as_slice().to_vec(), qd.as_slice().to_vec(), qdd.as_slice().to_vec());
-    let mut group = c.benchmark_group("ur5");
+    let mut group = c.benchmark_group(R::NAME);
     group.bench_function("generated tau assembled (M qdd + C qd + g)", |b| {
         b.iter(|| {
             let (q, qd, qdd) = (black_box(&q), black_box(&qd), black_box(&qdd));
-            Ur5::mass_matrix(&beta, q) * qdd + Ur5::coriolis_matrix(&beta, q, qd) * qd + Ur5::gravity(&beta, q)
+            R::mass_matrix(&beta, q) * qdd + R::coriolis_matrix(&beta, q, qd) * qd + R::gravity(&beta, q)
         })
     });
     group.bench_function("generated tau (Newton-Euler in β)", |b| {
-        b.iter(|| Ur5::inverse_dynamics(&beta, black_box(&q), black_box(&qd), black_box(&qdd)))
+        b.iter(|| R::inverse_dynamics(&beta, black_box(&q), black_box(&qd), black_box(&qdd)))
     });
     group.bench_function("reference tau (RNEA)", |b| {
         b.iter(|| fjr_reference::inverse_dynamics(&model, black_box(&qs), black_box(&qds), black_box(&qdds)))
     });
-    group.bench_function("generated M", |b| b.iter(|| Ur5::mass_matrix(&beta, black_box(&q))));
+    group.bench_function("generated M", |b| b.iter(|| R::mass_matrix(&beta, black_box(&q))));
     group.bench_function("reference M (CRBA)", |b| b.iter(|| fjr_reference::mass_matrix(&model, black_box(&qs))));
     group.bench_function("generated M and bias (forward-dynamics pass)", |b| {
-        b.iter(|| Ur5::mass_matrix_and_bias(&beta, black_box(&q), black_box(&qd)))
+        b.iter(|| R::mass_matrix_and_bias(&beta, black_box(&q), black_box(&qd)))
     });
-    group.bench_function("generated C", |b| b.iter(|| Ur5::coriolis_matrix(&beta, black_box(&q), black_box(&qd))));
-    group.bench_function("generated C qd", |b| b.iter(|| Ur5::coriolis_torque(&beta, black_box(&q), black_box(&qd))));
+    group.bench_function("generated C", |b| b.iter(|| R::coriolis_matrix(&beta, black_box(&q), black_box(&qd))));
+    group.bench_function("generated C qd", |b| b.iter(|| R::coriolis_torque(&beta, black_box(&q), black_box(&qd))));
     group.bench_function("reference C (Christoffel)", |b| {
         b.iter(|| fjr_reference::coriolis_matrix(&model, black_box(&qs), black_box(&qds)))
     });
-    group.bench_function("generated g", |b| b.iter(|| Ur5::gravity(&beta, black_box(&q))));
+    group.bench_function("generated g", |b| b.iter(|| R::gravity(&beta, black_box(&q))));
     group.bench_function("reference g", |b| b.iter(|| fjr_reference::gravity_torque(&model, black_box(&qs))));
-    group.bench_function("generated Y", |b| b.iter(|| Ur5::regressor(black_box(&q), black_box(&qd), black_box(&qd), black_box(&qdd))));
+    group.bench_function("generated Y", |b| b.iter(|| R::regressor(black_box(&q), black_box(&qd), black_box(&qd), black_box(&qdd))));
     group.bench_function("reference Y (standard, 10n columns)", |b| {
         b.iter(|| fjr_reference::standard_regressor(&model, black_box(&qs), black_box(&qds), black_box(&qdds)))
     });
     let jq = JointJet { q, qd, qdd, qddd };
     let ja = SignalJet { value: qdd, d1: qddd, d2: qd };
-    group.bench_function("generated Φ jet", |b| b.iter(|| Ur5::scaled_regressor_jet(black_box(&jq), black_box(&ja))));
+    group.bench_function("generated M jet", |b| b.iter(|| R::mass_matrix_jet(&beta, black_box(&jq))));
+    group.bench_function("generated Φ jet", |b| b.iter(|| R::scaled_regressor_jet(black_box(&jq), black_box(&ja))));
     group.finish();
 }
 
-criterion_group!(benches, rig, ur5);
+fn arms(c: &mut Criterion) {
+    arm::<Ur5, 6, 42, 147>(c, "ur5.toml");
+    arm::<Iiwa14, 7, 50, 195>(c, "iiwa14.toml");
+}
+
+criterion_group!(benches, rig, arms);
 criterion_main!(benches);

@@ -104,10 +104,8 @@ pub trait RigidDynamics<const N: usize, const P: usize> {
         v: &JointVector<N>,
         a: &JointVector<N>,
     ) -> SMatrix<f64, N, P>;
-    /// (M, Ṁ, M̈) along a joint trajectory.
+    /// (M, Ṁ, M̈) along a joint trajectory (Ṁ = C + Cᵀ by Property 3).
     fn mass_matrix_jet(beta: &ParameterVector<P>, q: &JointJet<N>) -> Jet<JointMatrix<N>>;
-    /// (C, Ċ, C̈) along a joint trajectory.
-    fn coriolis_matrix_jet(beta: &ParameterVector<P>, q: &JointJet<N>) -> Jet<JointMatrix<N>>;
     /// (Y, Ẏ, Ÿ) along a joint trajectory with the v and a signals' jets.
     fn regressor_jet(
         q: &JointJet<N>,
@@ -132,12 +130,14 @@ pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
             beta[b] / k[row]
         })
     }
-    /// Φ(q, q̇, a).
+    /// Φ(q, q̇, a): the rows of Y(q, q̇, q̇, a) split by [`ScaledRegressor::THETA_LAYOUT`].
     fn scaled_regressor(
         q: &JointVector<N>,
         qd: &JointVector<N>,
         a: &JointVector<N>,
-    ) -> SMatrix<f64, N, S>;
+    ) -> SMatrix<f64, N, S> {
+        Self::split_rows(&Self::regressor(q, qd, qd, a))
+    }
     /// (Φ, Φ̇, Φ̈) along a joint trajectory with a's jet (needed for q̇md, q̈md after eq (44)):
     /// the rows of the generated (Y, Ẏ, Ÿ) with v = q̇ (so v̇ = q̈, v̈ = q⃛), split by
     /// [`ScaledRegressor::THETA_LAYOUT`].

@@ -124,13 +124,27 @@ where
 {
     let beta = R::nominal_base_parameters();
     check_jet("M", |t| R::mass_matrix_jet(&beta, &joint_jet::<N>(t)));
-    check_jet("C", |t| R::coriolis_matrix_jet(&beta, &joint_jet::<N>(t)));
     check_jet("Y", |t| R::regressor_jet(&joint_jet::<N>(t), &signal_jet::<N>(t, 0.3), &signal_jet::<N>(t, 0.7)));
     check_jet("Φ", |t| R::scaled_regressor_jet(&joint_jet::<N>(t), &signal_jet::<N>(t, 0.7)));
     // The jets' values are the plain functions.
     let jq = joint_jet::<N>(0.3);
     let m = R::mass_matrix_jet(&beta, &jq).value;
     assert_close("M jet value", &m, &rows(&R::mass_matrix(&beta, &jq.q)), 1e-14);
+    // C has no emitted jet: Ṁ = C + Cᵀ and M̈ = Ċ + Ċᵀ (Property 3, with Ċ by central
+    // differences of the compiled C) tie M's jet to C.
+    let h = 1e-4;
+    let coriolis = |t: f64| {
+        let jq = joint_jet::<N>(t);
+        R::coriolis_matrix(&beta, &jq.q, &jq.qd)
+    };
+    for k in 0..4 {
+        let t = 0.53 * k as f64 + 0.2;
+        let mj = R::mass_matrix_jet(&beta, &joint_jet::<N>(t));
+        let c = coriolis(t);
+        assert_close("Ṁ = C + Cᵀ", &mj.d1, &rows(&(c + c.transpose())), 1e-12);
+        let cd = (coriolis(t + h) - coriolis(t - h)) / (2.0 * h);
+        assert_close("M̈ = Ċ + Ċᵀ", &mj.d2, &rows(&(cd + cd.transpose())), 1e-6);
+    }
 }
 
 macro_rules! every_robot {

@@ -11,7 +11,7 @@ pub use iiwa14::Iiwa14;
 #[macro_export]
 macro_rules! __fjr_robot_iiwa14 {
     ($callback:ident) => {
-        $callback ! (iiwa14, Iiwa14, 7, 50, 200);
+        $callback ! (iiwa14, Iiwa14, 7, 50, 195);
     };
 }
 #[cfg(not(feature = "iiwa14"))]
@@ -30,7 +30,7 @@ pub use puma560::Puma560;
 #[macro_export]
 macro_rules! __fjr_robot_puma560 {
     ($callback:ident) => {
-        $callback ! (puma560, Puma560, 6, 42, 146);
+        $callback ! (puma560, Puma560, 6, 42, 145);
     };
 }
 #[cfg(not(feature = "puma560"))]
@@ -87,7 +87,7 @@ pub use ur5::Ur5;
 #[macro_export]
 macro_rules! __fjr_robot_ur5 {
     ($callback:ident) => {
-        $callback ! (ur5, Ur5, 6, 42, 149);
+        $callback ! (ur5, Ur5, 6, 42, 147);
     };
 }
 #[cfg(not(feature = "ur5"))]
