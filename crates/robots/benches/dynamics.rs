@@ -88,6 +88,8 @@ where
     let jq = JointJet { q, qd, qdd, qddd };
     let ja = SignalJet { value: qdd, d1: qddd, d2: qd };
     group.bench_function("generated M jet", |b| b.iter(|| R::mass_matrix_jet(&beta, black_box(&jq))));
+    let jv = SignalJet { value: qd, d1: qdd, d2: qddd };
+    group.bench_function("generated Y jet", |b| b.iter(|| R::regressor_jet(black_box(&jq), black_box(&jv), black_box(&ja))));
     group.bench_function("generated Φ jet", |b| b.iter(|| R::scaled_regressor_jet(black_box(&jq), black_box(&ja))));
     group.finish();
 }

@@ -153,13 +153,10 @@ pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
     /// Φ's layout applied to a regressor-shaped matrix: column s holds row
     /// `THETA_LAYOUT[s].1` of column `THETA_LAYOUT[s].0`, zeros elsewhere.
     fn split_rows(y: &SMatrix<f64, N, P>) -> SMatrix<f64, N, S> {
-        SMatrix::from_fn(|i, s| {
-            let (b, row) = Self::THETA_LAYOUT[s];
-            if row == i {
-                y[(i, b)]
-            } else {
-                0.0
-            }
-        })
+        let mut phi = SMatrix::zeros();
+        for (s, &(b, row)) in Self::THETA_LAYOUT.iter().enumerate() {
+            phi[(row, s)] = y[(row, b)];
+        }
+        phi
     }
 }
