@@ -11,11 +11,12 @@
 //!    the description's own named parametrization, checked to be a valid base; the
 //!    base regressor is a linear combination of full columns. Viscous friction adds one
 //!    base parameter per joint, after the inertial ones.
-//! 3. With the standard parameters realizing β: M = ∂τ/∂a of Newton–Euler at rest
-//!    ([`newton_euler`]), C's columns ∂(C v)/∂v_j of the Slotine–Li recursion, g, τ and
-//!    C q̇ from Newton–Euler, and the K⁻¹-scaled row-split Φ of the paper's eq (41) laid
+//! 3. With the standard parameters realizing β: M by the composite-rigid-body
+//!    algorithm ([`composite`]), C's columns ∂(C v)/∂v_j of the recursion, g, τ and
+//!    C q̇ as passes of it, and the K⁻¹-scaled row-split Φ of the paper's eq (41) laid
 //!    out from the rows each base parameter appears in.
 
+mod composite;
 mod newton_euler;
 mod vector;
 
@@ -241,7 +242,7 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
         }
         columns
     };
-    let mut realized = |g: &mut Graph, joint: usize, k: usize| {
+    let realized = |g: &mut Graph, joint: usize, k: usize| {
         let terms: Vec<Expr> = realization[10 * joint + k]
             .iter()
             .map(|&(b, coefficient)| {
@@ -253,22 +254,21 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
         g.sum(terms)
     };
     let qdd: Vec<Expr> = (0..n).map(|j| g.qdd(j as u16)).collect();
-    let mut pass = |g: &mut Graph, velocity: Option<&[Expr]>, reference: Option<&[Expr]>, acceleration: Option<&[Expr]>, gravity: bool| {
+    let pass = |g: &mut Graph, velocity: Option<&[Expr]>, reference: Option<&[Expr]>, acceleration: Option<&[Expr]>, gravity: bool| {
         let motion = newton_euler::Motion {
             velocity: velocity.map(<[Expr]>::to_vec),
             reference_velocity: reference.map(<[Expr]>::to_vec),
             acceleration: acceleration.map(<[Expr]>::to_vec),
             gravity,
         };
-        newton_euler::torques(g, model, &motion, &mut realized)
+        newton_euler::torques(g, model, &motion, &realized)
     };
     let transpose = |columns: Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
         (0..n).map(|i| columns.iter().map(|c| c[i]).collect()).collect()
     };
-    // M's columns ∂(M a)/∂a_j; small enough for the polynomial normal form.
-    let mass_times_a = pass(&mut g, None, None, Some(&a), false);
-    let mass_columns = (0..n).map(|j| g.diff_many(&mass_times_a, Var::signal(Family::A, 0, j as u16))).collect();
-    let mass = simplify_matrix(&mut g, &transpose(mass_columns));
+    // M by composite rigid bodies; small enough for the polynomial normal form.
+    let mass = composite::mass_matrix(&mut g, model, &realized);
+    let mass = simplify_matrix(&mut g, &mass);
     // C's columns ∂(C v)/∂v_j.
     let coriolis_times_v = pass(&mut g, Some(&qd), Some(&v), None, false);
     let coriolis_columns = (0..n).map(|j| g.diff_many(&coriolis_times_v, Var::signal(Family::V, 0, j as u16))).collect();
