@@ -144,11 +144,15 @@ pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
     fn scaled_regressor_jet(q: &JointJet<N>, a: &SignalJet<N>) -> Jet<SMatrix<f64, N, S>> {
         let v = SignalJet { value: q.qd, d1: q.qdd, d2: q.qddd };
         let y = Self::regressor_jet(q, &v, a);
-        Jet {
-            value: Self::split_rows(&y.value),
-            d1: Self::split_rows(&y.d1),
-            d2: Self::split_rows(&y.d2),
+        // One pass over the layout filling all three (Φ is mostly zeros: each column
+        // has one entry), built in place.
+        let mut phi = Jet { value: SMatrix::zeros(), d1: SMatrix::zeros(), d2: SMatrix::zeros() };
+        for (s, &(b, row)) in Self::THETA_LAYOUT.iter().enumerate() {
+            phi.value[(row, s)] = y.value[(row, b)];
+            phi.d1[(row, s)] = y.d1[(row, b)];
+            phi.d2[(row, s)] = y.d2[(row, b)];
         }
+        phi
     }
     /// Φ's layout applied to a regressor-shaped matrix: column s holds row
     /// `THETA_LAYOUT[s].1` of column `THETA_LAYOUT[s].0`, zeros elsewhere.
