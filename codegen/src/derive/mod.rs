@@ -3,16 +3,16 @@
 //! Every output comes from a recursion over the links whose intermediates are graph
 //! nodes built once; only small outputs (M, g) are put in polynomial normal form.
 //!
-//! 1. The Slotine–Li recursion with the Christoffel-consistent Coriolis split
-//!    ([`slotine_li`]) and the 10 standard parameters per link as symbols gives
-//!    τ = M(q) a + C(q, q̇) v + g(q); being linear in the parameters, its derivative in
-//!    each is a column of the full regressor.
+//! 1. The Newton–Euler recursion in Slotine–Li form with the Christoffel-consistent
+//!    Coriolis split (`newton_euler.rs`) and the 10 standard parameters per link as
+//!    symbols gives τ = M(q) a + C(q, q̇) v + g(q); being linear in the parameters,
+//!    its derivative in each is a column of the full regressor.
 //! 2. Base parameters β come from numeric samples of it ([`crate::identify`]), or from
 //!    the description's own named parametrization, checked to be a valid base; the
 //!    base regressor is a linear combination of full columns. Viscous friction adds one
 //!    base parameter per joint, after the inertial ones.
 //! 3. With the standard parameters realizing β: M by the composite-rigid-body
-//!    algorithm ([`composite`]), C's columns ∂(C v)/∂v_j of the recursion, g, τ and
+//!    algorithm (`composite.rs`), C's columns ∂(C v)/∂v_j of the recursion, g, τ and
 //!    C q̇ as passes of it, and the K⁻¹-scaled row-split Φ of the paper's eq (41) laid
 //!    out from the rows each base parameter appears in.
 
@@ -228,7 +228,6 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
             row
         })
         .collect();
-
 
     // M, C, g, τ, C q̇ by the recursions on the standard parameters π = G β that
     // realize β (Y_full G = Y_base), so that every intermediate stays a shared node.
