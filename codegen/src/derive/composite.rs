@@ -33,7 +33,7 @@ impl Inertia {
     /// The same body seen from the parent frame, whose origin is at `r` and in which
     /// this frame's axes are the columns of `rotation`: h' = R h + m r and
     /// Ī' = R Ī Rᵀ + m ((r·r) E − r rᵀ) + 2 (r·h̃) E − r h̃ᵀ − h̃ rᵀ with h̃ = R h.
-    fn to_parent(&self, g: &mut Graph, rotation: &Mat3, r: &Vec3) -> Inertia {
+    fn in_parent_frame(&self, g: &mut Graph, rotation: &Mat3, r: &Vec3) -> Inertia {
         let turned = vector::mat_vec(g, rotation, &self.first_moment);
         let offset = vector::scale(g, self.mass, r);
         let first_moment = vector::add(g, &turned, &offset);
@@ -92,7 +92,7 @@ pub fn mass_matrix(
     for i in (0..n).rev() {
         if let Some(p) = model.joints[i].parent {
             let (rotation, origin) = &poses[i];
-            let carried = composite[i].to_parent(g, rotation, origin);
+            let carried = composite[i].in_parent_frame(g, rotation, origin);
             composite[p] = composite[p].add(g, &carried);
         }
     }
