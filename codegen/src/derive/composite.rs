@@ -9,18 +9,12 @@
 
 use fjr_description::{JointKind, RobotModel};
 
-use super::newton_euler::joint_pose;
+use super::newton_euler::{joint_component, joint_pose, wrench_in_parent, Inertia};
 use super::vector::{self, snap, Mat3, Vec3};
 use crate::expr::{Expr, Graph};
 
-/// A rigid body's inertia about a frame origin, in that frame.
-#[derive(Copy, Clone)]
-struct Inertia {
-    mass: Expr,
-    first_moment: Vec3,
-    rotational: Mat3,
-}
-
+/// Composite bodies: a subtree's inertia is the sum of its links' inertias, each seen
+/// from the subtree root's frame.
 impl Inertia {
     fn add(&self, g: &mut Graph, other: &Inertia) -> Inertia {
         Inertia {
@@ -79,16 +73,7 @@ pub fn mass_matrix(
     let n = model.dof();
     let zero = g.constant(0.0);
     let poses: Vec<(Mat3, Vec3)> = (0..n).map(|i| joint_pose(g, model, i)).collect();
-    let mut composite: Vec<Inertia> = (0..n)
-        .map(|i| {
-            let p: [Expr; 10] = std::array::from_fn(|k| parameter(g, i, k));
-            Inertia {
-                mass: p[0],
-                first_moment: [p[1], p[2], p[3]],
-                rotational: [[p[4], p[5], p[6]], [p[5], p[7], p[8]], [p[6], p[8], p[9]]],
-            }
-        })
-        .collect();
+    let mut composite: Vec<Inertia> = (0..n).map(|i| Inertia::of_link(g, i, &mut parameter)).collect();
     for i in (0..n).rev() {
         if let Some(p) = model.joints[i].parent {
             let (rotation, origin) = &poses[i];
@@ -97,9 +82,8 @@ pub fn mass_matrix(
         }
     }
     let axes: Vec<Vec3> = model.joints.iter().map(|j| vector::constant_vector(g, j.axis.map(snap))).collect();
-    let project = |g: &mut Graph, i: usize, (moment, force): &(Vec3, Vec3)| match model.joints[i].kind {
-        JointKind::Revolute => vector::dot(g, &axes[i], moment),
-        JointKind::Prismatic => vector::dot(g, &axes[i], force),
+    let project = |g: &mut Graph, i: usize, (moment, force): &(Vec3, Vec3)| {
+        joint_component(g, model.joints[i].kind, &axes[i], moment, force)
     };
     let mut mass = vec![vec![zero; n]; n];
     for j in 0..n {
@@ -113,11 +97,7 @@ pub fn mass_matrix(
         mass[j][j] = project(g, j, &wrench);
         let mut i = j;
         while let Some(p) = model.joints[i].parent {
-            let (rotation, origin) = &poses[i];
-            let force = vector::mat_vec(g, rotation, &wrench.1);
-            let turned = vector::mat_vec(g, rotation, &wrench.0);
-            let lever = vector::cross(g, origin, &force);
-            wrench = (vector::add(g, &turned, &lever), force);
+            wrench = wrench_in_parent(g, &poses[i], &wrench.0, &wrench.1);
             mass[p][j] = project(g, p, &wrench);
             mass[j][p] = mass[p][j];
             i = p;

@@ -1,8 +1,10 @@
 //! The symbolic recursive Newton–Euler algorithm in its Slotine–Li form, the one
-//! recursion every output of the generator comes from: τ = M(q) a + C(q, q̇) v + g(q)
-//! with any of q̇, v, a and gravity switched off. Its derivatives give the rest: in
-//! each standard parameter the regressor's columns, in a_j the columns of M, in v_j
-//! those of C.
+//! recursion the generator's τ, C q̇, g, C and regressor come from:
+//! τ = M(q) a + C(q, q̇) v + g(q) with any of q̇, v, a and gravity switched off. Its
+//! derivatives give the rest: in each standard parameter the regressor's columns, in
+//! v_j those of C. The pieces M's composite-rigid-body algorithm shares with it (the
+//! joint pose, a link's inertia, carrying a wrench to the parent, a joint's component
+//! of a wrench) are here too.
 //!
 //! Link quantities are in the link's own frame (Luh–Walker–Paul / Craig, ch. 6), with
 //! h = m·c and Ī about the frame origin.
@@ -61,6 +63,49 @@ pub(super) fn joint_pose(g: &mut Graph, model: &RobotModel, i: usize) -> (Mat3, 
         }
     };
     (rotation, translation)
+}
+
+/// A link's inertia about its frame origin, in its frame: the 10 standard parameters
+/// (m, h = m·c, Ī) as expressions.
+#[derive(Copy, Clone)]
+pub(super) struct Inertia {
+    /// m.
+    pub(super) mass: Expr,
+    /// h = m·c.
+    pub(super) first_moment: Vec3,
+    /// Ī about the origin (symmetric).
+    pub(super) rotational: Mat3,
+}
+
+impl Inertia {
+    /// Link `i`'s inertia with standard parameter k (of 10) given by `parameter(g, i, k)`.
+    pub(super) fn of_link(g: &mut Graph, i: usize, parameter: &mut impl FnMut(&mut Graph, usize, usize) -> Expr) -> Self {
+        let p: [Expr; 10] = std::array::from_fn(|k| parameter(g, i, k));
+        Inertia {
+            mass: p[0],
+            first_moment: [p[1], p[2], p[3]],
+            rotational: [[p[4], p[5], p[6]], [p[5], p[7], p[8]], [p[6], p[8], p[9]]],
+        }
+    }
+}
+
+/// A wrench (moment, force) about a joint frame's origin carried to its parent frame's:
+/// (R n + r × R f, R f).
+pub(super) fn wrench_in_parent(g: &mut Graph, pose: &(Mat3, Vec3), moment: &Vec3, force: &Vec3) -> (Vec3, Vec3) {
+    let (rotation, origin) = pose;
+    let f = vector::mat_vec(g, rotation, force);
+    let nm = vector::mat_vec(g, rotation, moment);
+    let lever = vector::cross(g, origin, &f);
+    (vector::add(g, &nm, &lever), f)
+}
+
+/// The component of a wrench joint `i` transmits: k · n (revolute) or k · f
+/// (prismatic), with `axis` its constant axis k.
+pub(super) fn joint_component(g: &mut Graph, kind: JointKind, axis: &Vec3, moment: &Vec3, force: &Vec3) -> Expr {
+    match kind {
+        JointKind::Revolute => vector::dot(g, axis, moment),
+        JointKind::Prismatic => vector::dot(g, axis, force),
+    }
 }
 
 /// The joint motion a pass runs with; `None` is an identically zero signal.
@@ -178,9 +223,7 @@ pub fn torques(
     let mut force: Vec<Vec3> = Vec::with_capacity(n);
     let mut moment: Vec<Vec3> = Vec::with_capacity(n);
     for i in 0..n {
-        let p: [Expr; 10] = std::array::from_fn(|k| parameter(g, i, k));
-        let (m, h) = (p[0], [p[1], p[2], p[3]]);
-        let inertia: Mat3 = [[p[4], p[5], p[6]], [p[5], p[7], p[8]], [p[6], p[8], p[9]]];
+        let Inertia { mass: m, first_moment: h, rotational: inertia } = Inertia::of_link(g, i, &mut parameter);
         let (w, v) = (&omega[i], &reference[i]);
         let linear = vector::scale(g, m, &acc[i]);
         let transport = vector::cross(g, &alpha[i], &h);
@@ -206,20 +249,13 @@ pub fn torques(
     // Inward: accumulate children (children always come after their parent).
     for i in (0..n).rev() {
         if let Some(p) = model.joints[i].parent {
-            let (rotation, origin) = &poses[i];
-            let f = vector::mat_vec(g, rotation, &force[i]);
-            let nm = vector::mat_vec(g, rotation, &moment[i]);
-            let lever = vector::cross(g, origin, &f);
+            let (nm, f) = wrench_in_parent(g, &poses[i], &moment[i], &force[i]);
             force[p] = vector::add(g, &force[p], &f);
-            let with_child = vector::add(g, &moment[p], &nm);
-            moment[p] = vector::add(g, &with_child, &lever);
+            moment[p] = vector::add(g, &moment[p], &nm);
         }
     }
 
     (0..n)
-        .map(|i| match model.joints[i].kind {
-            JointKind::Revolute => vector::dot(g, &axes[i], &moment[i]),
-            JointKind::Prismatic => vector::dot(g, &axes[i], &force[i]),
-        })
+        .map(|i| joint_component(g, model.joints[i].kind, &axes[i], &moment[i], &force[i]))
         .collect()
 }
