@@ -29,6 +29,25 @@ pub struct DynamicsArgs {
     /// Which implementation evaluates the dynamics.
     #[arg(long, value_enum, default_value_t = Engine::Generated)]
     engine: Engine,
+    /// Joints to hold fixed, `name` (at 0) or `name=position`, comma-separated; added
+    /// to the description's own `lock`.
+    #[arg(long, value_delimiter = ',', value_parser = parse_lock)]
+    lock: Vec<(String, f64)>,
+    /// Keep only the chain from the root to this link (the description's `tip`).
+    #[arg(long)]
+    tip: Option<String>,
+}
+
+/// `name` or `name=position` of `--lock`.
+fn parse_lock(text: &str) -> Result<(String, f64), String> {
+    match text.split_once('=') {
+        None if !text.is_empty() => Ok((text.to_owned(), 0.0)),
+        None => Err("empty joint name".to_owned()),
+        Some((name, value)) => {
+            let value: f64 = value.trim().parse().map_err(|e| format!("position of {name:?}: {e}"))?;
+            Ok((name.trim().to_owned(), value))
+        }
+    }
 }
 
 /// The implementations `fjr dynamics` can evaluate with.
@@ -91,7 +110,8 @@ struct Report<'a> {
 
 /// Runs `fjr dynamics`.
 pub fn run(args: &DynamicsArgs) -> Result<()> {
-    let model = fjr_description::load(&args.robot)?;
+    let reduction = fjr_description::Reduction { lock: args.lock.clone(), tip: args.tip.clone() };
+    let model = fjr_description::load_reduced(&args.robot, &reduction)?;
     let text = if args.states.as_os_str() == "-" {
         std::io::read_to_string(std::io::stdin()).context("reading states from standard input")?
     } else {

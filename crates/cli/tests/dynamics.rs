@@ -95,3 +95,42 @@ fn bad_input_is_a_clear_error() {
     assert!(!missing.status.success());
     assert!(String::from_utf8_lossy(&missing.stderr).contains("missing.toml"));
 }
+
+/// A two-joint arm with a mimic-jointed finger pair on its last link.
+const GRIPPER_URDF: &str = r#"<robot name="pincer"><link name="base"/>
+<link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+<link name="l2"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+<link name="fa"><inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+<link name="fb"><inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="fa_joint" type="prismatic"><parent link="l2"/><child link="fa"/><origin xyz="0.2 0.01 0"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/></joint>
+<joint name="fb_joint" type="prismatic"><parent link="l2"/><child link="fb"/><origin xyz="0.2 -0.01 0"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/><mimic joint="fa_joint"/></joint>
+</robot>"#;
+
+#[test]
+fn lock_and_tip_on_the_command_line_reduce_a_gripper_arm() {
+    let dir = std::env::temp_dir().join(format!("fjr-cli-lock-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("pincer.urdf");
+    std::fs::write(&urdf, GRIPPER_URDF).unwrap();
+    let states = r#"{"states":[{"q":[0.3,-0.5],"qd":[0.2,0.1],"qdd":[1.0,-0.5]}]}"#;
+
+    let refused = run(&urdf, states, &[]);
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("fb_joint") && message.contains("mimic") && message.contains("lock"), "{message}");
+
+    let locked = json(&run(&urdf, states, &["--lock", "fa_joint=0.02,fb_joint"]));
+    let cut = json(&run(&urdf, states, &["--tip", "l2"]));
+    assert_eq!(locked["joint_names"], serde_json::json!(["j1", "j2"]));
+    assert_eq!(cut["joint_names"], serde_json::json!(["j1", "j2"]));
+    // Locking keeps the fingers' mass on l2, cutting drops it: gravity differs.
+    let g = |v: &Value| numbers(&v["states"][0]["g"]);
+    let (gl, gc) = (g(&locked), g(&cut));
+    assert!((gl[1] - gc[1]).abs() > 0.1, "finger mass: {gl:?} vs {gc:?}");
+
+    let bad = run(&urdf, states, &["--lock", "fa_joint=wide"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("position of \"fa_joint\""));
+}

@@ -22,6 +22,13 @@
 //! | `[overrides.<joint>]` | with `urdf`: `limits`, `friction`, `flexible` for a URDF joint |
 //! | `[[joint]]` | without `urdf`: the inline tree, one entry per joint, parents first or not |
 //! | `[[parameter]]` | lumped (identified) parameters, see below |
+//! | `lock` | `["j1", …]` (each at 0) or `{ j1 = 0.3, … }`: joints held fixed at a position, merged into their parent like fixed joints |
+//! | `tip` | a link: keep only the joints on the path from the root to it (everything else, with the links it carries, is dropped) |
+//!
+//! [`load_reduced`] adds a caller's [`Reduction`] (a command line's `--lock`/`--tip`)
+//! to the description's own. URDF `<mimic>` joints are not modelled: a description
+//! that still has one after its reduction is refused, naming the joint and both ways
+//! out (lock it, or end the chain before it).
 //!
 //! A `[[joint]]` entry:
 //!
@@ -71,6 +78,7 @@ mod lumped;
 pub mod model;
 mod pose;
 mod raw;
+mod reduce;
 mod toml_format;
 mod tree;
 mod urdf_format;
@@ -80,41 +88,53 @@ use std::path::Path;
 
 pub use error::{DescriptionError, Reason};
 pub use model::*;
+pub use reduce::Reduction;
 
 use raw::RawRobot;
 use validate::Checker;
 
 /// Loads a description, by extension: `.toml` (this crate's format) or `.urdf`.
 pub fn load(path: &Path) -> Result<RobotModel, DescriptionError> {
+    load_reduced(path, &Reduction::default())
+}
+
+/// Loads a description reduced by `extra` (e.g. `--lock`/`--tip` from a command
+/// line) on top of the description's own `lock` and `tip`.
+pub fn load_reduced(path: &Path, extra: &Reduction) -> Result<RobotModel, DescriptionError> {
     let file = path.display().to_string();
-    match path.extension().and_then(|e| e.to_str()) {
+    let raw = match path.extension().and_then(|e| e.to_str()) {
         Some("toml") => {
             let text = std::fs::read_to_string(path).map_err(|e| DescriptionError::Io {
-                file,
+                file: file.clone(),
                 reason: e.to_string(),
             })?;
-            parse_toml_str(&text, path)
+            toml_format::parse(&text, path)?
         }
-        Some("urdf") => assemble(urdf_format::read(path)?, &file),
-        _ => Err(DescriptionError::UnsupportedFormat { file }),
-    }
+        Some("urdf") => urdf_format::read(path)?,
+        _ => return Err(DescriptionError::UnsupportedFormat { file }),
+    };
+    assemble(raw, &file, extra)
 }
 
 /// Parses TOML text; `path` names the file in messages and anchors a relative `urdf`.
 pub fn parse_toml_str(text: &str, path: &Path) -> Result<RobotModel, DescriptionError> {
     let raw = toml_format::parse(text, path)?;
-    assemble(raw, &path.display().to_string())
+    assemble(raw, &path.display().to_string(), &Reduction::default())
 }
 
 /// Parses URDF text; `path` names the file in messages. Gravity is `[0, 0, -9.81]`.
 pub fn parse_urdf_str(text: &str, path: &Path) -> Result<RobotModel, DescriptionError> {
     let file = path.display().to_string();
-    assemble(urdf_format::parse(text, &file)?, &file)
+    assemble(urdf_format::parse(text, &file)?, &file, &Reduction::default())
 }
 
-/// Checks the robot as a whole and builds the model.
-fn assemble(raw: RawRobot, file: &str) -> Result<RobotModel, DescriptionError> {
+/// Reduces the robot, checks it as a whole and builds the model.
+fn assemble(mut raw: RawRobot, file: &str, extra: &Reduction) -> Result<RobotModel, DescriptionError> {
     let check = Checker::new(file);
+    let reduction = std::mem::take(&mut raw.reduction)
+        .merged(extra)
+        .map_err(|reason| check.invalid("lock/tip", reason))?;
+    reduce::apply(&mut raw, &reduction, &check)?;
     check.name("robot name", &raw.name)?;
     let gravity = check.finite3("robot", "gravity", raw.gravity)?;
     if !raw.parameters.is_empty() {

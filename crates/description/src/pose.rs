@@ -112,10 +112,15 @@ impl Joint {
     /// The joint's motion at position `q`: rotation of `q` about `axis` (revolute) or
     /// translation of `q` along `axis` (prismatic), in the joint frame.
     pub fn motion(&self, q: f64) -> Pose {
-        match self.kind {
-            JointKind::Revolute => Pose::from_axis_angle(self.axis, q),
-            JointKind::Prismatic => Pose::from_translation(self.axis.map(|a| a * q)),
-        }
+        joint_motion(self.kind, self.axis, q)
+    }
+}
+
+/// A joint's motion at position `q` about or along its unit `axis`.
+pub(crate) fn joint_motion(kind: JointKind, axis: [f64; 3], q: f64) -> Pose {
+    match kind {
+        JointKind::Revolute => Pose::from_axis_angle(axis, q),
+        JointKind::Prismatic => Pose::from_translation(axis.map(|a| a * q)),
     }
 }
 

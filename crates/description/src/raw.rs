@@ -3,6 +3,7 @@
 //! [`crate::RobotModel`].
 
 use crate::model::{FlexibleJoint, JointKind, JointLimits, LinkInertia, Pose};
+use crate::reduce::Reduction;
 
 /// A joint as written: movable (revolute/prismatic) or fixed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,6 +25,8 @@ pub(crate) struct RawJoint {
     pub limits: Option<JointLimits>,
     pub viscous_friction: f64,
     pub flexible: Option<FlexibleJoint>,
+    /// URDF `<mimic joint="…">`: the joint this one's position follows.
+    pub mimic: Option<String>,
 }
 
 #[derive(Debug, Clone)]
@@ -49,4 +52,6 @@ pub(crate) struct RawRobot {
     pub joints: Vec<RawJoint>,
     pub parameters: Vec<RawParameter>,
     pub scaled_regressor_rows: Option<Vec<Vec<String>>>,
+    /// The description's own `lock` and `tip`.
+    pub reduction: Reduction,
 }

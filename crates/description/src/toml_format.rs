@@ -10,6 +10,7 @@ use crate::dh::Dh;
 use crate::error::{DescriptionError, Reason};
 use crate::model::{FlexibleJoint, JointKind, JointLimits, LinkInertia, Pose};
 use crate::raw::{RawJoint, RawKind, RawLink, RawParameter, RawRobot};
+use crate::reduce::Reduction;
 use crate::urdf_format;
 use crate::validate::Checker;
 
@@ -32,6 +33,25 @@ struct File {
     #[serde(default)]
     parameter: Vec<ParameterEntry>,
     scaled_regressor_rows: Option<Vec<Vec<String>>>,
+    lock: Option<Lock>,
+    tip: Option<String>,
+}
+
+/// `lock = ["j1", …]` (each at 0) or `lock = { j1 = 0.3, … }`.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum Lock {
+    AtZero(Vec<String>),
+    At(BTreeMap<String, f64>),
+}
+
+impl Lock {
+    fn positions(self) -> Vec<(String, f64)> {
+        match self {
+            Lock::AtZero(names) => names.into_iter().map(|n| (n, 0.0)).collect(),
+            Lock::At(positions) => positions.into_iter().collect(),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -167,6 +187,7 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<RawRobot, DescriptionErro
                 joints,
                 parameters: Vec::new(),
                 scaled_regressor_rows: None,
+                reduction: Reduction::default(),
             }
         }
     };
@@ -182,6 +203,10 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<RawRobot, DescriptionErro
         raw.gravity = gravity;
     }
     raw.scaled_regressor_rows = file.scaled_regressor_rows;
+    raw.reduction = Reduction {
+        lock: file.lock.map(Lock::positions).unwrap_or_default(),
+        tip: file.tip,
+    };
     raw.parameters = file
         .parameter
         .into_iter()
@@ -420,6 +445,7 @@ fn convert_entry(
             limits: data.limits,
             viscous_friction: data.friction.unwrap_or(0.0),
             flexible: data.flexible,
+            mimic: None,
         },
         tail,
         link: RawLink {

@@ -45,6 +45,14 @@ pub(crate) fn build(raw: &RawRobot, check: &Checker) -> Result<Vec<Joint>, Descr
                 pose: origin,
             },
             RawKind::Movable(kind) => {
+                if let Some(master) = &rj.mimic {
+                    let reason = format!(
+                        "mimic joint (follows \"{master}\"): coupled joints are not modelled; \
+                         lock it (`lock = [\"{}\"]`) or end the chain before it (`tip = \"<link>\"`)",
+                        rj.name
+                    );
+                    return Err(check.invalid(&format!("joint \"{}\"", rj.name), Reason::Unsupported(reason)));
+                }
                 joints.push(movable(rj, kind, parent.joint, origin));
                 Body {
                     joint: Some(joints.len() - 1),

@@ -7,6 +7,7 @@ use std::path::Path;
 use crate::error::{DescriptionError, Reason};
 use crate::model::{JointKind, JointLimits};
 use crate::raw::{RawJoint, RawKind, RawLink, RawRobot};
+use crate::reduce::Reduction;
 use crate::toml_format::DEFAULT_GRAVITY;
 use crate::validate::Checker;
 
@@ -47,6 +48,7 @@ pub(crate) fn parse(text: &str, file: &str) -> Result<RawRobot, DescriptionError
         joints,
         parameters: Vec::new(),
         scaled_regressor_rows: None,
+        reduction: Reduction::default(),
     })
 }
 
@@ -96,9 +98,6 @@ fn convert_joint(
             return Err(check.invalid(&element, Reason::Unsupported(reason.to_lowercase())));
         }
     };
-    if joint.mimic.is_some() {
-        return Err(check.invalid(&element, Reason::Unsupported("mimic joints".into())));
-    }
     let origin = check.pose(
         &format!("{element} origin"),
         *joint.origin.xyz,
@@ -126,6 +125,7 @@ fn convert_joint(
         limits,
         viscous_friction,
         flexible: None,
+        mimic: joint.mimic.as_ref().map(|m| m.joint.clone()),
     })
 }
 
