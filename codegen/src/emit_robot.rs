@@ -97,10 +97,18 @@ fn body(graph: &Graph, stores: &[Store], names: &Arguments, name: &'static str) 
         Node::Cos(i) => (i, 1),
         _ => unreachable!("only atoms are kept"),
     });
-    // One libm::sincos where both sin q_i and cos q_i are used: one argument reduction.
+    // One libm::sincos where both sin θ_i and cos θ_i are used: one argument reduction.
+    // θ_i is q_i, or k·q_c + o for a joint that mimics coordinate c.
     let trig = atoms.chunk_by(|a, b| atom_joint(*a) == atom_joint(*b)).map(|pair| {
         let joint = atom_joint(pair[0]);
-        let q = names.var(Var::q(joint));
+        let angle = graph.angle(joint);
+        let coordinate = names.var(Var::q(angle.coordinate));
+        let (k, o) = (emit::constant(angle.multiplier), emit::constant(angle.offset));
+        let q = match (angle.multiplier, angle.offset) {
+            (1.0, 0.0) => coordinate,
+            (_, 0.0) => quote!(#k * #coordinate),
+            _ => quote!(#k * #coordinate + #o),
+        };
         let (sin, cos) = (names.sin(joint), names.cos(joint));
         match pair {
             [Node::Sin(_), Node::Cos(_)] => quote!(let (#sin, #cos) = libm::sincos(#q);),

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use fjr_codegen::derive::derive;
+use fjr_codegen::expr::{Bindings, Expr, Family, Var};
 use fjr_codegen::numeric::{Evaluated, NumericDynamics};
 use fjr_description::RobotModel;
 use fjr_reference::testing::{model_and_state, State};
@@ -73,11 +74,37 @@ fn check_model(model: &RobotModel, states: &[State]) -> Result<(), String> {
     Ok(())
 }
 
+/// d/dt M and ∂M/∂q_k of the engine (time derivatives and partials through the
+/// atoms, coupled ones included) against the reference's analytic ∂M/∂q.
+fn check_mass_derivatives(model: &RobotModel, state: &State) -> Result<(), String> {
+    let mut dynamics = derive(model).map_err(|e| e.to_string())?;
+    let n = model.dof();
+    let flat: Vec<Expr> = dynamics.mass.iter().flatten().copied().collect();
+    let g = &mut dynamics.graph;
+    let rate = g.dt_many(&flat);
+    let partials: Vec<Vec<Expr>> = (0..n).map(|k| g.diff_many(&flat, Var::q(k as u16))).collect();
+    let mut bindings = Bindings::new();
+    bindings.set_signal(Family::Q, 0, &state.q).set_signal(Family::Q, 1, &state.qd).set_params(&dynamics.nominal);
+    let rows = |values: Vec<f64>| values.chunks(n).map(<[f64]>::to_vec).collect::<Vec<_>>();
+    let eval = |e: &[Expr]| g.eval(e, &bindings).map(rows).map_err(|e| e.to_string());
+    close_matrix("Ṁ", &eval(&rate)?, &fjr_reference::mass_matrix_derivative(model, &state.q, &state.qd))?;
+    for (k, reference) in fjr_reference::mass_matrix_partials(model, &state.q).iter().enumerate() {
+        close_matrix(&format!("∂M/∂q{k}"), &eval(&partials[k])?, reference)?;
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
     #[test]
     fn random_trees_match_the_reference((model, state) in model_and_state()) {
         check_model(&model, &[state]).map_err(TestCaseError::fail)?;
+    }
+
+    /// Random trees include joints that mimic others (one in five past the first).
+    #[test]
+    fn mass_matrix_rates_and_partials_match_the_reference((model, state) in model_and_state()) {
+        check_mass_derivatives(&model, &state).map_err(TestCaseError::fail)?;
     }
 }
 

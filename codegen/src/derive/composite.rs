@@ -63,14 +63,15 @@ impl Inertia {
     }
 }
 
-/// M(q), n × n, with standard parameter k (of 10) of link i given by
+/// M(q) of the joints (joints × joints: a joint that mimics another is a row and a
+/// column of its own here), with standard parameter k (of 10) of link i given by
 /// `parameter(g, i, k)`.
 pub fn mass_matrix(
     g: &mut Graph,
     model: &RobotModel,
     mut parameter: impl FnMut(&mut Graph, usize, usize) -> Expr,
 ) -> Vec<Vec<Expr>> {
-    let n = model.dof();
+    let n = model.joints.len();
     let zero = g.constant(0.0);
     let poses: Vec<(Mat3, Vec3)> = (0..n).map(|i| joint_pose(g, model, i)).collect();
     let mut composite: Vec<Inertia> = (0..n).map(|i| Inertia::of_link(g, i, &mut parameter)).collect();

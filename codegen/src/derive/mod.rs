@@ -17,6 +17,7 @@
 //!    out from the rows each base parameter appears in.
 
 mod composite;
+mod coupling;
 mod newton_euler;
 mod vector;
 
@@ -26,6 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use rustc_hash::FxHashMap;
 
 use crate::expr::{Bindings, Evaluator, Expr, Family, Graph, Var};
+use coupling::Coupling;
 use crate::identify::{self, BaseParameters, IdentifyError};
 
 /// Number of random states stacked per full-regressor column when identifying.
@@ -98,7 +100,7 @@ pub fn full_parameter_names(model: &RobotModel) -> Vec<String> {
 }
 
 fn friction_names(model: &RobotModel) -> impl Iterator<Item = String> + '_ {
-    model.joints.iter().map(|j| format!("fv.{}", j.name))
+    model.coordinate_joints().map(|j| format!("fv.{}", j.name))
 }
 
 /// Random bindings of q, q̇, v, a for identification.
@@ -136,25 +138,29 @@ fn stacked_samples(graph: &Graph, full: &[Vec<Expr>], n: usize) -> faer::Mat<f64
 pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
     let n = model.dof();
     let mut g = Graph::new();
+    let coupling = Coupling::of(model, &mut g);
 
     // τ = M a + C v + g with the standard parameters as symbols, by the Slotine–Li
     // recursion; it is linear in them, so the full regressor's columns are its
     // derivatives in each parameter (transported body regressors, never expanded).
-    let symbols = |g: &mut Graph, family: Family| -> Vec<Expr> {
-        (0..n).map(|j| g.signal(family, 0, j as u16)).collect()
+    // Signals per joint (the recursions' inputs) from those per coordinate.
+    let symbols = |g: &mut Graph, family: Family, order: u8| -> Vec<Expr> {
+        let per_coordinate: Vec<Expr> = (0..n).map(|j| g.signal(family, order, j as u16)).collect();
+        coupling.signals(g, &per_coordinate)
     };
-    let qd: Vec<Expr> = (0..n).map(|j| g.qd(j as u16)).collect();
-    let v = symbols(&mut g, Family::V);
-    let a = symbols(&mut g, Family::A);
+    let qd = symbols(&mut g, Family::Q, 1);
+    let v = symbols(&mut g, Family::V, 0);
+    let a = symbols(&mut g, Family::A, 0);
     let general = newton_euler::Motion {
         velocity: Some(qd.clone()),
         reference_velocity: Some(v.clone()),
         acceleration: Some(a.clone()),
         gravity: true,
     };
-    let general_torque = newton_euler::torques(&mut g, model, &general, newton_euler::standard_parameter);
+    let joint_torque = newton_euler::torques(&mut g, model, &general, newton_euler::standard_parameter);
+    let general_torque = coupling.forces(&mut g, &joint_torque);
     let zero = g.constant(0.0);
-    let inertial_columns = 10 * n;
+    let inertial_columns = 10 * model.joints.len();
     let mut full: Vec<Vec<Expr>> = vec![Vec::with_capacity(inertial_columns); n];
     for c in 0..inertial_columns {
         let column = g.diff_many(&general_torque, Var::Param(c as u32));
@@ -252,7 +258,7 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
             .collect();
         g.sum(terms)
     };
-    let qdd: Vec<Expr> = (0..n).map(|j| g.qdd(j as u16)).collect();
+    let qdd = symbols(&mut g, Family::Q, 2);
     let pass = |g: &mut Graph, velocity: Option<&[Expr]>, reference: Option<&[Expr]>, acceleration: Option<&[Expr]>, gravity: bool| {
         let motion = newton_euler::Motion {
             velocity: velocity.map(<[Expr]>::to_vec),
@@ -260,13 +266,15 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
             acceleration: acceleration.map(<[Expr]>::to_vec),
             gravity,
         };
-        newton_euler::torques(g, model, &motion, &realized)
+        let per_joint = newton_euler::torques(g, model, &motion, &realized);
+        coupling.forces(g, &per_joint)
     };
     let transpose = |columns: Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
         (0..n).map(|i| columns.iter().map(|c| c[i]).collect()).collect()
     };
     // M by composite rigid bodies; small enough for the polynomial normal form.
     let mass = composite::mass_matrix(&mut g, model, &realized);
+    let mass = coupling.matrix(&mut g, &mass);
     let mass = simplify_matrix(&mut g, &mass);
     // C's columns ∂(C v)/∂v_j.
     let coriolis_times_v = pass(&mut g, Some(&qd), Some(&v), None, false);
@@ -325,7 +333,7 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
 /// joints), and within a link the rotational inertia first, then the first moment,
 /// then the mass (a pure moment is the cheapest to transport).
 fn column_preference(model: &RobotModel) -> Vec<usize> {
-    let mut depth = vec![0usize; model.dof()];
+    let mut depth = vec![0usize; model.joints.len()];
     for (i, joint) in model.joints.iter().enumerate() {
         depth[i] = joint.parent.map_or(0, |p| depth[p] + 1);
     }
@@ -334,7 +342,7 @@ fn column_preference(model: &RobotModel) -> Vec<usize> {
         1..=3 => 1,
         _ => 0,
     };
-    let mut columns: Vec<usize> = (0..10 * model.dof()).collect();
+    let mut columns: Vec<usize> = (0..10 * model.joints.len()).collect();
     columns.sort_by_key(|&c| (depth[c / 10], c / 10, kind(c % 10), c % 10));
     columns
 }

@@ -19,8 +19,9 @@ pub fn standard_parameter(g: &mut Graph, joint: usize, k: usize) -> Expr {
     g.param((10 * joint + k) as u32)
 }
 
-/// Pose of joint `i`'s frame in its parent's: rotation Rᵢ(q) (child → parent) and the
-/// origin rᵢ(q), with sin/cos of q_i as atoms.
+/// Pose of joint `i`'s frame in its parent's: rotation Rᵢ(θᵢ) (child → parent) and the
+/// origin rᵢ(θᵢ), with sin/cos of joint angle i as atoms (θᵢ follows the coordinates
+/// as the graph's [`crate::expr::JointAngle`] of i says).
 pub(super) fn joint_pose(g: &mut Graph, model: &RobotModel, i: usize) -> (Mat3, Vec3) {
     let joint = &model.joints[i];
     let origin = joint.origin.rotation.map(|row| row.map(snap));
@@ -54,7 +55,11 @@ pub(super) fn joint_pose(g: &mut Graph, model: &RobotModel, i: usize) -> (Mat3, 
             })
         }
         JointKind::Prismatic => {
-            let q = g.q(index);
+            let angle = g.angle(index);
+            let (multiplier, offset) = (g.constant(angle.multiplier), g.constant(angle.offset));
+            let coordinate = g.q(angle.coordinate);
+            let scaled = g.mul(multiplier, coordinate);
+            let q = g.add(scaled, offset);
             let axis = vector::constant_vector(g, k);
             let along = vector::scale(g, q, &axis);
             let moved = vector::mat_vec(g, &fixed, &along);
@@ -108,7 +113,8 @@ pub(super) fn joint_component(g: &mut Graph, kind: JointKind, axis: &Vec3, momen
     }
 }
 
-/// The joint motion a pass runs with; `None` is an identically zero signal.
+/// The joint motion a pass runs with, one entry per joint (not per coordinate: see
+/// [`super::Coupling`]); `None` is an identically zero signal.
 pub struct Motion {
     /// The link velocities' joint rates q̇.
     pub velocity: Option<Vec<Expr>>,
@@ -121,7 +127,7 @@ pub struct Motion {
     pub gravity: bool,
 }
 
-/// τ = M(q) a + C(q, q̇) v + g(q) for the given motion, with C the Christoffel matrix
+/// One force per joint, τ = M(q) a + C(q, q̇) v + g(q) for the given motion, with C the Christoffel matrix
 /// (Ṁ − 2C skew-symmetric, C(q, x) y = C(q, y) x), and standard parameter k (of 10) of
 /// link i given by `parameter(g, i, k)` — symbols for the regressor, or a
 /// realization of the base parameters for emission.
@@ -151,7 +157,7 @@ pub fn torques(
     motion: &Motion,
     mut parameter: impl FnMut(&mut Graph, usize, usize) -> Expr,
 ) -> Vec<Expr> {
-    let n = model.dof();
+    let n = model.joints.len();
     let zero = g.constant(0.0);
     let poses: Vec<(Mat3, Vec3)> = (0..n).map(|i| joint_pose(g, model, i)).collect();
     let axes: Vec<Vec3> = model

@@ -30,8 +30,9 @@ impl Graph {
         roots.iter().map(|&r| d[topo.slot(r)]).collect()
     }
 
-    /// ∂e/∂wrt. Differentiating by the angle q_i (`Var::q(i)`) also differentiates the
-    /// atoms sin q_i and cos q_i.
+    /// ∂e/∂wrt. Differentiating by a coordinate q_c (`Var::q(c)`) also differentiates
+    /// the atoms of every joint angle that follows it (θ_i = k q_c + o: ∂ sin θ_i/∂q_c =
+    /// k cos θ_i).
     pub fn diff(&mut self, e: Expr, wrt: Var) -> Expr {
         self.diff_many(&[e], wrt)[0]
     }
@@ -40,10 +41,16 @@ impl Graph {
     pub fn diff_many(&mut self, exprs: &[Expr], wrt: Var) -> Vec<Expr> {
         self.derive(exprs, |g, leaf| match leaf {
             Node::Var(v) => g.constant(if v == wrt { 1.0 } else { 0.0 }),
-            Node::Sin(i) if wrt == Var::q(i) => g.cos_q(i),
-            Node::Cos(i) if wrt == Var::q(i) => {
-                let s = g.sin_q(i);
-                g.neg(s)
+            Node::Sin(i) | Node::Cos(i) if wrt == Var::q(g.angle(i).coordinate) => {
+                let k = g.constant(g.angle(i).multiplier);
+                let d = match leaf {
+                    Node::Sin(_) => g.cos_q(i),
+                    _ => {
+                        let s = g.sin_q(i);
+                        g.neg(s)
+                    }
+                };
+                g.mul(k, d)
             }
             _ => g.constant(0.0),
         })

@@ -9,10 +9,11 @@ use std::fmt;
 
 use rustc_hash::FxHashMap;
 
-use super::graph::{Expr, Graph, Node};
+use super::graph::{Expr, Graph, JointAngle, Node};
 use super::var::{Family, Var};
 
-/// Values of symbols. sin q_i and cos q_i are computed from the value of q_i.
+/// Values of symbols. The atoms sin θ_i and cos θ_i are computed from the value of the
+/// coordinate joint angle i follows (q_i itself unless the graph couples it).
 #[derive(Debug, Default, Clone)]
 pub struct Bindings {
     values: FxHashMap<Var, f64>,
@@ -78,8 +79,8 @@ impl std::error::Error for EvalError {}
 enum Op {
     Const(f64),
     Var(Var),
-    Sin(u16),
-    Cos(u16),
+    Sin(JointAngle),
+    Cos(JointAngle),
     Add(u32, u32),
     Mul(u32, u32),
     Neg(u32),
@@ -103,8 +104,8 @@ impl Evaluator {
             .map(|&e| match graph.node(e) {
                 Node::Const(x) => Op::Const(x),
                 Node::Var(v) => Op::Var(v),
-                Node::Sin(i) => Op::Sin(i),
-                Node::Cos(i) => Op::Cos(i),
+                Node::Sin(i) => Op::Sin(graph.angle(i)),
+                Node::Cos(i) => Op::Cos(graph.angle(i)),
                 Node::Add(a, b) => Op::Add(slot(a), slot(b)),
                 Node::Mul(a, b) => Op::Mul(slot(a), slot(b)),
                 Node::Neg(a) => Op::Neg(slot(a)),
@@ -121,8 +122,8 @@ impl Evaluator {
             let x = match op {
                 Op::Const(x) => x,
                 Op::Var(v) => bindings.require(v)?,
-                Op::Sin(i) => bindings.require(Var::q(i))?.sin(),
-                Op::Cos(i) => bindings.require(Var::q(i))?.cos(),
+                Op::Sin(angle) => angle_value(angle, bindings)?.sin(),
+                Op::Cos(angle) => angle_value(angle, bindings)?.cos(),
                 Op::Add(a, b) => slots[a as usize] + slots[b as usize],
                 Op::Mul(a, b) => slots[a as usize] * slots[b as usize],
                 Op::Neg(a) => -slots[a as usize],
@@ -131,6 +132,12 @@ impl Evaluator {
         }
         Ok(self.outputs.iter().map(|&o| slots[o as usize]).collect())
     }
+}
+
+/// θ = k q_c + o at `bindings`.
+fn angle_value(angle: JointAngle, bindings: &Bindings) -> Result<f64, EvalError> {
+    let q = Var::q(angle.coordinate);
+    angle.at(|_| bindings.get(q)).ok_or(EvalError::Unbound(q))
 }
 
 impl Graph {

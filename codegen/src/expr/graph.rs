@@ -33,9 +33,10 @@ pub enum Node {
     Const(f64),
     /// A symbol.
     Var(Var),
-    /// sin q_i (an atom: the derivation never needs sin of anything else).
+    /// sin θ_i of joint angle i (an atom: the derivation never needs sin of anything
+    /// else). θ_i is the coordinate q_i unless the graph couples it ([`JointAngle`]).
     Sin(u16),
-    /// cos q_i (an atom).
+    /// cos θ_i (an atom).
     Cos(u16),
     /// a + b.
     Add(Expr, Expr),
@@ -108,11 +109,37 @@ impl OpCount {
     }
 }
 
+/// How joint angle i, the argument of the atoms `Sin(i)` and `Cos(i)`, follows the
+/// coordinates: θ_i = multiplier · q[coordinate] + offset (a joint that mimics another).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct JointAngle {
+    /// The coordinate it follows.
+    pub coordinate: u16,
+    /// Factor on the coordinate.
+    pub multiplier: f64,
+    /// Added to it (rad).
+    pub offset: f64,
+}
+
+impl JointAngle {
+    /// θ_i = q_i.
+    pub fn coordinate(i: u16) -> Self {
+        JointAngle { coordinate: i, multiplier: 1.0, offset: 0.0 }
+    }
+
+    /// The angle at coordinate values given by `q`.
+    pub fn at(self, q: impl Fn(u16) -> Option<f64>) -> Option<f64> {
+        q(self.coordinate).map(|x| self.multiplier * x + self.offset)
+    }
+}
+
 /// The arena owning all nodes; structurally equal nodes get the same [`Expr`].
 #[derive(Debug, Default, Clone)]
 pub struct Graph {
     nodes: Vec<Node>,
     index: FxHashMap<Node, Expr>,
+    /// Joint angles that are not their own coordinate.
+    coupled: FxHashMap<u16, JointAngle>,
 }
 
 /// The nodes reachable from some roots in ascending id order (a topological order),
@@ -217,12 +244,34 @@ impl Graph {
         self.var(Var::Param(k))
     }
 
-    /// sin q_i.
+    /// Couples joint angle `i` to a coordinate: from now on the atoms of angle `i`
+    /// mean sin and cos of `angle`, in derivatives, evaluation and emitted code.
+    pub fn couple_angle(&mut self, i: u16, angle: JointAngle) {
+        if angle == JointAngle::coordinate(i) {
+            self.coupled.remove(&i);
+        } else {
+            self.coupled.insert(i, angle);
+        }
+    }
+
+    /// How joint angle `i` follows the coordinates.
+    pub fn angle(&self, i: u16) -> JointAngle {
+        self.coupled.get(&i).copied().unwrap_or(JointAngle::coordinate(i))
+    }
+
+    /// dθ_i/dt = multiplier · q̇[coordinate].
+    pub fn angle_rate(&mut self, i: u16) -> Expr {
+        let angle = self.angle(i);
+        let (k, qd) = (self.constant(angle.multiplier), self.qd(angle.coordinate));
+        self.mul(k, qd)
+    }
+
+    /// sin θ_i.
     pub fn sin_q(&mut self, i: u16) -> Expr {
         self.intern(Node::Sin(i))
     }
 
-    /// cos q_i.
+    /// cos θ_i.
     pub fn cos_q(&mut self, i: u16) -> Expr {
         self.intern(Node::Cos(i))
     }

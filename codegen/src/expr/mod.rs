@@ -36,7 +36,7 @@ mod var;
 
 pub use display::DisplayExpr;
 pub use eval::{Bindings, EvalError, Evaluator};
-pub use graph::{Expr, Graph, Node, OpCount};
+pub use graph::{Expr, Graph, JointAngle, Node, OpCount};
 pub use poly::{Atom, Monomial, PolyError, Polynomial, MAX_TERMS};
 pub use schedule::{Operand, Program, Sign, Term};
 pub use var::{Family, Var};

@@ -165,7 +165,8 @@ impl Polynomial {
         self.terms.iter().map(|(m, c)| (m, *c))
     }
 
-    /// The value at `bindings` (sin q_i and cos q_i from the value of q_i).
+    /// The value at `bindings` (sin q_i and cos q_i from the value of q_i: a polynomial
+    /// does not know a graph's coupled joint angles).
     pub fn eval(&self, bindings: &Bindings) -> Result<f64, EvalError> {
         let mut sum = 0.0;
         for (m, c) in &self.terms {

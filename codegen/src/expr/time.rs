@@ -1,8 +1,8 @@
 //! Total time derivatives d/dt by the chain rule.
 //!
 //! A signal's derivative raises its order (q → q̇ → q̈ → q⃛, v → v̇, …), parameters
-//! are constant, and the atoms follow d/dt sin q_i = cos q_i · q̇_i and
-//! d/dt cos q_i = −sin q_i · q̇_i. Applying [`Graph::dt`] twice gives the second
+//! are constant, and the atoms follow d/dt sin θ_i = cos θ_i · θ̇_i and
+//! d/dt cos θ_i = −sin θ_i · θ̇_i, θ̇_i = q̇_i or, for a coupled angle, k · q̇_c. Applying [`Graph::dt`] twice gives the second
 //! derivative.
 
 use super::graph::{Expr, Graph, Node};
@@ -27,11 +27,11 @@ impl Graph {
                 None => g.constant(0.0),
             },
             Node::Sin(i) => {
-                let (c, qd) = (g.cos_q(i), g.qd(i));
+                let (c, qd) = (g.cos_q(i), g.angle_rate(i));
                 g.mul(c, qd)
             }
             Node::Cos(i) => {
-                let (s, qd) = (g.sin_q(i), g.qd(i));
+                let (s, qd) = (g.sin_q(i), g.angle_rate(i));
                 let p = g.mul(s, qd);
                 g.neg(p)
             }

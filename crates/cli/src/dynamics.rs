@@ -1,7 +1,8 @@
 //! `fjr dynamics`: evaluate a robot's link-side rigid dynamics at a list of states.
 //!
 //! Input `{"states":[{"q":[..],"qd":[..],"qdd":[..]},..]}`; output per state M, C, g,
-//! τ = M q̈ + C q̇ + g and the viscous friction torque Fvl q̇ reported apart.
+//! τ = M q̈ + C q̇ + g and the viscous friction torque Fvl q̇ reported apart, in the
+//! robot's coordinates; joints that mimic a coordinate are listed under `couplings`.
 //!
 //! By default the dynamics are derived symbolically (`fjr-codegen`) and evaluated by the
 //! engine's interpreter, which adds the base parameters β and the base regressor
@@ -98,11 +99,22 @@ struct BaseParameter {
     definition: String,
 }
 
+/// A joint that follows a coordinate (URDF `<mimic>`): q_joint = multiplier · q_follows + offset.
+#[derive(Serialize)]
+struct Coupling<'a> {
+    joint: &'a str,
+    follows: &'a str,
+    multiplier: f64,
+    offset: f64,
+}
+
 #[derive(Serialize)]
 struct Report<'a> {
     robot: &'a str,
     n: usize,
     joint_names: Vec<&'a str>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    couplings: Vec<Coupling<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     base_parameters: Option<Vec<BaseParameter>>,
     states: Vec<StateOut>,
@@ -140,6 +152,15 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
         robot: &model.name,
         n: model.dof(),
         joint_names: model.joint_names(),
+        couplings: model
+            .joints
+            .iter()
+            .filter_map(|j| {
+                let m = j.mimic?;
+                let follows = &model.joints[m.master].name;
+                Some(Coupling { joint: &j.name, follows, multiplier: m.multiplier, offset: m.offset })
+            })
+            .collect(),
         base_parameters,
         states,
     };

@@ -109,19 +109,22 @@ const GRIPPER_URDF: &str = r#"<robot name="pincer"><link name="base"/>
 </robot>"#;
 
 #[test]
-fn lock_and_tip_on_the_command_line_reduce_a_gripper_arm() {
+fn a_gripper_arm_is_coupled_and_lock_and_tip_on_the_command_line_reduce_it() {
     let dir = std::env::temp_dir().join(format!("fjr-cli-lock-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let urdf = dir.join("pincer.urdf");
     std::fs::write(&urdf, GRIPPER_URDF).unwrap();
     let states = r#"{"states":[{"q":[0.3,-0.5],"qd":[0.2,0.1],"qdd":[1.0,-0.5]}]}"#;
 
-    let refused = run(&urdf, states, &[]);
-    assert!(!refused.status.success());
-    let message = String::from_utf8_lossy(&refused.stderr);
-    assert!(message.contains("fb_joint") && message.contains("mimic") && message.contains("lock"), "{message}");
+    // As written, the right finger follows the left: 3 coordinates, the coupling stated.
+    let coupled = json(&run(&urdf, r#"{"states":[{"q":[0.3,-0.5,0.01],"qd":[0.2,0.1,0.0],"qdd":[1.0,-0.5,0.0]}]}"#, &[]));
+    assert_eq!(coupled["joint_names"], serde_json::json!(["j1", "j2", "fa_joint"]));
+    assert_eq!(
+        coupled["couplings"],
+        serde_json::json!([{"joint": "fb_joint", "follows": "fa_joint", "multiplier": 1.0, "offset": 0.0}])
+    );
 
-    let locked = json(&run(&urdf, states, &["--lock", "fa_joint=0.02,fb_joint"]));
+    let locked = json(&run(&urdf, states, &["--lock", "fa_joint=0.02"]));
     let cut = json(&run(&urdf, states, &["--tip", "l2"]));
     assert_eq!(locked["joint_names"], serde_json::json!(["j1", "j2"]));
     assert_eq!(cut["joint_names"], serde_json::json!(["j1", "j2"]));

@@ -26,9 +26,15 @@
 //! | `tip` | a link: keep only the joints on the path from the root to it (everything else, with the links it carries, is dropped) |
 //!
 //! [`load_reduced`] adds a caller's [`Reduction`] (a command line's `--lock`/`--tip`)
-//! to the description's own. URDF `<mimic>` joints are not modelled: a description
-//! that still has one after its reduction is refused, naming the joint and both ways
-//! out (lock it, or end the chain before it).
+//! to the description's own; locking a joint locks the joints that mimic it where the
+//! coupling puts them.
+//!
+//! URDF `<mimic joint multiplier offset>` joints are coupled to the joint they follow
+//! (chains of mimics composed): q = multiplier · q_master + offset. They stay joints of
+//! the tree, with their links, but add no coordinate: [`RobotModel::dof`] counts the
+//! coordinates, [`RobotModel::joint_coordinates`] gives each joint's coupling, and every
+//! joint-space quantity (q, τ, M, friction, flexible data) is per coordinate. A mimic
+//! joint takes no `flexible` data (its motor is the master's).
 //!
 //! A `[[joint]]` entry:
 //!

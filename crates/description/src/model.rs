@@ -186,6 +186,19 @@ pub enum InertialData {
     Lumped(Vec<LumpedParameter>),
 }
 
+/// A joint whose position follows another's (URDF `<mimic>`): q = multiplier · q_master
+/// + offset. It adds no coordinate; its link's inertia moves with the master's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mimic {
+    /// Index (tree order) of the joint it follows, which is never itself a mimic joint
+    /// (a chain of mimics is composed into one coupling while loading).
+    pub master: usize,
+    /// multiplier (URDF default 1).
+    pub multiplier: f64,
+    /// offset, rad or m (URDF default 0).
+    pub offset: f64,
+}
+
 /// One movable joint and its child link.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
@@ -207,6 +220,8 @@ pub struct Joint {
     pub viscous_friction: f64,
     /// Flexible-joint data, if the joint is flexible.
     pub flexible: Option<FlexibleJoint>,
+    /// The coupling to another joint, if this joint follows one.
+    pub mimic: Option<Mimic>,
     /// The child link's ten standard parameters in this joint's frame
     /// ([`InertialParameter::ALL`] order; fixed children merged in). For
     /// [`InertialData::Lumped`] robots, a realization of the lumped values.
@@ -257,15 +272,66 @@ impl LinkInertia {
     }
 }
 
+/// How one joint's position follows the coordinates: q_joint = multiplier · q[coordinate]
+/// + offset (1 and 0 for the joint that is the coordinate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointCoordinate {
+    /// Index into the coordinates q (0..dof).
+    pub coordinate: usize,
+    /// Factor on the coordinate.
+    pub multiplier: f64,
+    /// Added to it.
+    pub offset: f64,
+}
+
 impl RobotModel {
-    /// Number of movable joints n.
+    /// Number of coordinates n: the movable joints that follow no other joint. Every
+    /// joint-space vector (q, τ, M's rows, friction, flexible data) has n entries.
     pub fn dof(&self) -> usize {
-        self.joints.len()
+        self.joints.iter().filter(|j| j.mimic.is_none()).count()
     }
 
-    /// Joint names in tree order.
+    /// The joints that are coordinates, in tree order (coordinate i is the i-th).
+    pub fn coordinate_joints(&self) -> impl Iterator<Item = &Joint> + '_ {
+        self.joints.iter().filter(|j| j.mimic.is_none())
+    }
+
+    /// For each joint (tree order), how its position follows the coordinates.
+    pub fn joint_coordinates(&self) -> Vec<JointCoordinate> {
+        let mut coordinate_of = vec![0; self.joints.len()];
+        let mut next = 0;
+        for (i, joint) in self.joints.iter().enumerate() {
+            if joint.mimic.is_none() {
+                coordinate_of[i] = next;
+                next += 1;
+            }
+        }
+        self.joints
+            .iter()
+            .enumerate()
+            .map(|(i, joint)| match joint.mimic {
+                None => JointCoordinate { coordinate: coordinate_of[i], multiplier: 1.0, offset: 0.0 },
+                Some(m) => JointCoordinate {
+                    coordinate: coordinate_of[m.master],
+                    multiplier: m.multiplier,
+                    offset: m.offset,
+                },
+            })
+            .collect()
+    }
+
+    /// Every joint's position (tree order) at coordinates `q`.
+    ///
+    /// # Panics
+    /// If `q.len() != dof()`.
+    pub fn joint_positions(&self, q: &[f64]) -> Vec<f64> {
+        assert_eq!(q.len(), self.dof(), "one value per coordinate");
+        self.joint_coordinates().iter().map(|c| c.multiplier * q[c.coordinate] + c.offset).collect()
+    }
+
+    /// Names of the coordinates' joints in tree order.
     pub fn joint_names(&self) -> Vec<&str> {
-        self.joints.iter().map(|j| j.name.as_str()).collect()
+        self.coordinate_joints().map(|j| j.name.as_str()).collect()
     }
 
     /// The standard parameter vector π (10 per link, [`InertialParameter::ALL`] order),
@@ -275,8 +341,13 @@ impl RobotModel {
         self.joints.iter().flat_map(|j| j.link_parameters).collect()
     }
 
-    /// Link-side viscous friction coefficients (diagonal of Fvl), tree order.
+    /// Link-side viscous friction per coordinate (diagonal of Fvl): a damper d on a
+    /// joint that follows a coordinate with multiplier k adds k²·d to it.
     pub fn viscous_friction(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| j.viscous_friction).collect()
+        let mut friction = vec![0.0; self.dof()];
+        for (joint, c) in self.joints.iter().zip(self.joint_coordinates()) {
+            friction[c.coordinate] += c.multiplier * c.multiplier * joint.viscous_friction;
+        }
+        friction
     }
 }

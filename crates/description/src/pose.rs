@@ -125,14 +125,16 @@ pub(crate) fn joint_motion(kind: JointKind, axis: [f64; 3], q: f64) -> Pose {
 }
 
 impl RobotModel {
-    /// Pose of every joint frame in the base frame at configuration `q` (tree order):
-    /// `X_i = X_parent · origin_i · motion_i(q_i)`. `None` if `q.len() != dof()`.
+    /// Pose of every joint frame in the base frame at coordinates `q` (tree order):
+    /// `X_i = X_parent · origin_i · motion_i(q_i)`, q_i the joint's position
+    /// ([`RobotModel::joint_positions`]). `None` if `q.len() != dof()`.
     pub fn frame_poses(&self, q: &[f64]) -> Option<Vec<Pose>> {
         if q.len() != self.dof() {
             return None;
         }
-        let mut poses: Vec<Pose> = Vec::with_capacity(q.len());
-        for (joint, &qi) in self.joints.iter().zip(q) {
+        let positions = self.joint_positions(q);
+        let mut poses: Vec<Pose> = Vec::with_capacity(positions.len());
+        for (joint, &qi) in self.joints.iter().zip(&positions) {
             let parent = match joint.parent {
                 Some(p) => *poses.get(p)?,
                 None => Pose::IDENTITY,

@@ -25,8 +25,15 @@ pub(crate) struct RawJoint {
     pub limits: Option<JointLimits>,
     pub viscous_friction: f64,
     pub flexible: Option<FlexibleJoint>,
-    /// URDF `<mimic joint="…">`: the joint this one's position follows.
-    pub mimic: Option<String>,
+    /// URDF `<mimic joint="…" multiplier offset>`: the joint this one's position follows.
+    pub mimic: Option<RawMimic>,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct RawMimic {
+    pub master: String,
+    pub multiplier: f64,
+    pub offset: f64,
 }
 
 #[derive(Debug, Clone)]

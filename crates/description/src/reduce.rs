@@ -2,7 +2,8 @@
 //! position (`lock`) and the chain ended at a link (`tip`), as Pinocchio's
 //! `buildReducedModel` does. Both act on the description as written, so a locked
 //! joint's links are merged into its parent exactly as a fixed joint's are, and a cut
-//! removes joints before anything refuses them (a gripper's mimic joints, say).
+//! removes joints before anything else sees them. Locking a joint that mimic joints
+//! follow locks them too, where the coupling puts them.
 
 use std::collections::{HashMap, HashSet};
 
@@ -52,8 +53,8 @@ pub(crate) fn apply(raw: &mut RawRobot, reduction: &Reduction, check: &Checker) 
     if let Some(tip) = &reduction.tip {
         cut_at(raw, tip, check)?;
     }
-    for (name, value) in &reduction.lock {
-        lock(raw, name, *value, check)?;
+    for (name, value) in with_followers(raw, &reduction.lock, check)? {
+        lock(raw, &name, value, check)?;
     }
     Ok(())
 }
@@ -110,4 +111,30 @@ fn lock(raw: &mut RawRobot, name: &str, value: f64, check: &Checker) -> Result<(
     joint.flexible = None;
     joint.mimic = None;
     Ok(())
+}
+
+/// The locks with every joint that follows a locked one (URDF `<mimic>`) added where
+/// the coupling puts it; a follower also locked by hand must agree.
+fn with_followers(raw: &RawRobot, locks: &[(String, f64)], check: &Checker) -> Result<Vec<(String, f64)>, DescriptionError> {
+    let mut all: Vec<(String, f64)> = locks.to_vec();
+    let mut next = 0;
+    while next < all.len() {
+        let (master, value) = all[next].clone();
+        next += 1;
+        for joint in &raw.joints {
+            let Some(m) = joint.mimic.as_ref().filter(|m| m.master == master) else { continue };
+            let position = m.multiplier * value + m.offset;
+            match all.iter().find(|(n, _)| *n == joint.name) {
+                Some((_, given)) if (given - position).abs() > 1e-12 => {
+                    let reason = format!(
+                        "it follows \"{master}\", which is locked at {value}, so it must be at {position}, not {given}"
+                    );
+                    return Err(check.invalid(&format!("lock \"{}\"", joint.name), Reason::Conflict(reason)));
+                }
+                Some(_) => {}
+                None => all.push((joint.name.clone(), position)),
+            }
+        }
+    }
+    Ok(all)
 }

@@ -6,8 +6,8 @@
 use std::collections::{HashMap, HashSet};
 
 use crate::error::{DescriptionError, Reason};
-use crate::model::{Joint, JointKind, Pose};
-use crate::raw::{RawJoint, RawKind, RawRobot};
+use crate::model::{Joint, JointKind, Mimic, Pose};
+use crate::raw::{RawJoint, RawKind, RawMimic, RawRobot};
 use crate::validate::Checker;
 
 /// The moving body a link belongs to after merging: the fixed base or a movable joint.
@@ -29,6 +29,7 @@ pub(crate) fn build(raw: &RawRobot, check: &Checker) -> Result<Vec<Joint>, Descr
     let root = root(raw, check)?;
 
     let mut joints: Vec<Joint> = Vec::new();
+    let mut mimics: Vec<Option<RawMimic>> = Vec::new();
     let mut visited = vec![false; raw.joints.len()];
     let base = Body {
         joint: None,
@@ -45,15 +46,8 @@ pub(crate) fn build(raw: &RawRobot, check: &Checker) -> Result<Vec<Joint>, Descr
                 pose: origin,
             },
             RawKind::Movable(kind) => {
-                if let Some(master) = &rj.mimic {
-                    let reason = format!(
-                        "mimic joint (follows \"{master}\"): coupled joints are not modelled; \
-                         lock it (`lock = [\"{}\"]`) or end the chain before it (`tip = \"<link>\"`)",
-                        rj.name
-                    );
-                    return Err(check.invalid(&format!("joint \"{}\"", rj.name), Reason::Unsupported(reason)));
-                }
                 joints.push(movable(rj, kind, parent.joint, origin));
+                mimics.push(rj.mimic.clone());
                 Body {
                     joint: Some(joints.len() - 1),
                     pose: Pose::IDENTITY,
@@ -73,10 +67,57 @@ pub(crate) fn build(raw: &RawRobot, check: &Checker) -> Result<Vec<Joint>, Descr
     if let Some(ji) = visited.iter().position(|v| !v) {
         return Err(check.invalid(&format!("joint \"{}\"", raw.joints[ji].name), Reason::Cycle));
     }
-    if joints.is_empty() {
+    couple(&mut joints, &mimics, check)?;
+    if joints.iter().all(|j| j.mimic.is_some()) {
         return Err(check.invalid("robot", Reason::NoMovableJoint));
     }
     Ok(joints)
+}
+
+/// Resolves each mimic joint's master by name; a master that is itself a mimic joint
+/// is followed to the joint at the end of the chain, composing the couplings.
+fn couple(joints: &mut [Joint], mimics: &[Option<RawMimic>], check: &Checker) -> Result<(), DescriptionError> {
+    let index: HashMap<&str, usize> = joints.iter().enumerate().map(|(i, j)| (j.name.as_str(), i)).collect();
+    let mut resolved: Vec<Option<Mimic>> = vec![None; joints.len()];
+    for (i, raw) in mimics.iter().enumerate() {
+        let Some(first) = raw else { continue };
+        let element = format!("joint \"{}\" mimic", joints[i].name);
+        if joints[i].flexible.is_some() {
+            let reason = "a mimic joint has no motor of its own: give `flexible` to the joint it follows";
+            return Err(check.invalid(&element, Reason::Conflict(reason.into())));
+        }
+        let (mut multiplier, mut offset) = (first.multiplier, first.offset);
+        let mut link = first;
+        let mut seen = HashSet::from([i]);
+        loop {
+            let master = *index.get(link.master.as_str()).ok_or_else(|| {
+                let reason = Reason::Conflict(format!(
+                    "follows \"{}\", which is not a movable joint of this robot",
+                    link.master
+                ));
+                check.invalid(&element, reason)
+            })?;
+            if !seen.insert(master) {
+                return Err(check.invalid(&element, Reason::Conflict("mimic joints follow each other in a cycle".into())));
+            }
+            match &mimics[master] {
+                None => {
+                    resolved[i] = Some(Mimic { master, multiplier, offset });
+                    break;
+                }
+                Some(next) => {
+                    // q = k1 (k2 q_m + o2) + o1.
+                    offset += multiplier * next.offset;
+                    multiplier *= next.multiplier;
+                    link = next;
+                }
+            }
+        }
+    }
+    for (joint, mimic) in joints.iter_mut().zip(resolved) {
+        joint.mimic = mimic;
+    }
+    Ok(())
 }
 
 fn movable(rj: &RawJoint, kind: JointKind, parent: Option<usize>, origin: Pose) -> Joint {
@@ -90,6 +131,7 @@ fn movable(rj: &RawJoint, kind: JointKind, parent: Option<usize>, origin: Pose) 
         limits: rj.limits,
         viscous_friction: rj.viscous_friction,
         flexible: rj.flexible,
+        mimic: None,
         link_parameters: [0.0; 10],
     }
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::{DescriptionError, Reason};
 use crate::model::{JointKind, JointLimits};
-use crate::raw::{RawJoint, RawKind, RawLink, RawRobot};
+use crate::raw::{RawJoint, RawKind, RawLink, RawMimic, RawRobot};
 use crate::reduce::Reduction;
 use crate::toml_format::DEFAULT_GRAVITY;
 use crate::validate::Checker;
@@ -125,7 +125,22 @@ fn convert_joint(
         limits,
         viscous_friction,
         flexible: None,
-        mimic: joint.mimic.as_ref().map(|m| m.joint.clone()),
+        mimic: joint
+            .mimic
+            .as_ref()
+            .map(|m| mimic(m, &element, check))
+            .transpose()?,
+    })
+}
+
+/// `<mimic joint multiplier? offset?>` (defaults 1 and 0, as in URDF).
+fn mimic(m: &urdf_rs::Mimic, element: &str, check: &Checker) -> Result<RawMimic, DescriptionError> {
+    let element = format!("{element} mimic");
+    check.name(&element, &m.joint)?;
+    Ok(RawMimic {
+        master: m.joint.clone(),
+        multiplier: check.finite(&element, "multiplier", m.multiplier.unwrap_or(1.0))?,
+        offset: check.finite(&element, "offset", m.offset.unwrap_or(0.0))?,
     })
 }
 

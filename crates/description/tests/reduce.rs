@@ -1,9 +1,9 @@
 //! `lock` and `tip`: a locked joint is the fixed joint it stands for, a tip keeps the
-//! path to it, and mimic joints are refused unless a lock or a tip removes them.
+//! path to it; mimic joints follow their masters (and are locked with them).
 
 use std::path::Path;
 
-use fjr_description::{load_reduced, parse_toml_str, parse_urdf_str, DescriptionError, Reduction, RobotModel};
+use fjr_description::{load_reduced, parse_toml_str, parse_urdf_str, DescriptionError, Mimic, Reduction, RobotModel};
 
 /// A three-joint arm with a two-finger gripper whose second finger mimics the first.
 /// `extra` is appended inside `<robot>`.
@@ -79,12 +79,81 @@ fn assert_same_model(a: &RobotModel, b: &RobotModel) {
 }
 
 #[test]
-fn a_mimic_joint_is_refused_naming_file_joint_and_the_way_out() {
-    let e = parse_urdf_str(&gripper_arm(), Path::new("gripper_arm.urdf")).unwrap_err();
-    let message = e.to_string();
-    for part in ["gripper_arm.urdf", "joint \"finger_b_joint\"", "mimic", "finger_a_joint", "lock", "tip"] {
-        assert!(message.contains(part), "{message:?} lacks {part:?}");
-    }
+fn a_mimic_joint_follows_its_master_and_adds_no_coordinate() {
+    let model = parse_urdf_str(&gripper_arm(), Path::new("gripper_arm.urdf")).unwrap();
+    assert_eq!(model.joints.len(), 5);
+    assert_eq!(model.dof(), 4);
+    assert_eq!(model.joint_names(), ["j1", "j2", "j3", "finger_a_joint"]);
+    let finger_b = &model.joints[4];
+    assert_eq!(finger_b.mimic, Some(Mimic { master: 3, multiplier: 1.0, offset: 0.0 }));
+    assert_eq!(model.joint_positions(&[0.1, 0.2, 0.3, 0.01]), [0.1, 0.2, 0.3, 0.01, 0.01]);
+}
+
+#[test]
+fn chained_mimics_compose_and_bad_couplings_are_refused() {
+    // finger_c follows finger_b (k = 2, o = 0.1), which follows finger_a (k = 1):
+    // q_c = 2 q_a + 0.1.
+    let chained = gripper_arm().replace(
+        "</robot>",
+        r#"<link name="finger_c"/><joint name="finger_c_joint" type="prismatic"><parent link="l3"/><child link="finger_c"/>
+           <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+           <mimic joint="finger_b_joint" multiplier="2" offset="0.1"/></joint></robot>"#,
+    );
+    let model = parse_urdf_str(&chained, Path::new("chained.urdf")).unwrap();
+    assert_eq!(model.dof(), 4);
+    let positions = model.joint_positions(&[0.0, 0.0, 0.0, 0.01]);
+    assert!((positions[5] - 0.12).abs() < 1e-15, "{positions:?}");
+
+    let refused = |text: String, parts: &[&str]| {
+        let message = parse_urdf_str(&text, Path::new("bad.urdf")).unwrap_err().to_string();
+        for part in parts {
+            assert!(message.contains(part), "{message:?} lacks {part:?}");
+        }
+    };
+    refused(
+        gripper_arm().replace(r#"mimic joint="finger_a_joint""#, r#"mimic joint="thumb""#),
+        &["bad.urdf", "joint \"finger_b_joint\" mimic", "\"thumb\"", "not a movable joint"],
+    );
+    refused(
+        gripper_arm()
+            .replace(r#"<mimic joint="finger_a_joint" multiplier="1" offset="0"/>"#, r#"<mimic joint="finger_a_joint"/>"#)
+            .replace(
+                r#"<axis xyz="0 1 0"/>
+               <limit lower="-2" upper="2" effort="10" velocity="1"/></joint><joint name="finger_b_joint""#,
+                r#"<axis xyz="0 1 0"/>
+               <limit lower="-2" upper="2" effort="10" velocity="1"/><mimic joint="finger_b_joint"/></joint><joint name="finger_b_joint""#,
+            ),
+        &["mimic", "cycle"],
+    );
+    refused(
+        gripper_arm().replace(r#"multiplier="1""#, r#"multiplier="nan""#),
+        &["joint \"finger_b_joint\" mimic", "`multiplier`", "not a finite number"],
+    );
+}
+
+#[test]
+fn a_mimic_joint_takes_no_flexible_data() {
+    let dir = scratch("mimic-flexible");
+    write_urdf(&dir);
+    let path = dir.join("arm.toml");
+    let flexible = "{ stiffness = 1, rotor_inertia = 1, rotor_friction = 1, gear_ratio = 1, link_encoder_ratio = 1, encoder_counts_per_rev = 1 }";
+    std::fs::write(&path, format!("urdf = \"gripper_arm.urdf\"\n[overrides.finger_b_joint]\nflexible = {flexible}\n")).unwrap();
+    let message = fjr_description::load(&path).unwrap_err().to_string();
+    assert!(message.contains("finger_b_joint") && message.contains("no motor of its own"), "{message}");
+}
+
+#[test]
+fn locking_a_master_locks_its_followers_where_the_coupling_puts_them() {
+    let dir = scratch("lock-master");
+    let path = write_urdf(&dir);
+    let held = load_reduced(&path, &lock(&[("finger_a_joint", 0.01)])).unwrap();
+    let both = load_reduced(&path, &lock(&[("finger_a_joint", 0.01), ("finger_b_joint", 0.01)])).unwrap();
+    assert_eq!(held.joint_names(), ["j1", "j2", "j3"]);
+    assert_same_model(&held, &both);
+    let message = load_reduced(&path, &lock(&[("finger_a_joint", 0.01), ("finger_b_joint", 0.0)]))
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("lock \"finger_b_joint\"") && message.contains("must be at 0.01"), "{message}");
 }
 
 #[test]
@@ -162,7 +231,7 @@ fn toml_lock_lists_lock_at_zero_and_tables_at_a_position() {
     let at_table = load("lock = { finger_a_joint = 0.0, finger_b_joint = 0.0 }").unwrap();
     assert_eq!(at_zero.joint_names(), ["j1", "j2", "j3"]);
     assert_same_model(&at_zero, &at_table);
-    let moved = load("lock = { finger_a_joint = 0.02, finger_b_joint = 0.0 }").unwrap();
+    let moved = load("lock = { finger_a_joint = 0.02 }").unwrap();
     assert_ne!(moved.joints[2].link_parameters, at_zero.joints[2].link_parameters, "the position is used");
 }
 

@@ -19,6 +19,7 @@
 use fjr_description::RobotModel;
 use nalgebra::{DMatrix, DVector};
 
+use crate::coupling::Coupling;
 use crate::kinematics::{check_len, is_ancestor_or_self, motion_subspace, world_poses};
 use crate::spatial::{crf, crm, motion_transform, spatial_inertia, Inertia, Motion};
 
@@ -81,12 +82,28 @@ impl WorldTerms {
     }
 }
 
-/// The analytic partial derivatives `∂M/∂q_k`, one `n × n` matrix per joint `k`.
+/// The analytic partial derivatives `∂M/∂q_k`, one `n × n` matrix per coordinate `k`;
+/// with joints that follow others, `Σ_i J_ik Jᵀ (∂M_x/∂x_i) J` of the joints'.
 ///
-/// Panics if `q` does not have one entry per joint.
+/// Panics if `q` does not have one entry per coordinate.
 pub fn mass_matrix_partials(model: &RobotModel, q: &[f64]) -> Vec<DMatrix<f64>> {
     check_len(model, "q", q);
-    let n = model.dof();
+    let coupling = Coupling::of(model);
+    let joints = joint_partials(model, &coupling.positions(q));
+    (0..model.dof())
+        .map(|k| {
+            let moved = joints.iter().enumerate().fold(
+                DMatrix::zeros(joints.len(), joints.len()),
+                |acc, (i, dm)| acc + dm * coupling.jacobian[(i, k)],
+            );
+            coupling.matrix(&moved)
+        })
+        .collect()
+}
+
+/// `∂M/∂x_k` at joint positions `q`, one joints × joints matrix per joint.
+fn joint_partials(model: &RobotModel, q: &[f64]) -> Vec<DMatrix<f64>> {
+    let n = model.joints.len();
     let w = WorldTerms::new(model, q);
     (0..n)
         .map(|k| {

@@ -4,6 +4,7 @@
 use fjr_description::RobotModel;
 use nalgebra::DMatrix;
 
+use crate::coupling::Coupling;
 use crate::kinematics::{check_len, motion_subspace, parent_transforms};
 use crate::spatial::{spatial_inertia, Inertia};
 
@@ -11,10 +12,19 @@ use crate::spatial::{spatial_inertia, Inertia};
 /// composite-rigid-body algorithm (Table 6.2): composite inertias `Iᶜ_i` accumulated
 /// tip to root, then `M_ij = S_jᵀ ʲX_i^* Iᶜ_i S_i` for every ancestor `j` of `i`.
 ///
-/// Panics if `q` does not have one entry per joint.
+/// With joints that follow others, the joints' matrix carried to the coordinates
+/// (`Jᵀ M J`, see [`crate::coupling`]).
+///
+/// Panics if `q` does not have one entry per coordinate.
 pub fn mass_matrix(model: &RobotModel, q: &[f64]) -> DMatrix<f64> {
     check_len(model, "q", q);
-    let n = model.dof();
+    let coupling = Coupling::of(model);
+    coupling.matrix(&joint_mass_matrix(model, &coupling.positions(q)))
+}
+
+/// The CRBA at joint positions: joints × joints.
+fn joint_mass_matrix(model: &RobotModel, q: &[f64]) -> DMatrix<f64> {
+    let n = model.joints.len();
     let transforms = parent_transforms(model, q);
     let mut composite: Vec<Inertia> = model
         .joints

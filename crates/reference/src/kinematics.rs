@@ -7,7 +7,8 @@ use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Unit, Vector3}
 
 use crate::spatial::{motion_transform, Motion, Transform};
 
-/// Asserts the documented precondition of every public function: one entry per joint.
+/// Asserts the documented precondition of every public function: one entry per
+/// coordinate (joint that follows no other).
 pub(crate) fn check_len(model: &RobotModel, name: &str, values: &[f64]) {
     assert_eq!(
         values.len(),
@@ -62,7 +63,7 @@ pub(crate) fn motion_subspace(joint: &Joint) -> Motion {
 }
 
 /// The link-to-parent transforms `ⁱX_λ(i)` (motion vectors from the parent joint's
-/// frame, or the base, into joint `i`'s frame) at configuration `q`.
+/// frame, or the base, into joint `i`'s frame) at joint positions `q`.
 pub(crate) fn parent_transforms(model: &RobotModel, q: &[f64]) -> Vec<Transform> {
     model
         .joints
@@ -72,9 +73,9 @@ pub(crate) fn parent_transforms(model: &RobotModel, q: &[f64]) -> Vec<Transform>
         .collect()
 }
 
-/// Pose of every joint frame in the base frame at configuration `q`.
+/// Pose of every joint frame in the base frame at joint positions `q`.
 pub(crate) fn world_poses(model: &RobotModel, q: &[f64]) -> Vec<IsometryMatrix3<f64>> {
-    let mut poses: Vec<IsometryMatrix3<f64>> = Vec::with_capacity(model.dof());
+    let mut poses: Vec<IsometryMatrix3<f64>> = Vec::with_capacity(model.joints.len());
     for (joint, &qi) in model.joints.iter().zip(q) {
         let local = joint_pose(joint, qi);
         let pose = match joint.parent {

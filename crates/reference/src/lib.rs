@@ -18,6 +18,7 @@
 //! inertias, the Christoffel symbols do not use the CRBA), so the tests cross-check them.
 
 pub mod christoffel;
+mod coupling;
 pub mod crba;
 mod kinematics;
 pub mod regressor;
@@ -44,10 +45,6 @@ pub fn friction_torque(model: &RobotModel, qd: &[f64]) -> DVector<f64> {
     kinematics::check_len(model, "qd", qd);
     DVector::from_iterator(
         qd.len(),
-        model
-            .joints
-            .iter()
-            .zip(qd)
-            .map(|(j, v)| j.viscous_friction * v),
+        model.viscous_friction().iter().zip(qd).map(|(f, v)| f * v),
     )
 }

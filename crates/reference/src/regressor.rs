@@ -9,7 +9,8 @@
 use fjr_description::RobotModel;
 use nalgebra::{DMatrix, Matrix3, SMatrix, Vector3};
 
-use crate::kinematics::motion_subspace;
+use crate::coupling::Coupling;
+use crate::kinematics::{check_len, motion_subspace};
 use crate::rnea::forward_pass;
 use crate::spatial::{angular, linear, skew, Motion};
 
@@ -47,14 +48,28 @@ fn body_regressor(v: &Motion, a: &Motion) -> SMatrix<f64, 6, 10> {
     y
 }
 
-/// The standard regressor `Y(q, q̇, q̈)` (`n × 10n`, link `i`'s parameters in columns
-/// `10i..10i+10`), so that `Y π = inverse_dynamics(q, q̇, q̈)` (gravity included, no
-/// friction).
+/// The standard regressor `Y(q, q̇, q̈)` (`n × 10·links`, link `i`'s parameters in
+/// columns `10i..10i+10`), so that `Y π = inverse_dynamics(q, q̇, q̈)` (gravity
+/// included, no friction); with joints that follow others, `Jᵀ Y` of the joints'.
 ///
-/// Panics if `q`, `qd` or `qdd` does not have one entry per joint.
+/// Panics if `q`, `qd` or `qdd` does not have one entry per coordinate.
 pub fn standard_regressor(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
+    check_len(model, "q", q);
+    check_len(model, "qd", qd);
+    check_len(model, "qdd", qdd);
+    let coupling = Coupling::of(model);
+    let (x, xd, xdd) = (
+        coupling.positions(q),
+        coupling.rates(qd),
+        coupling.rates(qdd),
+    );
+    coupling.rows(&joint_regressor(model, &x, &xd, &xdd))
+}
+
+/// The regressor at joint positions, rates and accelerations: one row per joint.
+fn joint_regressor(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
     let pass = forward_pass(model, q, qd, qdd);
-    let n = model.dof();
+    let n = model.joints.len();
     let mut y = DMatrix::zeros(n, 10 * n);
     for i in 0..n {
         // The link-i wrench map, carried from frame i towards the root.

@@ -4,6 +4,7 @@
 use fjr_description::RobotModel;
 use nalgebra::DVector;
 
+use crate::coupling::Coupling;
 use crate::kinematics::{check_len, motion_subspace, parent_transforms};
 use crate::spatial::{crf, crm, spatial_inertia, Force, Motion, Transform};
 
@@ -25,16 +26,13 @@ fn base_acceleration(model: &RobotModel) -> Motion {
     Motion::new(0.0, 0.0, 0.0, -gx, -gy, -gz)
 }
 
-/// The forward pass of Table 5.1: `v_i = ⁱX_λ v_λ + S_i q̇_i`,
-/// `a_i = ⁱX_λ a_λ + S_i q̈_i + v_i × S_i q̇_i` (`S_i` is constant in the joint frame,
-/// so there is no `c_J` term).
+/// The forward pass of Table 5.1 at joint positions, rates and accelerations:
+/// `v_i = ⁱX_λ v_λ + S_i q̇_i`, `a_i = ⁱX_λ a_λ + S_i q̈_i + v_i × S_i q̇_i` (`S_i` is
+/// constant in the joint frame, so there is no `c_J` term).
 pub(crate) fn forward_pass(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> ForwardPass {
-    check_len(model, "q", q);
-    check_len(model, "qd", qd);
-    check_len(model, "qdd", qdd);
     let transforms = parent_transforms(model, q);
-    let mut velocities: Vec<Motion> = Vec::with_capacity(model.dof());
-    let mut accelerations: Vec<Motion> = Vec::with_capacity(model.dof());
+    let mut velocities: Vec<Motion> = Vec::with_capacity(model.joints.len());
+    let mut accelerations: Vec<Motion> = Vec::with_capacity(model.joints.len());
     for (i, joint) in model.joints.iter().enumerate() {
         let (v_parent, a_parent) = match joint.parent {
             Some(p) => (velocities[p], accelerations[p]),
@@ -54,10 +52,26 @@ pub(crate) fn forward_pass(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64
 }
 
 /// Joint forces `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)` of the rigid links (no friction), by
-/// the recursive Newton–Euler algorithm (Table 5.1).
+/// the recursive Newton–Euler algorithm (Table 5.1) on the joints, carried to the
+/// coordinates (`Jᵀ τ`, see [`crate::coupling`]).
 ///
-/// Panics if `q`, `qd` or `qdd` does not have one entry per joint.
+/// Panics if `q`, `qd` or `qdd` does not have one entry per coordinate.
 pub fn inverse_dynamics(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
+    check_len(model, "q", q);
+    check_len(model, "qd", qd);
+    check_len(model, "qdd", qdd);
+    let coupling = Coupling::of(model);
+    let tau = joint_forces(
+        model,
+        &coupling.positions(q),
+        &coupling.rates(qd),
+        &coupling.rates(qdd),
+    );
+    coupling.forces(&tau)
+}
+
+/// RNEA at joint positions, rates and accelerations: one force per joint.
+fn joint_forces(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
     let pass = forward_pass(model, q, qd, qdd);
     // Link wrenches f_i = I_i a_i + v_i ×* I_i v_i, then the backward pass.
     let mut forces: Vec<Force> = model
@@ -69,7 +83,7 @@ pub fn inverse_dynamics(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) 
             inertia * a + crf(v) * inertia * v
         })
         .collect();
-    let mut tau = DVector::zeros(model.dof());
+    let mut tau = DVector::zeros(model.joints.len());
     for (i, joint) in model.joints.iter().enumerate().rev() {
         tau[i] = motion_subspace(joint).dot(&forces[i]);
         if let Some(p) = joint.parent {
@@ -82,7 +96,7 @@ pub fn inverse_dynamics(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) 
 
 /// The gravity torque `g(q)`: inverse dynamics at rest, `RNEA(q, 0, 0)`.
 ///
-/// Panics if `q` does not have one entry per joint.
+/// Panics if `q` does not have one entry per coordinate.
 pub fn gravity_torque(model: &RobotModel, q: &[f64]) -> DVector<f64> {
     let zeros = vec![0.0; q.len()];
     inverse_dynamics(model, q, &zeros, &zeros)

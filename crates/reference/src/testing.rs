@@ -10,7 +10,7 @@
 use std::f64::consts::PI;
 use std::ops::RangeInclusive;
 
-use fjr_description::{InertialData, Joint, JointKind, LinkInertia, Pose, RobotModel};
+use fjr_description::{InertialData, Joint, JointKind, LinkInertia, Mimic, Pose, RobotModel};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
 
@@ -80,8 +80,23 @@ pub fn link_inertia() -> impl Strategy<Value = LinkInertia> {
 }
 
 /// Joint number `index` of a random tree: any earlier joint or the base as parent,
-/// revolute (70 %) or prismatic, random axis, origin, link and viscous friction.
+/// revolute (70 %) or prismatic, random axis, origin, link and viscous friction; past
+/// the first, one in five follows an earlier joint (URDF `<mimic>`, multiplier in
+/// [−2, 2], offset in [−1, 1]).
 fn joint(index: usize) -> impl Strategy<Value = Joint> {
+    let mimic = (
+        prop::bool::weighted(if index == 0 { 0.0 } else { 0.2 }),
+        0..index.max(1),
+        -2.0..2.0f64,
+        -1.0..1.0f64,
+    )
+        .prop_map(|(follows, master, multiplier, offset)| {
+            follows.then_some(Mimic {
+                master,
+                multiplier,
+                offset,
+            })
+        });
     (
         0..=index,
         prop::bool::weighted(0.3),
@@ -89,9 +104,10 @@ fn joint(index: usize) -> impl Strategy<Value = Joint> {
         pose(),
         link_inertia(),
         0.0..1.0f64,
+        mimic,
     )
         .prop_map(
-            move |(parent, prismatic, axis, origin, link, viscous_friction)| Joint {
+            move |(parent, prismatic, axis, origin, link, viscous_friction, mimic)| Joint {
                 name: format!("joint{index}"),
                 link: format!("link{index}"),
                 parent: parent.checked_sub(1),
@@ -105,21 +121,33 @@ fn joint(index: usize) -> impl Strategy<Value = Joint> {
                 limits: None,
                 viscous_friction,
                 flexible: None,
+                mimic,
                 link_parameters: link.standard_parameters(),
             },
         )
 }
 
-/// A random tree-structured robot with a joint count in `dofs` and gravity in
+/// A random tree-structured robot with a joint count (mimic joints included) in `dofs` and gravity in
 /// [−10, 10]³ m/s².
 pub fn robot_model(dofs: RangeInclusive<usize>) -> impl Strategy<Value = RobotModel> {
     dofs.prop_flat_map(|n| ((0..n).map(joint).collect::<Vec<_>>(), vector3(-10.0..10.0)))
-        .prop_map(|(joints, gravity)| RobotModel {
-            name: format!("random{}", joints.len()),
-            gravity,
-            joints,
-            inertial_data: InertialData::PerLink,
-            scaled_regressor_rows: None,
+        .prop_map(|(mut joints, gravity)| {
+            // A master that follows another joint is replaced by the one it follows.
+            for i in 0..joints.len() {
+                if let Some(mut m) = joints[i].mimic {
+                    if let Some(outer) = joints[m.master].mimic {
+                        m.master = outer.master;
+                    }
+                    joints[i].mimic = Some(m);
+                }
+            }
+            RobotModel {
+                name: format!("random{}", joints.len()),
+                gravity,
+                joints,
+                inertial_data: InertialData::PerLink,
+                scaled_regressor_rows: None,
+            }
         })
 }
 

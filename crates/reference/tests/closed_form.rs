@@ -29,6 +29,7 @@ fn joint(
         limits: None,
         viscous_friction: 0.0,
         flexible: None,
+        mimic: None,
         link_parameters: link.standard_parameters(),
     }
 }

@@ -12,10 +12,11 @@ use fjr_reference::{gravity_torque, mass_matrix};
 use nalgebra::{DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 
-/// The world pose (rotation, origin) of every joint frame at configuration `q`.
+/// The world pose (rotation, origin) of every joint frame at coordinates `q` (a joint
+/// that follows another is at the position its `<mimic>` coupling gives).
 fn link_frames(model: &RobotModel, q: &[f64]) -> Vec<(Matrix3<f64>, Vector3<f64>)> {
     let mut frames: Vec<(Matrix3<f64>, Vector3<f64>)> = Vec::new();
-    for (joint, &qi) in model.joints.iter().zip(q) {
+    for (joint, &qi) in model.joints.iter().zip(&model.joint_positions(q)) {
         let r_origin = Matrix3::from_fn(|i, j| joint.origin.rotation[i][j]);
         let t_origin = Vector3::from(joint.origin.translation);
         let a = Vector3::from(joint.axis);

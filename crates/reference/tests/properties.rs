@@ -41,7 +41,7 @@ fn rnea_is_m_qdd_plus_c_qd_plus_g(model: &RobotModel, s: &State) -> Result<(), T
 /// The standard regressor reproduces RNEA: Y(q, q̇, q̈) π = τ.
 fn regressor_times_parameters_is_rnea(model: &RobotModel, s: &State) -> Result<(), TestCaseError> {
     let y = standard_regressor(model, &s.q, &s.qd, &s.qdd);
-    prop_assert_eq!(y.shape(), (model.dof(), 10 * model.dof()));
+    prop_assert_eq!(y.shape(), (model.dof(), 10 * model.joints.len()));
     let tau = y * DVector::from_vec(model.standard_parameters());
     let rnea = inverse_dynamics(model, &s.q, &s.qd, &s.qdd);
     close("Y π vs RNEA", tau.as_slice(), rnea.as_slice(), 1e-10, 1.0)?;
