@@ -1,5 +1,7 @@
 //! The generator as the workspace runs it: descriptions in `robots/`, one module per
-//! robot in `crates/robots/src/generated/`, and the registry `generated/mod.rs`.
+//! robot in `crates/robots/src/generated/`, the registry `generated/mod.rs`, and one
+//! feature per robot in `crates/robots/Cargo.toml` — adding a description to `robots/`
+//! and running `cargo xtask codegen` is all it takes to add a robot.
 
 use std::path::{Path, PathBuf};
 
@@ -24,6 +26,14 @@ pub enum GenerateError {
         path: PathBuf,
         /// Why.
         source: std::io::Error,
+    },
+    /// The robots crate's manifest does not end with the `[features]` the generator writes.
+    #[error("{path}: {reason}")]
+    Manifest {
+        /// The manifest.
+        path: PathBuf,
+        /// Why.
+        reason: String,
     },
     /// The emitted tokens did not parse (a generator bug).
     #[error("internal: emitted code for {robot} does not parse: {reason}")]
@@ -68,6 +78,8 @@ impl GeneratedModule {
 
 /// Where generated modules live, relative to the workspace root.
 pub const GENERATED_DIR: &str = "crates/robots/src/generated";
+/// The robots crate's manifest, whose `[features]` the generator writes.
+pub const ROBOTS_MANIFEST: &str = "crates/robots/Cargo.toml";
 
 /// A file the generator owns: its path and the contents it must have.
 #[derive(Debug, Clone)]
@@ -98,6 +110,10 @@ pub fn generate_all(
         modules.push(module);
     }
     files.push(OwnedFile { path: dir.join("mod.rs"), contents: registry(&modules) });
+    let manifest = root.join(ROBOTS_MANIFEST);
+    let text = std::fs::read_to_string(&manifest).map_err(|source| GenerateError::Io { path: manifest.clone(), source })?;
+    let contents = with_features(&text, &modules).map_err(|reason| GenerateError::Manifest { path: manifest.clone(), reason })?;
+    files.push(OwnedFile { path: manifest, contents });
     Ok((files, modules))
 }
 
@@ -215,20 +231,40 @@ pub fn registry(modules: &[GeneratedModule]) -> String {
     prettyplease::unparse(&syn::parse2(tokens).expect("the registry is valid Rust"))
 }
 
-/// Checks that `crates/robots/Cargo.toml` declares one feature per generated robot and
-/// an `all` feature enabling every one; returns what is missing.
-pub fn missing_features(manifest: &str, modules: &[GeneratedModule]) -> Vec<String> {
-    let mut missing = Vec::new();
-    for m in modules {
-        let declaration = format!("{} = []", m.module);
-        if !manifest.lines().any(|l| l.trim() == declaration) {
-            missing.push(format!("`{declaration}` under [features]"));
-        }
+/// Where the committed budgets of the generated code live (checked by
+/// `codegen/tests/budgets.rs`), relative to the workspace root.
+pub const BUDGETS: &str = "codegen/budgets.toml";
+
+/// A first budget for a robot that has none: its module's lines and each function's
+/// operations, 2 % above what was just emitted (rounded up).
+pub fn budget_entry(module: &GeneratedModule) -> String {
+    let margin = |x: usize| x + x.div_ceil(50);
+    let mut text = format!("[{0}]\nlines = {1}\n\n[{0}.operations]\n", module.module, margin(module.lines()));
+    for f in &module.functions {
+        text.push_str(&format!("{} = {}\n", f.name, margin(f.operations.total())));
+    }
+    text
+}
+
+/// Whether `budgets` (the text of [`BUDGETS`]) has a table for `module`.
+pub fn has_budget(budgets: &str, module: &str) -> bool {
+    budgets.lines().any(|l| l.trim() == format!("[{module}]"))
+}
+
+/// `manifest` with its `[features]` table, which must be the last table, rewritten:
+/// one feature per generated robot (so a crate can build only the robots it needs) and
+/// `all`, the default, enabling every one.
+pub fn with_features(manifest: &str, modules: &[GeneratedModule]) -> Result<String, String> {
+    let start = manifest
+        .find("\n[features]\n")
+        .ok_or("no `[features]` table (the generator writes one feature per robot there)")?;
+    if manifest[start + 1..].lines().skip(1).any(|l| l.trim_start().starts_with('[')) {
+        return Err("`[features]` must be the last table: the generator rewrites it to the end".into());
     }
     let all: Vec<String> = modules.iter().map(|m| format!("\"{}\"", m.module)).collect();
-    let all = format!("all = [{}]", all.join(", "));
-    if !manifest.lines().any(|l| l.trim() == all) {
-        missing.push(format!("`{all}` under [features]"));
+    let mut text = format!("{}\n[features]\ndefault = [\"all\"]\nall = [{}]\n", &manifest[..start], all.join(", "));
+    for m in modules {
+        text.push_str(&format!("{} = []\n", m.module));
     }
-    missing
+    Ok(text)
 }

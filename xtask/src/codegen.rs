@@ -46,12 +46,8 @@ pub fn run(args: &CodegenArgs) -> Result<()> {
         return ensure_file_contents(&out, &module.source, args.check);
     }
     let (files, modules) = fjr_codegen::project::generate_all(&root, print_stats)?;
-    let manifest_path = root.join("crates/robots/Cargo.toml");
-    let manifest = std::fs::read_to_string(&manifest_path)
-        .with_context(|| format!("reading {}", manifest_path.display()))?;
-    let missing = fjr_codegen::project::missing_features(&manifest, &modules);
-    if !missing.is_empty() {
-        bail!("{} must declare {}", manifest_path.display(), missing.join(", "));
+    if !args.check {
+        add_missing_budgets(&root, &modules)?;
     }
     let stale: Vec<String> = files
         .iter()
@@ -65,6 +61,23 @@ pub fn run(args: &CodegenArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Appends a first budget (2 % above today) for every robot `codegen/budgets.toml`
+/// does not list yet, so that adding a robot is one command.
+fn add_missing_budgets(root: &Path, modules: &[fjr_codegen::project::GeneratedModule]) -> Result<()> {
+    let path = root.join(fjr_codegen::project::BUDGETS);
+    let mut text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let missing: Vec<_> = modules.iter().filter(|m| !fjr_codegen::project::has_budget(&text, &m.module)).collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    for module in missing {
+        text.push('\n');
+        text.push_str(&fjr_codegen::project::budget_entry(module));
+        eprintln!("added a budget for {} to {}", module.module, path.display());
+    }
+    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
 }
 
 /// One line per robot (time, operations, lines), then one per emitted function

@@ -125,8 +125,8 @@ fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S
 /// The default reference: the paper's on the rig, its form scaled to the joint limits
 /// elsewhere.
 fn trajectory<const N: usize>(model: &RobotModel, rig: bool) -> Result<PaperTrajectory<N>> {
-    if model.joints.len() != N {
-        bail!("robot {}: the description has {} joints, the generated robot {N}", model.name, model.joints.len());
+    if model.dof() != N {
+        bail!("robot {}: the description has {} coordinates, the generated robot {N}", model.name, model.dof());
     }
     if rig && N == 2 {
         let p = paper_rig();
@@ -134,7 +134,7 @@ fn trajectory<const N: usize>(model: &RobotModel, rig: bool) -> Result<PaperTraj
         return Ok(PaperTrajectory::new(v(p.b), v(p.c), v(p.w)));
     }
     let (mut b, mut c) = (SVector::zeros(), SVector::zeros());
-    for (i, joint) in model.joints.iter().enumerate() {
+    for (i, joint) in model.coordinate_joints().enumerate() {
         let (lo, hi) = joint.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper));
         let (m, h) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
         b[i] = m + 0.2 * h;

@@ -136,7 +136,7 @@ impl<const N: usize, const P: usize> PlantParameters<N, P> {
             });
         }
         let mut f = FlexibleParameters::uniform(0.0, 0.0, 0.0);
-        for (i, joint) in model.joints.iter().enumerate() {
+        for (i, joint) in model.coordinate_joints().enumerate() {
             let flex = joint.flexible.ok_or_else(|| PlantError::NotFlexible { joint: joint.name.clone() })?;
             f.k[i] = flex.stiffness;
             f.j[i] = flex.rotor_inertia;

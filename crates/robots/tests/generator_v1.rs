@@ -60,16 +60,24 @@ fn check<R: RigidDynamics<N, P>, const N: usize, const P: usize>(states: &[State
     }
 }
 
-macro_rules! against_fixture {
-    ($module:ident, $ty:ident, $n:literal, $p:literal, $s:literal) => {
-        let states = fixture();
-        let name = <fjr_robots::generated::$ty as RigidDynamics<$n, $p>>::NAME;
-        let recorded = states.get(name).unwrap_or_else(|| panic!("{name}: not in the fixture"));
-        check::<fjr_robots::generated::$ty, $n, $p>(recorded);
-    };
-}
+/// Robots the first generator could not describe (it refused mimic joints): the
+/// reference and interpreter tests cover them, the fixture cannot.
+const NEWER_THAN_THE_FIRST_GENERATOR: [&str; 1] = ["gripper_arm"];
 
 #[test]
 fn every_robot_reproduces_the_first_generators_values() {
+    let mut states = fixture();
+    macro_rules! against_fixture {
+        ($module:ident, $ty:ident, $n:literal, $p:literal, $s:literal) => {
+            let name = <fjr_robots::generated::$ty as RigidDynamics<$n, $p>>::NAME;
+            match (states.remove(name), NEWER_THAN_THE_FIRST_GENERATOR.contains(&name)) {
+                (Some(recorded), false) => check::<fjr_robots::generated::$ty, $n, $p>(&recorded),
+                (None, true) => {}
+                (Some(_), true) => panic!("{name}: in the fixture but listed as newer than the first generator"),
+                (None, false) => panic!("{name}: not in the fixture"),
+            }
+        };
+    }
     fjr_robots::for_each_robot!(against_fixture);
+    assert!(states.is_empty(), "recorded robots no longer compiled: {:?}", states.keys().collect::<Vec<_>>());
 }
