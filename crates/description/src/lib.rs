@@ -22,6 +22,7 @@
 //! | `[overrides.<joint>]` | with `urdf`: `limits`, `friction`, `flexible` for a URDF joint |
 //! | `[[joint]]` | without `urdf`: the inline tree, one entry per joint, parents first or not |
 //! | `[[parameter]]` | lumped (identified) parameters, see below |
+//! | `[flexible]` | flexible-joint data for every joint that is a coordinate; a joint's own `flexible` overrides it key by key |
 //! | `lock` | `["j1", …]` (each at 0) or `{ j1 = 0.3, … }`: joints held fixed at a position, merged into their parent like fixed joints |
 //! | `tip` | a link: keep only the joints on the path from the root to it (everything else, with the links it carries, is dropped) |
 //!
@@ -47,7 +48,7 @@
 //! | `origin = { xyz, rpy }`, `axis` | instead of `dh`: the joint frame in the parent link frame (URDF convention; parent DH frame if the parent is a DH link) and the axis (normalized) |
 //! | `limits = { lower, upper, velocity?, effort? }` | position limits (not for continuous/fixed) |
 //! | `friction = { viscous }` | link-side viscous friction (diagonal of Fvl), ≥ 0 |
-//! | `flexible = { stiffness, rotor_inertia, rotor_friction, gear_ratio, link_encoder_ratio, encoder_counts_per_rev }` | flexible-joint data, all > 0 |
+//! | `flexible = { stiffness, rotor_inertia \| motor_inertia, rotor_friction \| motor_friction, gear_ratio, link_encoder_ratio, encoder_counts_per_rev }` | flexible-joint data, all > 0, any subset over the top-level `[flexible]`; the rotor side is given or derived from the motor's as J = Jm·G², Fvm = Bm·G² (G = `gear_ratio`); a missing key is an error naming it |
 //! | `inertial = { mass, com?, inertia? = { ixx, ixy?, ixz?, iyy, iyz?, izz } }` | the child link about its COM: in the joint frame, or for `dh` joints in DH frame i (the frame at the end of DH transform i, as in Corke's toolbox); absent = massless |
 //!
 //! A `[[parameter]]` entry `{ name, value, definition = { "<link>.<p>" = coefficient, … } }`

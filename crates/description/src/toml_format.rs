@@ -35,6 +35,9 @@ struct File {
     scaled_regressor_rows: Option<Vec<Vec<String>>>,
     lock: Option<Lock>,
     tip: Option<String>,
+    /// Flexible-joint data for every joint that is a coordinate; a joint's own
+    /// `flexible` table overrides it key by key.
+    flexible: Option<Flexible>,
 }
 
 /// `lock = ["j1", …]` (each at 0) or `lock = { j1 = 0.3, … }`.
@@ -113,15 +116,75 @@ struct Friction {
     viscous: f64,
 }
 
-#[derive(Deserialize)]
+/// Flexible-joint data as written: any subset of the keys, completed from the
+/// top-level `[flexible]`; the rotor-side inertia and friction either given or derived
+/// from the motor's as J = Jm·G², Fvm = Bm·G² (G = `gear_ratio`).
+#[derive(Deserialize, Clone, Default)]
 #[serde(deny_unknown_fields)]
 struct Flexible {
-    stiffness: f64,
-    rotor_inertia: f64,
-    rotor_friction: f64,
-    gear_ratio: f64,
-    link_encoder_ratio: f64,
-    encoder_counts_per_rev: u32,
+    stiffness: Option<f64>,
+    rotor_inertia: Option<f64>,
+    motor_inertia: Option<f64>,
+    rotor_friction: Option<f64>,
+    motor_friction: Option<f64>,
+    gear_ratio: Option<f64>,
+    link_encoder_ratio: Option<f64>,
+    encoder_counts_per_rev: Option<u32>,
+}
+
+impl Flexible {
+    /// These keys, with `base`'s where these have none. A rotor value given here hides
+    /// a motor value given there, and the other way round.
+    fn over(&self, base: &Flexible) -> Flexible {
+        let rotor_or_motor = |rotor: Option<f64>, motor: Option<f64>, base_rotor: Option<f64>, base_motor: Option<f64>| {
+            if rotor.is_some() || motor.is_some() {
+                (rotor, motor)
+            } else {
+                (base_rotor, base_motor)
+            }
+        };
+        let (rotor_inertia, motor_inertia) =
+            rotor_or_motor(self.rotor_inertia, self.motor_inertia, base.rotor_inertia, base.motor_inertia);
+        let (rotor_friction, motor_friction) =
+            rotor_or_motor(self.rotor_friction, self.motor_friction, base.rotor_friction, base.motor_friction);
+        Flexible {
+            stiffness: self.stiffness.or(base.stiffness),
+            rotor_inertia,
+            motor_inertia,
+            rotor_friction,
+            motor_friction,
+            gear_ratio: self.gear_ratio.or(base.gear_ratio),
+            link_encoder_ratio: self.link_encoder_ratio.or(base.link_encoder_ratio),
+            encoder_counts_per_rev: self.encoder_counts_per_rev.or(base.encoder_counts_per_rev),
+        }
+    }
+
+    /// The complete, checked data; a missing key is an error naming it.
+    fn resolve(&self, element: &str, check: &Checker) -> Result<FlexibleJoint, DescriptionError> {
+        let missing = |key: &str| {
+            let reason = format!("missing `{key}` (give it in the joint's `flexible` or in the top-level `[flexible]`)");
+            check.invalid(element, Reason::Conflict(reason))
+        };
+        let gear_ratio = self.gear_ratio.ok_or_else(|| missing("gear_ratio"))?;
+        let reflected = |rotor: Option<f64>, motor: Option<f64>, name: &str| match (rotor, motor) {
+            (Some(_), Some(_)) => {
+                let reason = format!("give `rotor_{name}` or `motor_{name}` (reflected as ·gear_ratio²), not both");
+                Err(check.invalid(element, Reason::Conflict(reason)))
+            }
+            (Some(rotor), None) => Ok(rotor),
+            (None, Some(motor)) => Ok(check.positive(element, &format!("motor_{name}"), motor)? * gear_ratio * gear_ratio),
+            (None, None) => Err(missing(&format!("rotor_{name}` or `motor_{name}"))),
+        };
+        let flexible = FlexibleJoint {
+            stiffness: self.stiffness.ok_or_else(|| missing("stiffness"))?,
+            rotor_inertia: reflected(self.rotor_inertia, self.motor_inertia, "inertia")?,
+            rotor_friction: reflected(self.rotor_friction, self.motor_friction, "friction")?,
+            gear_ratio,
+            link_encoder_ratio: self.link_encoder_ratio.ok_or_else(|| missing("link_encoder_ratio"))?,
+            encoder_counts_per_rev: self.encoder_counts_per_rev.ok_or_else(|| missing("encoder_counts_per_rev"))?,
+        };
+        check.flexible(element, flexible)
+    }
 }
 
 #[derive(Deserialize)]
@@ -202,6 +265,13 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<RawRobot, DescriptionErro
     if let Some(gravity) = file.gravity {
         raw.gravity = gravity;
     }
+    let own: BTreeMap<&str, &Flexible> = file
+        .joint
+        .iter()
+        .filter_map(|j| j.flexible.as_ref().map(|f| (j.name.as_str(), f)))
+        .chain(file.overrides.iter().filter_map(|(name, d)| d.flexible.as_ref().map(|f| (name.as_str(), f))))
+        .collect();
+    resolve_flexible(&mut raw, &own, file.flexible.as_ref(), &check)?;
     raw.scaled_regressor_rows = file.scaled_regressor_rows;
     raw.reduction = Reduction {
         lock: file.lock.map(Lock::positions).unwrap_or_default(),
@@ -248,32 +318,54 @@ fn apply_overrides(
             .iter_mut()
             .find(|j| &j.name == name && j.kind != RawKind::Fixed)
             .ok_or_else(|| check.invalid(&element, Reason::UnknownJoint(name.clone())))?;
-        let data = joint_data(
-            &data.limits,
-            &data.friction,
-            &data.flexible,
-            true,
-            &element,
-            check,
-        )?;
+        let data = joint_data(&data.limits, &data.friction, true, &element, check)?;
         joint.limits = data.limits.or(joint.limits);
         joint.viscous_friction = data.friction.unwrap_or(joint.viscous_friction);
-        joint.flexible = data.flexible.or(joint.flexible);
     }
     Ok(())
 }
 
-/// Checked limits, viscous friction and flexible data, each `None` when absent.
+/// Every joint that is a coordinate gets its own `flexible` keys over the top-level
+/// `[flexible]`'s; a joint with neither stays rigid. A mimic joint takes none.
+fn resolve_flexible(
+    raw: &mut RawRobot,
+    own: &BTreeMap<&str, &Flexible>,
+    all: Option<&Flexible>,
+    check: &Checker,
+) -> Result<(), DescriptionError> {
+    for joint in &mut raw.joints {
+        if joint.kind == RawKind::Fixed {
+            continue;
+        }
+        let element = format!("joint \"{}\" flexible", joint.name);
+        let given = own.get(joint.name.as_str()).copied();
+        if joint.mimic.is_some() {
+            if given.is_some() {
+                let reason = "a mimic joint has no motor of its own: give `flexible` to the joint it follows";
+                return Err(check.invalid(&element, Reason::Conflict(reason.into())));
+            }
+            continue;
+        }
+        let merged = match (given, all) {
+            (None, None) => continue,
+            (Some(f), None) | (None, Some(f)) => f.clone(),
+            (Some(f), Some(base)) => f.over(base),
+        };
+        joint.flexible = Some(merged.resolve(&element, check)?);
+    }
+    Ok(())
+}
+
+/// Checked limits and viscous friction, each `None` when absent (flexible data are
+/// resolved once the whole file is read, see [`resolve_flexible`]).
 struct Checked {
     limits: Option<JointLimits>,
     friction: Option<f64>,
-    flexible: Option<FlexibleJoint>,
 }
 
 fn joint_data(
     limits: &Option<Limits>,
     friction: &Option<Friction>,
-    flexible: &Option<Flexible>,
     limits_allowed: bool,
     element: &str,
     check: &Checker,
@@ -296,25 +388,7 @@ fn joint_data(
         .as_ref()
         .map(|f| check.non_negative(&format!("{element} friction"), "viscous", f.viscous))
         .transpose()?;
-    let flexible = flexible
-        .as_ref()
-        .map(|f| {
-            let flexible = FlexibleJoint {
-                stiffness: f.stiffness,
-                rotor_inertia: f.rotor_inertia,
-                rotor_friction: f.rotor_friction,
-                gear_ratio: f.gear_ratio,
-                link_encoder_ratio: f.link_encoder_ratio,
-                encoder_counts_per_rev: f.encoder_counts_per_rev,
-            };
-            check.flexible(&format!("{element} flexible"), flexible)
-        })
-        .transpose()?;
-    Ok(Checked {
-        limits,
-        friction,
-        flexible,
-    })
+    Ok(Checked { limits, friction })
 }
 
 /// One `[[joint]]` entry before its origin is anchored to the parent link's DH frame.
@@ -419,14 +493,7 @@ fn convert_entry(
         let reason = "a fixed joint takes no `friction` or `flexible` data";
         return Err(check.invalid(&element, Reason::Conflict(reason.into())));
     }
-    let data = joint_data(
-        &entry.limits,
-        &entry.friction,
-        &entry.flexible,
-        limits_allowed,
-        &element,
-        check,
-    )?;
+    let data = joint_data(&entry.limits, &entry.friction, limits_allowed, &element, check)?;
     let inertia = entry
         .inertial
         .as_ref()
@@ -444,7 +511,7 @@ fn convert_entry(
             axis,
             limits: data.limits,
             viscous_friction: data.friction.unwrap_or(0.0),
-            flexible: data.flexible,
+            flexible: None,
             mimic: None,
         },
         tail,

@@ -82,10 +82,6 @@ fn couple(joints: &mut [Joint], mimics: &[Option<RawMimic>], check: &Checker) ->
     for (i, raw) in mimics.iter().enumerate() {
         let Some(first) = raw else { continue };
         let element = format!("joint \"{}\" mimic", joints[i].name);
-        if joints[i].flexible.is_some() {
-            let reason = "a mimic joint has no motor of its own: give `flexible` to the joint it follows";
-            return Err(check.invalid(&element, Reason::Conflict(reason.into())));
-        }
         let (mut multiplier, mut offset) = (first.multiplier, first.offset);
         let mut link = first;
         let mut seen = HashSet::from([i]);

@@ -270,11 +270,8 @@ fn flexible_missing_field_or_not_positive() {
         "flexible = {{ {} }}",
         full.replace("gear_ratio = 100, ", "")
     )));
-    assert!(matches!(e, DescriptionError::Syntax { .. }));
-    assert_names(
-        &e,
-        &[FILE, "line 8 `flexible", "missing field `gear_ratio`"],
-    );
+    assert!(matches!(reason(&e), Reason::Conflict(_)), "{e}");
+    assert_names(&e, &[FILE, "joint \"shoulder\" flexible", "missing `gear_ratio`", "top-level `[flexible]`"]);
     for (field, bad) in [
         ("stiffness = 1", "stiffness = 0"),
         ("rotor_inertia = 1", "rotor_inertia = -2"),
