@@ -1,15 +1,38 @@
 <?xml version="1.0"?>
 <!--
-  KUKA LBR iiwa 14 R820, written from the values of the IFL-CAMP `iiwa_stack`
-  description (iiwa_description/urdf/iiwa14.xacro), which Drake's
-  manipulation_models/iiwa_description (iiwa14_no_collision.urdf) also uses: joint
-  origins, limits (deg: ±170, ±120, ±170, ±120, ±170, ±120, ±175), effort limits, velocity
-  limits (deg/s: 85, 85, 100, 75, 130, 135, 135), link masses, COMs and diagonal
-  inertias about the COM, and joint damping 0.5 (iiwa_stack's `joint_damping`). These
-  inertials are the descriptions' estimates, not KUKA-published data; the velocity limits
-  and the damping differ between versions of the descriptions. Written from memory of the
-  published files; visuals and collisions omitted. The flange link iiwa_link_ee hangs off
-  iiwa_link_7 by a fixed joint and is merged on loading.
+  KUKA LBR iiwa 14 R820. The numbers come from two upstream files:
+
+  1. IFL-CAMP/iiwa_stack (Drake's notes call it SalvoVirga/iiwa_stack), file
+     iiwa_description/urdf/iiwa14.xacro at tag 1.3.0 (commit
+     bb7ab4203f3e46c7aa3a83e69b07bda07f9e1480, 2019-08-05; the file is unchanged on
+     master up to 44f9d13c, 2023-05-22), macro iiwa14 with robot_name = iiwa, expanded
+     with xacro (PI = 3.1415926535897931 from utilities.xacro). Licence: BSD 2-Clause.
+     From it: joint origins (xyz, rpy), axes, position limits (deg: +-170, +-120,
+     +-170, +-120, +-170, +-120, +-175), joint damping 0.5 (its joint_damping), and
+     every link's mass, COM and diagonal inertia about the COM. These inertials are
+     iiwa_stack's estimates (22.5 kg with the base), not KUKA data. All equal the
+     expansion, but for the last bit of joint 7's limit (3.0543261909900767 here,
+     ...763 there).
+  2. RobotLocomotion/drake, file
+     manipulation/models/iiwa_description/urdf/iiwa14_no_collision.urdf at tag v1.27.0
+     (commit 38728a99103e0c057e512a701a4df43960d12e19, 2024-03-17; the file's numbers
+     are the same at ebe1f87d, its last revision before it moved to the
+     RobotLocomotion/models repository). Licence: BSD 3-Clause. From it: the effort
+     limits (N m: 320, 320, 176, 176, 110, 40, 40) and velocity limits (deg/s: 85, 85,
+     100, 75, 130, 135, 135), which Drake took from KUKA's LBR iiwa brochure in commit
+     126791ff (2022-01-12). iiwa_stack has effort 300 and velocity 10 rad/s for every
+     joint instead.
+
+  So this file mixes the two: iiwa_stack's inertials with Drake's effort and velocity
+  limits. Drake's file has the same joint origins, axes, damping, COMs and base link
+  (position limits to 12 digits, rpy to 16), but its own inertials for links 1 to 7:
+  masses 5.76, 6.35, 3.5, 3.5, 3.5, 1.8, 1.2 kg (30.6 kg with the base) against 4, 4, 3,
+  2.7, 1.7, 1.8, 0.3 here, and other tensors (see robots/README.md). It also has
+  acceleration limits and reflected rotor inertias, which are not used here.
+
+  Visuals and collisions are omitted. The flange link iiwa_link_ee hangs off
+  iiwa_link_7 by a fixed joint (iiwa_stack's, xyz 0 0 0.045, rpy 0) and is merged on
+  loading.
 -->
 <robot name="iiwa14">
   <link name="iiwa_link_0">
