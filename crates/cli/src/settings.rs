@@ -8,7 +8,7 @@
 //! duration = 50.0             # s
 //! rms_window = [20.0, 50.0]   # s
 //! parameter_error = { uniform = { fraction = 0.10, seed = 7 } }  # or { scale = { fraction = 0.1 } }
-//! integrator = { rk4 = { substeps = 10 } }
+//! integrator = { rk4_auto = { h_lambda = 1.0 } }   # or { rk4 = { substeps = 10 } }, { dopri5 = { rtol, atol } }
 //!
 //! [effects]                   # replaces the sensing mode's effects (see `fjr_plant::PlantEffects`)
 //! sensing = "rig"
@@ -61,7 +61,7 @@ pub struct Config {
     pub effects: Option<PlantEffects>,
     /// A parameter error of the simulated plant against the controllers' nominal model.
     pub parameter_error: Option<Perturbation>,
-    /// The plant's integrator; default RK4 with 10 sub-steps per period.
+    /// The plant's integrator; default RK4 with as many steps per period as the plant's fastest rate needs (`rk4_auto`).
     pub integrator: Option<Integrator>,
     /// K, J, Fvm of the robot; default: the robot description's.
     pub flexible: Option<FlexibleConfig>,

@@ -1,5 +1,6 @@
 //! Simulation speed: one 50 s closed-loop run of the rig at 1 kHz (the paper's
-//! experiment length), PD on the motors along the trajectory (76)–(77).
+//! experiment length), PD on the motors along the trajectory (76)–(77): the default
+//! integrator (RK4 with the steps the plant's fastest rate needs), RK4 × 10, DP45.
 //!
 //! Throughput is declared as 50 "elements" per run, one per simulated second, so
 //! criterion's `elem/s` reads as **simulated seconds per wall-clock second**.
@@ -43,14 +44,16 @@ fn bench_config(c: &mut Criterion, name: &str, config: SimulatorConfig, samples:
 }
 
 fn simulate(c: &mut Criterion) {
-    bench_config(c, "rk4x10_ideal", SimulatorConfig::default(), 20);
+    bench_config(c, "rk4_auto_ideal (default)", SimulatorConfig::default(), 20);
+    let rk4x10 = SimulatorConfig { integrator: Integrator::Rk4 { substeps: 10 }, ..Default::default() };
+    bench_config(c, "rk4x10_ideal", rk4x10, 20);
     let rig_effects = PlantEffects {
         sensing: Sensing::Rig,
         quantization: Some(EncoderConfig::default()),
         joint_limits: Some(JointLimitsConfig::default()),
         ..Default::default()
     };
-    bench_config(c, "rk4x10_rig_sensing", SimulatorConfig { effects: rig_effects, ..Default::default() }, 20);
+    bench_config(c, "rk4_auto_rig_sensing", SimulatorConfig { effects: rig_effects, ..Default::default() }, 20);
     let dp = SimulatorConfig { integrator: Integrator::Dopri5 { rtol: 1e-8, atol: 1e-10 }, ..Default::default() };
     bench_config(c, "dopri5_1e-8", dp, 10);
 }

@@ -3,7 +3,8 @@
 //! columns (q_l, q̇_l, q_m, q̇_m), which stable Rust cannot flatten to `SVector<f64, 4N>`.
 //!
 //! * [`rk4_step`] / [`integrate_fixed`]: classical fixed-step Runge–Kutta 4, the
-//!   simulation's workhorse (e.g. 10 sub-steps per 1 ms controller period).
+//!   simulation's workhorse (sub-steps per 1 ms controller period from the plant's
+//!   fastest rate, see `Integrator::Rk4Auto`).
 //! * [`dopri5`]: adaptive Dormand–Prince 5(4) with FSAL and the standard
 //!   step-size controller, the reference integrator the fixed-step runs are checked
 //!   against.

@@ -288,6 +288,32 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
         Ok(Accelerations { qldd: factor.solve(&link), qmdd: rotor.component_mul(&self.inverse_rotor_inertia) })
     }
 
+    /// An estimate of the fastest rate (1/s) of the linearized (1)–(2) at `x`, the
+    /// step-size scale of an explicit integrator: the largest of the spring modes,
+    /// √(max K/J + max K · λ̄), and the damping rates max (Fvm + Fcm/v_s)/J and
+    /// (max Fvl + Fcl/v_s + `contact_damping`) · λ̄, with `contact_stiffness` added to
+    /// the link springs; λ̄ = trace(M⁻¹) ≥ λmax(M⁻¹) (the tanh of Coulomb friction is
+    /// the viscous slope Fc/v_s near rest). The configuration-dependent terms of
+    /// M⁻¹(C q̇ + g) are not included: they are slow next to the joint springs on every
+    /// robot this simulates. `None` when M is not positive definite at `x`.
+    pub fn fastest_rate(&self, x: &PlantState<N>, contact_stiffness: f64, contact_damping: f64) -> Option<f64> {
+        let (beta, f) = (&self.params.beta, &self.params.flexible);
+        let factor = Ldlt::new(&R::mass_matrix(beta, &x.ql))?;
+        let inverse_mass_bound = factor.solve(&SMatrix::<f64, N, N>::identity()).trace();
+        let max = |v: SVector<f64, N>| v.iter().copied().fold(0.0, f64::max);
+        let (slope_link, slope_rotor) = match &self.coulomb {
+            Some(c) => (c.link / c.velocity_scale, c.rotor / c.velocity_scale),
+            None => (SVector::zeros(), SVector::zeros()),
+        };
+        let viscous_link = R::friction(beta, &SVector::repeat(1.0));
+        let spring = (max(f.k.component_mul(&self.inverse_rotor_inertia))
+            + (max(f.k) + contact_stiffness) * inverse_mass_bound)
+            .sqrt();
+        let rotor_damping = max((f.fvm + slope_rotor).component_mul(&self.inverse_rotor_inertia));
+        let link_damping = (max(viscous_link + slope_link) + contact_damping) * inverse_mass_bound;
+        Some(spring.max(rotor_damping).max(link_damping))
+    }
+
     /// ½q̇lᵀM q̇l + ½q̇mᵀJ q̇m + ½(ql − qm)ᵀK(ql − qm): the total energy of (1)–(2)
     /// when g ≡ 0 (the rig). The gravitational potential is not included (the
     /// robot traits give g(q), not its potential).

@@ -3,9 +3,10 @@
 //! sensor model producing the controller's measurement at every sample.
 //!
 //! One period [kT, (k+1)T]: clip τm(k) to the torque limits (if saturation is on),
-//! integrate with τm held by [`Integrator::Rk4`] (`substeps` equal steps, default
-//! 10, i.e. h = 0.1 ms) or the adaptive [`Integrator::Dopri5`] reference, then sample
-//! the sensors at (k+1)T. Time is k·T from the step count, never accumulated.
+//! integrate with τm held by [`Integrator::Rk4Auto`] (the default: as many RK4 steps
+//! as the plant's fastest rate needs, one on the smooth rig), [`Integrator::Rk4`]
+//! (`substeps` equal steps) or the adaptive [`Integrator::Dopri5`] reference, then
+//! sample the sensors at (k+1)T. Time is k·T from the step count, never accumulated.
 
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
@@ -27,6 +28,15 @@ pub enum Integrator {
         /// Steps per control period.
         substeps: usize,
     },
+    /// Classical RK4 with, in each period, the fewest equal steps h such that
+    /// h · λ̄ ≤ `h_lambda`, λ̄ the plant's fastest rate at the period's start
+    /// ([`crate::FlexibleJointModel::fastest_rate`], with the hard stops' stiffness
+    /// when a link may reach one within the period): one step on the smooth rig, more
+    /// where Coulomb friction's steep tanh or a stop contact needs them.
+    Rk4Auto {
+        /// The largest h·λ̄ (RK4 is stable to 2.78; accurate well below 1).
+        h_lambda: f64,
+    },
     /// Adaptive Dormand–Prince 5(4) to the given tolerances (the reference).
     Dopri5 {
         /// Relative tolerance.
@@ -36,10 +46,14 @@ pub enum Integrator {
     },
 }
 
+/// The most steps [`Integrator::Rk4Auto`] takes in one period.
+pub const MAX_AUTO_SUBSTEPS: usize = 1000;
+
 impl Default for Integrator {
-    /// RK4 with 10 sub-steps per period.
+    /// RK4 with h · λ̄ ≤ 1 (see [`Integrator::Rk4Auto`]): on the rig one step per 1 ms
+    /// period (4e-10 from the DP45 reference over 3 s), six with Coulomb friction (1e-7).
     fn default() -> Self {
-        Self::Rk4 { substeps: 10 }
+        Self::Rk4Auto { h_lambda: 1.0 }
     }
 }
 
@@ -49,7 +63,7 @@ impl Default for Integrator {
 pub struct SimulatorConfig {
     /// Control (sample) period T \[s\]; default 1 ms (SPEC §3).
     pub period: f64,
-    /// Integrator; default RK4 × 10.
+    /// Integrator; default [`Integrator::Rk4Auto`] with h·λ̄ ≤ 1.
     pub integrator: Integrator,
     /// Optional effects; default none.
     pub effects: PlantEffects,
@@ -84,10 +98,16 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         config: &SimulatorConfig,
     ) -> Result<Self, PlantError> {
         let period = positive("period", config.period)?;
-        if let Integrator::Dopri5 { rtol, atol } = config.integrator {
-            nonnegative("dopri5 rtol", rtol)?;
-            nonnegative("dopri5 atol", atol)?;
-            positive("dopri5 rtol + atol", rtol + atol)?;
+        match config.integrator {
+            Integrator::Dopri5 { rtol, atol } => {
+                nonnegative("dopri5 rtol", rtol)?;
+                nonnegative("dopri5 atol", atol)?;
+                positive("dopri5 rtol + atol", rtol + atol)?;
+            }
+            Integrator::Rk4Auto { h_lambda } => {
+                positive("rk4_auto h_lambda", h_lambda)?;
+            }
+            Integrator::Rk4 { .. } => {}
         }
         if !initial.is_finite() {
             return Err(PlantError::NonFiniteState { t: 0.0 });
@@ -143,6 +163,17 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         }
     }
 
+    /// The RK4 steps [`Integrator::Rk4Auto`] takes from the current state: ⌈T λ̄ / h_lambda⌉,
+    /// at least 1 and at most [`MAX_AUTO_SUBSTEPS`]. `None` when M is not positive definite.
+    pub fn auto_substeps(&self, h_lambda: f64) -> Option<usize> {
+        let s = &self.state;
+        let reach = s.qld.abs() * self.period;
+        let (stiffness, damping) = self.stops.map_or((0.0, 0.0), |st| st.contact(&s.ql, &reach));
+        let rate = self.model.fastest_rate(s, stiffness, damping)?;
+        let steps = (self.period * rate / h_lambda).ceil();
+        Some(if steps.is_finite() { (steps as usize).clamp(1, MAX_AUTO_SUBSTEPS) } else { MAX_AUTO_SUBSTEPS })
+    }
+
     /// Advances one period with the command `tau` held, takes the next reading, and
     /// returns the applied torque. On error the state and time are unchanged.
     pub fn step(&mut self, tau: &SVector<f64, N>) -> Result<SVector<f64, N>, PlantError> {
@@ -168,6 +199,13 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         let x0 = self.state.to_matrix();
         let result = match self.integrator {
             Integrator::Rk4 { substeps } => Ok(integrate_fixed(&mut rhs, t0, x0, t1, substeps)),
+            Integrator::Rk4Auto { h_lambda } => {
+                let substeps = self.auto_substeps(h_lambda).ok_or_else(|| PlantError::MassMatrixNotPositiveDefinite {
+                    t: t0,
+                    ql: self.state.ql.iter().copied().collect(),
+                })?;
+                Ok(integrate_fixed(&mut rhs, t0, x0, t1, substeps))
+            }
             Integrator::Dopri5 { rtol, atol } => {
                 let opts = Dopri5Options { rtol, atol, ..Dopri5Options::default() };
                 dopri5(&mut rhs, t0, x0, t1, &opts).map(|(x, _)| x)

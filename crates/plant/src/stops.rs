@@ -91,6 +91,17 @@ impl<const N: usize> HardStops<N> {
         })
     }
 
+    /// The stops' stiffness and damping if a link is at, beyond, or within `reach` of a
+    /// limit (so that contact may start within the next period), else zeros.
+    pub fn contact(&self, ql: &SVector<f64, N>, reach: &SVector<f64, N>) -> (f64, f64) {
+        let near = (0..N).any(|i| ql[i] + reach[i] >= self.upper[i] || ql[i] - reach[i] <= self.lower[i]);
+        if near {
+            (self.stiffness, self.damping)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
     /// The limit switches at `ql`: on while the link is at or beyond a limit.
     pub fn switches(&self, ql: &SVector<f64, N>) -> [bool; N] {
         core::array::from_fn(|i| ql[i] >= self.upper[i] || ql[i] <= self.lower[i])

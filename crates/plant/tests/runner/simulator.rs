@@ -1,7 +1,10 @@
 //! Tests of the simulator's integration: RK4 × 10 against the DP45 reference, the
 //! period bookkeeping and the failure paths.
 
-use fjr_plant::{FlexibleJointModel, Integrator, PlantError, PlantState, Simulator, SimulatorConfig};
+use fjr_plant::{
+    CoulombConfig, FlexibleJointModel, Integrator, JointLimitsConfig, PerJoint, PlantEffects, PlantError, PlantState, Simulator,
+    SimulatorConfig,
+};
 use fjr_robots::generated::Quanser2dof;
 use nalgebra::{SVector, Vector2};
 
@@ -14,7 +17,12 @@ fn open_loop(t: f64) -> Vector2<f64> {
 
 /// The states at every sample of `seconds` of the rig under [`open_loop`].
 fn trajectory(integrator: Integrator, seconds: f64) -> Vec<PlantState<2>> {
-    let config = SimulatorConfig { integrator, ..Default::default() };
+    trajectory_with(integrator, PlantEffects::default(), seconds)
+}
+
+/// [`trajectory`] with the plant effects `effects`.
+fn trajectory_with(integrator: Integrator, effects: PlantEffects, seconds: f64) -> Vec<PlantState<2>> {
+    let config = SimulatorConfig { integrator, effects, ..Default::default() };
     let mut sim = simulator(rig(), PlantState::at_rest(Vector2::new(0.1, -0.2)), &config);
     let mut out = vec![*sim.state()];
     for _ in 0..(seconds / sim.period()).round() as usize {
@@ -24,12 +32,75 @@ fn trajectory(integrator: Integrator, seconds: f64) -> Vec<PlantState<2>> {
     out
 }
 
+/// Coulomb friction on links and rotors (its tanh is steep: Fc/v_s = 50 N·m·s/rad on
+/// the links) and hard stops at ±0.3 rad that [`open_loop`] drives the links into.
+fn stiff_effects() -> PlantEffects {
+    PlantEffects {
+        coulomb: Some(CoulombConfig { link: PerJoint::All(0.05), rotor: PerJoint::All(0.02), velocity_scale: 1e-3 }),
+        joint_limits: Some(JointLimitsConfig { lower: PerJoint::All(-0.3), upper: PerJoint::All(0.3), ..Default::default() }),
+        ..Default::default()
+    }
+}
+
 fn max_diff(a: &[PlantState<2>], b: &[PlantState<2>]) -> (f64, f64) {
     let diff = |x: &PlantState<2>, y: &PlantState<2>| {
         [x.ql - y.ql, x.qld - y.qld, x.qm - y.qm, x.qmd - y.qmd].iter().map(|v| v.amax()).fold(0.0, f64::max)
     };
     let size = a.iter().map(|x| [x.ql, x.qld, x.qm, x.qmd].iter().map(|v| v.amax()).fold(0.0, f64::max)).fold(0.0, f64::max);
     (a.iter().zip(b).map(|(x, y)| diff(x, y)).fold(0.0, f64::max), size)
+}
+
+/// Mean RK4 steps per period [`Integrator::Rk4Auto`] takes along `states`.
+fn mean_auto_steps(states: &[PlantState<2>], effects: &PlantEffects, h_lambda: f64) -> f64 {
+    let config = SimulatorConfig { integrator: Integrator::Rk4Auto { h_lambda }, effects: effects.clone(), ..Default::default() };
+    let steps: usize = states.iter().map(|x| simulator(rig(), *x, &config).auto_substeps(h_lambda).unwrap()).sum();
+    steps as f64 / states.len() as f64
+}
+
+#[test]
+fn rk4_auto_takes_one_step_where_the_rig_is_smooth_and_more_where_coulomb_friction_needs_them() {
+    // Measured (3 s, against DP45 at rtol 1e-10; max |x|∞ ≈ 3–4):
+    //   smooth:  auto (h·λ ≤ 1) 1 step/period 4.1e-10;  RK4 × 10 3.0e-13
+    //   Coulomb: auto 6.0 steps/period 9.4e-8 (h·λ ≤ 0.5: 11.8, 6.9e-9);  RK4 × 1 1.4e-3, × 10 1.0e-8
+    // (hard-stop impacts are not smooth: every fixed step is off by 1e-2–1e-1 there,
+    // RK4 × 10 4.0e-2; see `rk4_auto_adds_steps_near_a_stop`).
+    let seconds = 3.0;
+    let reference = |effects: &PlantEffects| trajectory_with(Integrator::Dopri5 { rtol: 1e-10, atol: 1e-12 }, effects.clone(), seconds);
+    let auto = Integrator::Rk4Auto { h_lambda: 1.0 };
+
+    let smooth = PlantEffects::default();
+    let states = trajectory_with(auto, smooth.clone(), seconds);
+    let (e, size) = max_diff(&states, &reference(&smooth));
+    assert!(e < 1e-9 * size, "smooth: {e:e}");
+    assert_eq!(mean_auto_steps(&states, &smooth, 1.0), 1.0);
+
+    let coulomb = PlantEffects { joint_limits: None, ..stiff_effects() };
+    let dp = reference(&coulomb);
+    let states = trajectory_with(auto, coulomb.clone(), seconds);
+    let (e, size) = max_diff(&states, &dp);
+    assert!(e < 1e-7 * size, "Coulomb: {e:e}");
+    let steps = mean_auto_steps(&states, &coulomb, 1.0);
+    assert!((2.0..20.0).contains(&steps), "Coulomb: {steps} steps/period");
+    // One step per period, what a rule blind to the tanh's slope would take, is not enough.
+    let (one, _) = max_diff(&trajectory_with(Integrator::Rk4 { substeps: 1 }, coulomb, seconds), &dp);
+    assert!(one > 1e-4 * size, "RK4 × 1 with Coulomb friction: {one:e}");
+}
+
+#[test]
+fn rk4_auto_adds_steps_near_a_stop() {
+    let effects = stiff_effects();
+    let config = SimulatorConfig { integrator: Integrator::Rk4Auto { h_lambda: 1.0 }, effects: PlantEffects { coulomb: None, ..effects }, ..Default::default() };
+    let at = |q: [f64; 2], v: [f64; 2]| {
+        let mut x = PlantState::at_rest(Vector2::from(q));
+        x.qld = Vector2::from(v);
+        simulator(rig(), x, &config).auto_substeps(1.0).unwrap()
+    };
+    assert_eq!(at([0.0, 0.0], [0.0, 0.0]), 1, "far from the stops at ±0.3");
+    assert!(at([0.31, 0.0], [0.0, 0.0]) > 1, "in contact");
+    // 0.29 rad moving at 20 rad/s reaches 0.3 within the 1 ms period.
+    assert!(at([0.29, 0.0], [20.0, 0.0]) > 1, "about to hit");
+    assert_eq!(at([0.29, 0.0], [-20.0, 0.0]), at([0.29, 0.0], [20.0, 0.0]), "the reach is symmetric");
+    assert_eq!(at([0.2, 0.0], [1.0, 0.0]), 1, "1 rad/s cannot reach the stop in 1 ms");
 }
 
 #[test]
@@ -107,6 +178,14 @@ fn bad_simulator_configuration_is_rejected() {
         try_config(SimulatorConfig { integrator: Integrator::Dopri5 { rtol: 0.0, atol: 0.0 }, ..base.clone() }),
         Some(PlantError::Invalid { .. })
     ));
+    for h_lambda in [0.0, -1.0, f64::NAN] {
+        assert!(matches!(
+            try_config(SimulatorConfig { integrator: Integrator::Rk4Auto { h_lambda }, ..base.clone() }),
+            Some(PlantError::Invalid { what: "rk4_auto h_lambda", .. })
+        ));
+    }
+    let parsed: SimulatorConfig = toml::from_str("integrator = { rk4_auto = { h_lambda = 0.5 } }").unwrap();
+    assert_eq!(parsed.integrator, Integrator::Rk4Auto { h_lambda: 0.5 });
     let mut nan = x0;
     nan.qmd[1] = f64::NAN;
     assert_eq!(Simulator::new(rig(), nan, &base).err(), Some(PlantError::NonFiniteState { t: 0.0 }));
