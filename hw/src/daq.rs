@@ -213,6 +213,13 @@ pub trait Daq<const N: usize> {
     fn paces_loop(&self) -> bool {
         false
     }
+
+    /// What the last failure was, in the backend's own words, when its [`DaqError`]
+    /// (small and `Copy`, a bare code) does not say it: e.g. the `quanser` backend's
+    /// HIL error with Quanser's text. `None` by default.
+    fn fault_detail(&self) -> Option<&dyn fmt::Display> {
+        None
+    }
 }
 
 /// A borrowed backend is a backend, so a loop can wrap `&mut D` and hand `D` back after.
@@ -240,6 +247,9 @@ impl<D: Daq<N> + ?Sized, const N: usize> Daq<N> for &mut D {
     }
     fn paces_loop(&self) -> bool {
         (**self).paces_loop()
+    }
+    fn fault_detail(&self) -> Option<&dyn fmt::Display> {
+        (**self).fault_detail()
     }
 }
 

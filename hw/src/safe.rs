@@ -122,6 +122,10 @@ impl<D: Daq<N>, const N: usize> Daq<N> for Safe<D, N> {
     fn paces_loop(&self) -> bool {
         self.inner.paces_loop()
     }
+
+    fn fault_detail(&self) -> Option<&dyn core::fmt::Display> {
+        self.inner.fault_detail()
+    }
 }
 
 #[cfg(test)]
