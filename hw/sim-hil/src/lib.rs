@@ -1,0 +1,45 @@
+//! A simulated Quanser HIL library: the C functions of Quanser's `hil.h` that the
+//! `quanser` backend uses, with the documented semantics of a Q8-USB, and the
+//! simulated rig behind them. Built as a `cdylib`, it stands in for `libhil`:
+//!
+//! ```sh
+//! cargo build -p fjr-sim-hil
+//! FJR_HIL_LIBRARY=target/debug/libfjr_sim_hil.so \
+//!     cargo run --features quanser -- run --daq quanser://q8_usb/0 --controller MB --duration 3 --log run.csv
+//! ```
+//!
+//! What it models ([`board`] has the rules and where each comes from):
+//!
+//! - **A Q8-USB** per `(card type, id)` (`q8_usb` only): 8 encoders, 8 analog outputs
+//!   (±10 V, ranges settable), 8 digital outputs. The board outlives `hil_close`, as
+//!   hardware does: a watchdog left running by a run that died keeps running, and
+//!   expires.
+//! - **The encoder-reader task** on `HARDWARE_CLOCK_0`: sample *k* is latched at
+//!   *t₀ + k/f* on the host's monotonic clock into a buffer of the requested size; a
+//!   read blocks until its samples are latched and returns the oldest unread ones
+//!   (so a loop running behind reads old samples); a full buffer is
+//!   `QERR_BUFFER_OVERFLOW` at the next read (the default error-on-overflow mode); a
+//!   stopped task reads 0 samples. Above 1 kHz the board needs `update_rate=fast`.
+//! - **The watchdog**: `hil_watchdog_start` needs every analog and digital output's
+//!   expiration state (0 V, tristate); on expiry the outputs go to those states and
+//!   the board refuses writes until `hil_watchdog_clear`; `hil_watchdog_reload`
+//!   returns 0 once it has expired.
+//! - **Quanser's error codes** (`fjr_hw::quanser::errors`), negated, and an
+//!   `msg_get_error_messageA` with this library's own text for them.
+//! - **The rig**: `fjr-hw`'s two-mass flexible-joint rig (`testing::TwoMassRig`) with
+//!   the shipped 2-DOF calibration, wired as `QuanserConfig::new` expects — link *j*
+//!   on encoder *j*, motor *j* on encoder 2 + *j*, amplifier *j* on analog output *j*.
+//!   It is stepped on the task's clock with the analog outputs held between writes.
+//! - **Strict mode** (the default; `FJR_SIM_HIL_STRICT=0` when a board is first
+//!   opened turns it off): call orders Quanser documents as invalid fail instead of
+//!   being tolerated as a card might.
+//!
+//! Plus a control API of its own for tests (`fjr_sim_hil_*`, and its safe wrapper
+//! [`control`]): the board's state, stopping its tasks, a crash of the process that
+//! held it.
+
+pub mod board;
+pub mod control;
+mod exports;
+
+pub use board::SimStatus;
