@@ -379,9 +379,18 @@ impl<const N: usize> QuanserDaq<N> {
         self.error.as_ref()
     }
 
+    /// Records `error` as the last one — except a watchdog expiry already recorded: the
+    /// zero command sent after the failure meets the same expiry, and the call that
+    /// found it first is the one to report.
     fn fail(&mut self, error: QuanserError) -> DaqError {
         let code = error.code();
-        self.error = Some(error);
+        let same_expiry = matches!(
+            (&self.error, &error),
+            (Some(QuanserError::WatchdogExpired { .. }), QuanserError::WatchdogExpired { .. })
+        );
+        if !same_expiry {
+            self.error = Some(error);
+        }
         DaqError::HardwareFault { code }
     }
 
@@ -534,6 +543,9 @@ impl<const N: usize> Daq<N> for QuanserDaq<N> {
                 None => Err(QuanserError::BadConfig("the board is closed".into())),
             };
             started.map_err(|e| self.fail(e))?;
+            if matches!(self.error, Some(QuanserError::WatchdogExpired { .. })) {
+                self.error = None; // the watchdog runs anew: a later expiry is a new one
+            }
         }
         self.lifecycle.run(Transition::Activate, || Ok(()))
     }

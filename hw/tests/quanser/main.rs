@@ -1,5 +1,11 @@
-//! The `quanser` backend without Quanser's library: a clear error naming the file.
+//! The `quanser` backend: without Quanser's library (a clear error naming the files
+//! looked for), and against the simulated HIL library (`sim`).
 #![cfg(feature = "quanser")]
+
+mod sim;
+#[allow(dead_code)] // the emulator helpers are for the runner's UDP tests
+#[path = "../runner/support.rs"]
+mod support;
 
 use std::path::PathBuf;
 
@@ -32,6 +38,8 @@ fn default_library_name_is_looked_for_when_not_overridden() {
         Err(DaqError::HardwareFault { code: CODE_LIBRARY_MISSING }) => {
             let message = daq.last_error().unwrap().to_string();
             assert!(message.contains(DEFAULT_LIBRARY), "{message}");
+            #[cfg(target_os = "linux")]
+            assert!(message.contains("/opt/quanser/hil_sdk/lib/libhil.so"), "the install directories too: {message}");
         }
         // Quanser's SDK is installed: the library loaded, and there is no board here.
         other => assert!(other.is_err()),
