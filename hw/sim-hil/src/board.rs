@@ -83,9 +83,10 @@ pub struct SimStatus {
     pub analog: [f64; ANALOG],
     /// The digital outputs now (`t_digital_state`).
     pub digital: [i32; DIGITAL],
-    /// Each analog output's range, minimum, volts.
+    /// Each analog output's range as set by `hil_set_analog_output_ranges`, minimum,
+    /// volts (0 if never set; the DAC then has the board's ±10 V).
     pub analog_min: [f64; ANALOG],
-    /// Each analog output's range, maximum, volts.
+    /// Each analog output's range as set, maximum, volts (0 if never set).
     pub analog_max: [f64; ANALOG],
     /// Bit `c` set: analog output `c` has an expiration state.
     pub analog_expirations: u32,
@@ -156,7 +157,7 @@ pub struct Board {
     rig: TwoMassRig<JOINTS>,
     offsets: [i64; ENCODERS],
     analog: [f64; ANALOG],
-    ranges: [(f64, f64); ANALOG],
+    ranges: [Option<(f64, f64)>; ANALOG],
     digital: [i32; DIGITAL],
     analog_expiration: [Option<f64>; ANALOG],
     digital_expiration: [Option<i32>; DIGITAL],
@@ -186,7 +187,7 @@ impl Board {
             rig: TwoMassRig::new(calibration, TwoMassParams::default()),
             offsets: [0; ENCODERS],
             analog: [0.0; ANALOG],
-            ranges: [Q8_USB_ANALOG_RANGE; ANALOG],
+            ranges: [None; ANALOG],
             digital: [DIGITAL_STATE_LOW; DIGITAL],
             analog_expiration: [None; ANALOG],
             digital_expiration: [None; DIGITAL],
@@ -335,7 +336,7 @@ impl Board {
             if !(lo.is_finite() && hi.is_finite() && board_lo <= lo && lo < hi && hi <= board_hi) {
                 return Err(QERR_INVALID_ANALOG_OUTPUT_RANGE);
             }
-            self.ranges[c] = (lo, hi);
+            self.ranges[c] = Some((lo, hi));
         }
         Ok(())
     }
@@ -362,7 +363,7 @@ impl Board {
             return Err(QERR_INVALID_ARGUMENT);
         }
         for (&c, &v) in channels.iter().zip(volts) {
-            let (lo, hi) = self.ranges[c as usize];
+            let (lo, hi) = self.ranges[c as usize].unwrap_or(Q8_USB_ANALOG_RANGE);
             self.analog[c as usize] = v.clamp(lo, hi);
         }
         Ok(())
@@ -605,8 +606,8 @@ impl Board {
             analog_before_trip: self.analog_before_trip,
             analog: self.analog,
             digital: self.digital,
-            analog_min: self.ranges.map(|r| r.0),
-            analog_max: self.ranges.map(|r| r.1),
+            analog_min: self.ranges.map(|r| r.map_or(0.0, |r| r.0)),
+            analog_max: self.ranges.map(|r| r.map_or(0.0, |r| r.1)),
             analog_expirations: bits(&self.analog_expiration.map(|s| s.is_some())),
             digital_expirations: bits(&self.digital_expiration.map(|s| s.is_some())),
             update_rate_fast: i32::from(self.fast),

@@ -43,6 +43,15 @@ fn config(id: &str) -> QuanserConfig<2> {
     c
 }
 
+/// As [`config`] with a watchdog generous for a loaded CI machine (the tests run in
+/// parallel on shared cores), where the test is not about the 10 ms default.
+fn relaxed(id: &str, watchdog_ms: u64) -> QuanserConfig<2> {
+    QuanserConfig {
+        watchdog_timeout: Duration::from_millis(watchdog_ms),
+        ..config(id)
+    }
+}
+
 fn run<C: CycleController<2>, L: LogSink<2>>(
     daq: &mut QuanserDaq<2>,
     controller: &mut C,
@@ -60,10 +69,7 @@ fn run<C: CycleController<2>, L: LogSink<2>>(
 #[test]
 fn three_second_closed_loop_with_every_sample_logged() {
     let id = "10";
-    let mut c = config(id);
-    // Generous for a loaded CI machine: this test is about the loop, not the watchdog.
-    c.watchdog_timeout = Duration::from_millis(200);
-    let mut daq = QuanserDaq::new(c);
+    let mut daq = QuanserDaq::new(relaxed(id, 200));
     let mut log: Vec<LogRecord<2>> = Vec::with_capacity(3000);
     let report = run(&mut daq, &mut Pd::new([0.3, 0.2]), &mut log, Duration::from_secs(3))
         .unwrap_or_else(|e| panic!("{e}: {:?}", daq.last_error()));
@@ -106,10 +112,24 @@ impl CycleController<2> for Stall {
     }
 }
 
+/// The cycle that stalls, for [`STALL`]: longer than the watchdog's
+/// [`STALL_WATCHDOG_MS`], shorter than the task's buffer ([`stall_config`]), which a
+/// longer stall overflows first.
+const STALL_AT: u32 = 100;
+const STALL: Duration = Duration::from_millis(150);
+const STALL_WATCHDOG_MS: u64 = 50;
+
+fn stall_config(id: &str) -> QuanserConfig<2> {
+    QuanserConfig {
+        buffer: Duration::from_millis(500),
+        ..relaxed(id, STALL_WATCHDOG_MS)
+    }
+}
+
 fn stalling(id: &'static str, stall: Duration) -> Stall {
     Stall {
         pd: Pd::new([0.3, 0.2]),
-        at_cycle: 300,
+        at_cycle: STALL_AT,
         cycle: 0,
         stall,
         id,
@@ -139,13 +159,13 @@ fn assert_watchdog_cut(daq: &QuanserDaq<2>, err: &LoopError<2>, seen: Option<Sim
 #[test]
 fn a_stall_between_reload_and_write_expires_the_watchdog_and_the_run_names_it() {
     let id = "11";
-    let mut daq = QuanserDaq::new(config(id));
-    let mut controller = stalling(id, Duration::from_millis(60));
+    let mut daq = QuanserDaq::new(stall_config(id));
+    let mut controller = stalling(id, STALL);
     let err = run(&mut daq, &mut controller, &mut Vec::with_capacity(3000), Duration::from_secs(3)).unwrap_err();
     eprintln!("{err}: {}", daq.fault_detail().unwrap());
     let found_by = assert_watchdog_cut(&daq, &err, controller.seen, id);
     assert_eq!(found_by, "hil_write_analog", "the refused write is reported as the watchdog");
-    assert_eq!(err.report.cycles, 300);
+    assert_eq!(err.report.cycles, u64::from(STALL_AT));
     assert_eq!(daq.state(), LifecycleState::Inactive);
     daq.shutdown().unwrap();
 }
@@ -162,7 +182,7 @@ impl LogSink<2> for StallingLog {
     fn log(&mut self, record: &LogRecord<2>) {
         self.records.push(*record);
         if self.records.len() == self.at {
-            sleep(Duration::from_millis(60));
+            sleep(STALL);
             self.seen = Some(status(self.id));
         }
     }
@@ -171,24 +191,24 @@ impl LogSink<2> for StallingLog {
 #[test]
 fn a_stall_after_the_write_is_found_by_the_reload_at_the_top_of_the_next_cycle() {
     let id = "12";
-    let mut daq = QuanserDaq::new(config(id));
+    let mut daq = QuanserDaq::new(stall_config(id));
     let mut log = StallingLog {
         records: Vec::with_capacity(3000),
-        at: 300,
+        at: STALL_AT as usize,
         id,
         seen: None,
     };
     let err = run(&mut daq, &mut Pd::new([0.3, 0.2]), &mut log, Duration::from_secs(3)).unwrap_err();
     let found_by = assert_watchdog_cut(&daq, &err, log.seen, id);
     assert_eq!(found_by, "hil_watchdog_reload", "reloaded right after the read, before any write");
-    assert_eq!(log.records.len(), 300, "no cycle ran on after the expiry");
+    assert_eq!(log.records.len(), STALL_AT as usize, "no cycle ran on after the expiry");
     daq.shutdown().unwrap();
 }
 
 #[test]
 fn a_stopped_task_is_an_error_not_a_stale_sample() {
     let id = "13";
-    let mut daq = QuanserDaq::new(config(id));
+    let mut daq = QuanserDaq::new(relaxed(id, 200));
     daq.configure().unwrap();
     daq.activate().unwrap();
     for _ in 0..5 {
@@ -230,7 +250,7 @@ fn a_loop_falling_behind_reads_old_samples_then_overflows_the_tenth_of_a_second_
 #[test]
 fn an_expired_watchdog_left_by_a_crashed_run_is_cleared_at_open() {
     let id = "15";
-    let mut crashed = QuanserDaq::new(config(id));
+    let mut crashed = QuanserDaq::new(config(id)); // the 10 ms watchdog
     crashed.configure().unwrap();
     crashed.activate().unwrap();
     crashed.read().unwrap();
@@ -240,7 +260,7 @@ fn an_expired_watchdog_left_by_a_crashed_run_is_cleared_at_open() {
     sim().crash(CARD, id).unwrap();
     sleep(Duration::from_millis(30));
     assert_eq!(status(id).watchdog_expired, 1, "the board's watchdog expired after the crash");
-    let mut daq = QuanserDaq::new(config(id));
+    let mut daq = QuanserDaq::new(relaxed(id, 200));
     let report = run(&mut daq, &mut Pd::new([0.1, 0.1]), &mut Vec::with_capacity(300), Duration::from_millis(300))
         .unwrap_or_else(|e| panic!("{e}: {:?}", daq.last_error()));
     assert_eq!(report.cycles, 300);
