@@ -181,6 +181,9 @@ fn drive<D: Daq<2>, C: Controller<2>>(daq: &mut D, controller: &mut RigControlle
     install_ctrlc_handler(&STOP).context("installing the Ctrl-C handler")?;
     let safety = SafetyConfig::for_rig(&plan.calibration);
     let outcome = run_loop(daq, controller, &plan.calibration, safety, &plan.loop_config, &mut log, &STOP);
+    // The backend's words for the failure (e.g. the Quanser board's watchdog), before
+    // shutting down can replace them.
+    let detail = daq.fault_detail().map(|d| d.to_string());
     let summary = log.finish();
     if let Err(e) = daq.shutdown() {
         eprintln!("warning: shutting the backend down: {e}");
@@ -197,5 +200,8 @@ fn drive<D: Daq<2>, C: Controller<2>>(daq: &mut D, controller: &mut RigControlle
     }
     let summary = summary.with_context(|| format!("writing {}", plan.log.display()))?;
     println!("{summary} to {}", plan.log.display());
-    outcome.map(drop).map_err(|e| anyhow!("{e}"))
+    outcome.map(drop).map_err(|e| match detail {
+        Some(detail) => anyhow!("{e}: {detail}"),
+        None => anyhow!("{e}"),
+    })
 }
