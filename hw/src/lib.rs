@@ -12,8 +12,8 @@
 //!   the `quanser` feature, `quanser` (the Q8-USB through Quanser's HIL library, loaded
 //!   at run time); the rig [`emulator`] (the server side of `udp`); the fixed-rate
 //!   [`control_loop`] with its [`pacer`], [`realtime`] setup, timing [`histogram`]s and
-//!   [`log`] writer; the `--daq` argument's grammar ([`daq_url`]); and [`testing`]
-//!   fixtures.
+//!   [`log`] writer; the `--daq` argument's grammar ([`daq_url`]); a new rig's
+//!   [`bring_up`] checks; and [`testing`] fixtures.
 //! - **Raw units at the trait.** A [`Daq`] speaks what the board speaks: encoder counts,
 //!   limit-switch bits, the board clock in µs, and output volts.
 //! - **Calibration in one place.** [`RigCalibration`] holds every conversion between raw
@@ -30,6 +30,8 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
+#[cfg(feature = "std")]
+pub mod bring_up;
 mod calibration;
 #[cfg(feature = "std")]
 mod calibration_toml;

@@ -299,3 +299,24 @@ fn a_partly_configured_watchdog_is_refused_with_quansers_code_and_text() {
     assert!(message.contains("every analog and digital output"), "the library's own text: {message}");
     daq.shutdown().unwrap();
 }
+
+#[test]
+fn bring_up_passes_on_the_simulated_q8_usb_and_its_watchdog_cuts_the_outputs() {
+    use fjr_hw::bring_up::{bring_up, BringUpConfig};
+    let id = "18";
+    // A watchdog above CI hiccups, a stall above it and below the 0.1 s buffer.
+    let mut daq = QuanserDaq::new(relaxed(id, 25));
+    let config = BringUpConfig {
+        stall: Duration::from_millis(60),
+        ..BringUpConfig::default()
+    };
+    let report = bring_up(&mut daq, &calibration(), &config);
+    eprintln!("{report}");
+    assert!(report.passed(), "{report}");
+    assert!(report.check("watchdog").unwrap().detail.contains("watchdog expired"), "{report}");
+    let s = status(id);
+    assert_eq!(s.watchdog_trips, 1);
+    assert!(s.analog_before_trip[..2].iter().all(|v| v.abs() > 1e-3), "driven before the trip: {s:?}");
+    assert_eq!(daq.state(), LifecycleState::Inactive);
+    daq.shutdown().unwrap();
+}

@@ -102,3 +102,58 @@ fn limit_switch_trips_and_zeroes() {
     assert!(log.last().unwrap().flags.contains(LogFlags::TRIPPED));
     assert_eq!(daq.state(), LifecycleState::Inactive);
 }
+
+/// The in-process rig with joint 1's motor encoder wired backwards.
+struct Miswired(SimDaq<fjr_hw::testing::TwoMassRig<2>, 2>);
+
+impl Daq<2> for Miswired {
+    fn state(&self) -> LifecycleState {
+        self.0.state()
+    }
+    fn configure(&mut self) -> Result<(), DaqError> {
+        self.0.configure()
+    }
+    fn activate(&mut self) -> Result<(), DaqError> {
+        self.0.activate()
+    }
+    fn deactivate(&mut self) -> Result<(), DaqError> {
+        self.0.deactivate()
+    }
+    fn shutdown(&mut self) -> Result<(), DaqError> {
+        self.0.shutdown()
+    }
+    fn read(&mut self) -> Result<fjr_hw::RawSample<2>, DaqError> {
+        let mut s = self.0.read()?;
+        s.motor_counts[1] = -s.motor_counts[1];
+        Ok(s)
+    }
+    fn write(&mut self, command: &RawCommand<2>) -> Result<(), DaqError> {
+        self.0.write(command)
+    }
+}
+
+#[test]
+fn bring_up_finds_a_reversed_encoder_a_wrong_scale_and_a_missing_watchdog() {
+    use fjr_hw::bring_up::{bring_up, BringUpConfig};
+    use fjr_hw::RigCalibration;
+    let config = BringUpConfig::default();
+    let report = bring_up(&mut Miswired(SimDaq::new(rig(), 1000).unwrap()), &calibration(), &config);
+    eprintln!("{report}");
+    assert!(!report.passed());
+    assert!(report.check("at rest").unwrap().passed);
+    assert!(report.check("pulse joint 0").unwrap().passed, "{report}");
+    let reversed = report.check("pulse joint 1").unwrap();
+    assert!(!reversed.passed && reversed.detail.contains("SIGN"), "{report}");
+    assert!(report.check("limit switches").unwrap().passed);
+    let watchdog = report.check("watchdog").unwrap();
+    assert!(!watchdog.passed && watchdog.detail.contains("no watchdog"), "the sim backend has none: {report}");
+
+    // A calibration whose motor gear ratio is twice the rig's: the motor reads half.
+    let mut params = *calibration().params();
+    params.motor_gear_ratio[0] *= 2.0;
+    params.torque_constant[0] /= 2.0; // the same torque per volt
+    let wrong = RigCalibration::new(params).unwrap();
+    let report = bring_up(&mut SimDaq::new(rig(), 1000).unwrap(), &wrong, &config);
+    let scale = report.check("pulse joint 0").unwrap();
+    assert!(!scale.passed && scale.detail.contains("SCALE"), "{report}");
+}

@@ -189,3 +189,24 @@ fn silent_link_is_detected_within_the_link_timeout() {
     assert!(silence <= Duration::from_millis(10 + 40), "10 ms + CI margin: {silence:?}");
     assert_eq!(daq.state(), LifecycleState::Inactive);
 }
+
+#[test]
+fn bring_up_passes_through_the_emulator_and_finds_its_watchdog() {
+    use fjr_hw::bring_up::{bring_up, BringUpConfig};
+    // A watchdog above CI hiccups, and a stall above it.
+    let emulator = Running::start(EmulatorConfig {
+        timeout: Duration::from_millis(25),
+        ..EmulatorConfig::default()
+    });
+    let mut daq = UdpDaq::<2>::new(emulator.addr, relaxed_client());
+    let config = BringUpConfig {
+        stall: Duration::from_millis(60),
+        ..BringUpConfig::default()
+    };
+    let report = bring_up(&mut daq, &calibration(), &config);
+    eprintln!("{report}");
+    let _ = daq.shutdown();
+    let emulator_report = emulator.stop();
+    assert!(report.passed(), "{report}");
+    assert_eq!(emulator_report.watchdog_trips, 1);
+}

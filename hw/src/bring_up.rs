@@ -1,0 +1,282 @@
+//! Bring-up: what a careful engineer checks on a new rig, by hand, before the first
+//! trajectory — run on any [`Daq`] and written down as a pass/fail [`BringUpReport`].
+//!
+//! In order (each check's detail says what was measured):
+//!
+//! 1. **At rest**: 0 V for [`BringUpConfig::settle`]; every encoder still (spread at
+//!    most [`BringUpConfig::still_counts`]).
+//! 2. **Per joint, a torque pulse**: +[`BringUpConfig::torque_fraction`] of the
+//!    joint's torque limit for [`BringUpConfig::pulse`], then 0 for `settle` (long
+//!    enough for the joint to come to rest before the next one's pulse: the joints are
+//!    left where the pulses moved them, a few degrees). The motor and the link encoder of that joint
+//!    must both move positive by at least [`BringUpConfig::min_motion`] (sign), by
+//!    amounts whose ratio is within [`BringUpConfig::link_to_motor`] — after settling
+//!    the spring carries the link with the motor, so a ratio far from 1 is an encoder
+//!    scale (counts, quadrature, ratios) that disagrees with the calibration — and the
+//!    other joints must stay within `min_motion` (wiring).
+//! 3. **Limit switches**: none pressed, and never both ends of one joint, in every
+//!    sample so far.
+//! 4. **Watchdog**: a small command, then no call for [`BringUpConfig::stall`]
+//!    (longer than any backend's watchdog, shorter than the quanser task's buffer):
+//!    the next read or write must fail with a hardware fault — the board's (or the rig
+//!    emulator's) watchdog tripped and cut the outputs. Last, since a tripped watchdog
+//!    may stay latched.
+//!
+//! It does not check the torque's magnitude against a model (the rig's inertia is not
+//! in the calibration), nor drive a joint onto its switches.
+
+use core::fmt;
+use std::string::{String, ToString};
+use std::thread::sleep;
+use std::time::Duration;
+use std::vec::Vec;
+
+use crate::calibration::RigCalibration;
+use crate::daq::{Daq, DaqError, RawCommand, RawSample};
+use crate::lifecycle::LifecycleState;
+
+/// How hard and how long bring-up pushes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BringUpConfig {
+    /// The pulse, as a fraction of each joint's torque limit.
+    pub torque_fraction: f64,
+    /// How long a pulse lasts (board time).
+    pub pulse: Duration,
+    /// How long to wait at 0 V, at rest and after each pulse (board time).
+    pub settle: Duration,
+    /// Largest spread of an encoder at rest, counts.
+    pub still_counts: i32,
+    /// Smallest motion of a pulsed joint, and largest of the others, rad.
+    pub min_motion: f64,
+    /// The range the link's motion over the motor's (both at the link side) must fall in.
+    pub link_to_motor: (f64, f64),
+    /// How long the watchdog check stops calling the backend (wall time).
+    pub stall: Duration,
+}
+
+impl Default for BringUpConfig {
+    /// 10 % of the torque limit for 100 ms, 1 s settling, 2 counts still, 5 mrad of
+    /// motion, link/motor within 0.7–1.4, a 50 ms stall.
+    fn default() -> Self {
+        Self {
+            torque_fraction: 0.1,
+            pulse: Duration::from_millis(100),
+            settle: Duration::from_secs(1),
+            still_counts: 2,
+            min_motion: 5e-3,
+            link_to_motor: (0.7, 1.4),
+            stall: Duration::from_millis(50),
+        }
+    }
+}
+
+/// One check's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckResult {
+    /// What was checked, e.g. `pulse joint 1`.
+    pub name: String,
+    /// Whether it passed.
+    pub passed: bool,
+    /// What was measured.
+    pub detail: String,
+}
+
+/// Every check's outcome, in order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BringUpReport {
+    /// The checks run.
+    pub checks: Vec<CheckResult>,
+}
+
+impl BringUpReport {
+    /// Whether every check ran and passed.
+    pub fn passed(&self) -> bool {
+        !self.checks.is_empty() && self.checks.iter().all(|c| c.passed)
+    }
+
+    /// The check named `name`, if it ran.
+    pub fn check(&self, name: &str) -> Option<&CheckResult> {
+        self.checks.iter().find(|c| c.name == name)
+    }
+
+    fn push(&mut self, name: impl Into<String>, passed: bool, detail: String) {
+        self.checks.push(CheckResult {
+            name: name.into(),
+            passed,
+            detail,
+        });
+    }
+}
+
+impl fmt::Display for BringUpReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for c in &self.checks {
+            writeln!(f, "{} {}: {}", if c.passed { "PASS" } else { "FAIL" }, c.name, c.detail)?;
+        }
+        write!(f, "bring-up {}", if self.passed() { "PASSED" } else { "FAILED" })
+    }
+}
+
+/// Runs bring-up on `daq` (configured and activated here, left inactive); a backend
+/// error ends it with a failed check saying where, with the backend's own words.
+pub fn bring_up<D: Daq<N>, const N: usize>(daq: &mut D, calibration: &RigCalibration<N>, config: &BringUpConfig) -> BringUpReport {
+    let mut run = Run {
+        daq,
+        calibration,
+        config,
+        samples: Vec::new(),
+        report: BringUpReport::default(),
+    };
+    if let Err((during, e)) = run.checks() {
+        let detail = run.daq.fault_detail().map(|d| d.to_string());
+        run.report.push(during, false, std::format!("{e}{}", detail.map(|d| std::format!(": {d}")).unwrap_or_default()));
+    }
+    if run.daq.state() == LifecycleState::Active {
+        let _ = run.daq.write(&RawCommand { volts: [0.0; N] });
+        let _ = run.daq.deactivate();
+    }
+    run.report
+}
+
+struct Run<'a, D, const N: usize> {
+    daq: &'a mut D,
+    calibration: &'a RigCalibration<N>,
+    config: &'a BringUpConfig,
+    samples: Vec<RawSample<N>>,
+    report: BringUpReport,
+}
+
+type Step<T> = Result<T, (String, DaqError)>;
+
+fn during(name: &str) -> impl Fn(DaqError) -> (String, DaqError) + '_ {
+    move |e| (name.to_string(), e)
+}
+
+impl<D: Daq<N>, const N: usize> Run<'_, D, N> {
+    /// Holds `volts` for `duration` of board time, one read and one write a cycle;
+    /// the samples, the first included.
+    fn hold(&mut self, volts: [f32; N], duration: Duration, name: &str) -> Step<Vec<RawSample<N>>> {
+        let first = self.daq.read().map_err(during(name))?;
+        let mut held = std::vec![first];
+        loop {
+            self.daq.write(&RawCommand { volts }).map_err(during(name))?;
+            let sample = self.daq.read().map_err(during(name))?;
+            held.push(sample);
+            if Duration::from_micros(sample.timestamp_us.saturating_sub(first.timestamp_us)) >= duration {
+                break;
+            }
+        }
+        self.samples.extend_from_slice(&held);
+        Ok(held)
+    }
+
+    fn checks(&mut self) -> Step<()> {
+        if self.daq.state() == LifecycleState::Unconfigured {
+            self.daq.configure().map_err(during("configure"))?;
+        }
+        self.daq.activate().map_err(during("activate"))?;
+        self.at_rest()?;
+        for joint in 0..N {
+            self.pulse(joint)?;
+        }
+        self.limit_switches();
+        self.watchdog()
+    }
+
+    fn at_rest(&mut self) -> Step<()> {
+        let held = self.hold([0.0; N], self.config.settle, "at rest")?;
+        let spread = |counts: fn(&RawSample<N>) -> [i32; N]| -> [i32; N] {
+            core::array::from_fn(|j| {
+                let values = held.iter().map(|s| counts(s)[j]);
+                values.clone().max().unwrap_or(0) - values.min().unwrap_or(0)
+            })
+        };
+        let (link, motor) = (spread(|s| s.link_counts), spread(|s| s.motor_counts));
+        let still = link.iter().chain(&motor).all(|&d| d <= self.config.still_counts);
+        self.report.push(
+            "at rest",
+            still,
+            std::format!("encoder spread over {} samples: link {link:?}, motor {motor:?} counts (≤ {})", held.len(), self.config.still_counts),
+        );
+        Ok(())
+    }
+
+    fn pulse(&mut self, joint: usize) -> Step<()> {
+        let name = std::format!("pulse joint {joint}");
+        let torque = self.config.torque_fraction * self.calibration.torque_limit()[joint];
+        let t: [f64; N] = core::array::from_fn(|j| if j == joint { torque } else { 0.0 });
+        let push = self.calibration.torque_to_volts(&t);
+        let before = *self.hold([0.0; N], Duration::ZERO, &name)?.last().unwrap_or(&RawSample::default());
+        self.hold(push, self.config.pulse, &name)?;
+        let after = *self.hold([0.0; N], self.config.settle, &name)?.last().unwrap_or(&before);
+        let moved = |f: fn(&RigCalibration<N>, &[i32; N]) -> [f64; N], c: fn(&RawSample<N>) -> [i32; N]| -> [f64; N] {
+            let (a, b) = (f(self.calibration, &c(&after)), f(self.calibration, &c(&before)));
+            core::array::from_fn(|j| a[j] - b[j])
+        };
+        let link = moved(RigCalibration::link_angle, |s| s.link_counts);
+        let motor = moved(RigCalibration::motor_angle, |s| s.motor_counts);
+        let min = self.config.min_motion;
+        let signs = link[joint] >= min && motor[joint] >= min;
+        let ratio = link[joint] / motor[joint];
+        let (lo, hi) = self.config.link_to_motor;
+        let scale = ratio.is_finite() && (lo..=hi).contains(&ratio);
+        let others = (0..N).filter(|&j| j != joint).all(|j| link[j].abs() < min && motor[j].abs() < min);
+        let mut verdict = Vec::new();
+        if !signs {
+            verdict.push("SIGN: a positive torque must move motor and link positive by the minimum");
+        }
+        if signs && !scale {
+            verdict.push("SCALE: link and motor encoders disagree with the calibration");
+        }
+        if !others {
+            verdict.push("WIRING: another joint moved");
+        }
+        self.report.push(
+            name,
+            signs && scale && others,
+            std::format!(
+                "{torque:.3} N·m for {:?}: link moved {link:.4?} rad, motor {motor:.4?} rad (link/motor {ratio:.3}, \
+                 allowed {lo}–{hi}; at least {min} rad){}{}",
+                self.config.pulse,
+                if verdict.is_empty() { "" } else { "; " },
+                verdict.join("; ")
+            ),
+        );
+        Ok(())
+    }
+
+    fn limit_switches(&mut self) {
+        let pressed = (0..N).filter(|&j| self.samples.iter().any(|s| s.limits[j].any())).collect::<Vec<_>>();
+        let both = (0..N).filter(|&j| self.samples.iter().any(|s| s.limits[j].negative() && s.limits[j].positive())).collect::<Vec<_>>();
+        self.report.push(
+            "limit switches",
+            pressed.is_empty() && both.is_empty(),
+            std::format!(
+                "over {} samples: pressed on joints {pressed:?}, both ends (a wiring fault) on {both:?}",
+                self.samples.len()
+            ),
+        );
+    }
+
+    fn watchdog(&mut self) -> Step<()> {
+        let t: [f64; N] = core::array::from_fn(|j| 0.5 * self.config.torque_fraction * self.calibration.torque_limit()[j]);
+        let volts = self.calibration.torque_to_volts(&t);
+        self.hold(volts, Duration::ZERO, "watchdog")?;
+        self.daq.write(&RawCommand { volts }).map_err(during("watchdog"))?;
+        sleep(self.config.stall);
+        let tripped = match self.daq.read().and_then(|_| self.daq.write(&RawCommand { volts: [0.0; N] })) {
+            Err(e @ DaqError::HardwareFault { .. }) => {
+                let words = self.daq.fault_detail().map(|d| d.to_string()).unwrap_or_default();
+                Ok(std::format!("after {:?} without a call: {e}{}{words}", self.config.stall, if words.is_empty() { "" } else { ": " }))
+            }
+            Err(e) => Err(std::format!("after {:?} without a call: {e}, not a watchdog fault", self.config.stall)),
+            Ok(()) => Err(std::format!("after {:?} without a call the backend still accepted a command: no watchdog", self.config.stall)),
+        };
+        let (passed, detail) = match tripped {
+            Ok(d) => (true, d),
+            Err(d) => (false, d),
+        };
+        self.report.push("watchdog", passed, detail);
+        Ok(())
+    }
+}
