@@ -385,7 +385,7 @@ pub unsafe extern "C" fn msg_get_error_messageA(_locale: *const c_char, code: i3
 ///
 /// # Safety
 /// Both strings are NUL-terminated.
-unsafe fn control_board<'a>(r: &'a mut Registry, card_type: *const c_char, card_id: *const c_char) -> HilResult<&'a mut Board> {
+unsafe fn control_board(r: &mut Registry, card_type: *const c_char, card_id: *const c_char) -> HilResult<&mut Board> {
     // SAFETY: the caller's contract.
     let key = unsafe { (string(card_type)?, string(card_id)?) };
     if key.0 != CARD_TYPE {
