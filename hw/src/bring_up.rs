@@ -5,15 +5,17 @@
 //!
 //! 1. **At rest**: 0 V for [`BringUpConfig::settle`]; every encoder still (spread at
 //!    most [`BringUpConfig::still_counts`]).
-//! 2. **Per joint, a torque pulse**: +[`BringUpConfig::torque_fraction`] of the
+//! 2. **Per joint, a torque pulse**, the last joint first: +[`BringUpConfig::torque_fraction`] of the
 //!    joint's torque limit for [`BringUpConfig::pulse`], then 0 for `settle` (long
-//!    enough for the joint to come to rest before the next one's pulse: the joints are
-//!    left where the pulses moved them, a few degrees). The motor and the link encoder of that joint
-//!    must both move positive by at least [`BringUpConfig::min_motion`] (sign), by
-//!    amounts whose ratio is within [`BringUpConfig::link_to_motor`] — after settling
-//!    the spring carries the link with the motor, so a ratio far from 1 is an encoder
-//!    scale (counts, quadrature, ratios) that disagrees with the calibration — and the
-//!    other joints must stay within `min_motion` (wiring).
+//!    for the joint to slow down before the next one's pulse; the joints are left where
+//!    the pulses moved them, a few degrees). Against the drift before the pulse (the
+//!    joints of a serial arm are coupled): the pulsed joint's motor and link must speed
+//!    up positively and move positive by at least [`BringUpConfig::min_motion`]
+//!    (sign), by amounts whose ratio is within [`BringUpConfig::link_to_motor`] — once
+//!    settled the spring carries the link with the motor, so a ratio far from 1 is an
+//!    encoder scale (counts, quadrature, ratios) that disagrees with the calibration —
+//!    and no other motor's speed may change by more than 30 % of the pulsed one's
+//!    (wiring).
 //! 3. **Limit switches**: none pressed, and never both ends of one joint, in every
 //!    sample so far.
 //! 4. **Watchdog**: a small command, then no call for [`BringUpConfig::stall`]
@@ -119,7 +121,7 @@ impl fmt::Display for BringUpReport {
 
 /// Runs bring-up on `daq` (configured and activated here, left inactive); a backend
 /// error ends it with a failed check saying where, with the backend's own words.
-pub fn bring_up<D: Daq<N>, const N: usize>(daq: &mut D, calibration: &RigCalibration<N>, config: &BringUpConfig) -> BringUpReport {
+pub fn bring_up<D: Daq<N> + ?Sized, const N: usize>(daq: &mut D, calibration: &RigCalibration<N>, config: &BringUpConfig) -> BringUpReport {
     let mut run = Run {
         daq,
         calibration,
@@ -138,7 +140,7 @@ pub fn bring_up<D: Daq<N>, const N: usize>(daq: &mut D, calibration: &RigCalibra
     run.report
 }
 
-struct Run<'a, D, const N: usize> {
+struct Run<'a, D: ?Sized, const N: usize> {
     daq: &'a mut D,
     calibration: &'a RigCalibration<N>,
     config: &'a BringUpConfig,
@@ -148,11 +150,17 @@ struct Run<'a, D, const N: usize> {
 
 type Step<T> = Result<T, (String, DaqError)>;
 
+/// The window velocities are measured over.
+const WINDOW: Duration = Duration::from_millis(20);
+/// Another motor's velocity change, as a fraction of the pulsed one's, above which the
+/// pulse is taken to have reached the wrong joint.
+const CROSS: f64 = 0.3;
+
 fn during(name: &str) -> impl Fn(DaqError) -> (String, DaqError) + '_ {
     move |e| (name.to_string(), e)
 }
 
-impl<D: Daq<N>, const N: usize> Run<'_, D, N> {
+impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
     /// Holds `volts` for `duration` of board time, one read and one write a cycle;
     /// the samples, the first included.
     fn hold(&mut self, volts: [f32; N], duration: Duration, name: &str) -> Step<Vec<RawSample<N>>> {
@@ -176,7 +184,9 @@ impl<D: Daq<N>, const N: usize> Run<'_, D, N> {
         }
         self.daq.activate().map_err(during("activate"))?;
         self.at_rest()?;
-        for joint in 0..N {
+        // Distal joints first: a pulse on a proximal joint (more inertia behind it, a
+        // larger torque) leaves the arm swinging longest, so it comes last.
+        for joint in (0..N).rev() {
             self.pulse(joint)?;
         }
         self.limit_switches();
@@ -201,42 +211,69 @@ impl<D: Daq<N>, const N: usize> Run<'_, D, N> {
         Ok(())
     }
 
+    /// Link and motor angles of `s`, rad.
+    fn angles(&self, s: &RawSample<N>) -> [[f64; N]; 2] {
+        [self.calibration.link_angle(&s.link_counts), self.calibration.motor_angle(&s.motor_counts)]
+    }
+
+    /// Mean link and motor velocities over the samples of the last [`WINDOW`], rad/s.
+    fn velocity(&self, samples: &[RawSample<N>]) -> [[f64; N]; 2] {
+        let (Some(last), Some(first)) = (samples.last(), samples.first()) else {
+            return [[0.0; N]; 2];
+        };
+        let from = samples
+            .iter()
+            .find(|s| last.timestamp_us.saturating_sub(s.timestamp_us) <= WINDOW.as_micros() as u64)
+            .unwrap_or(first);
+        let dt = last.timestamp_us.saturating_sub(from.timestamp_us) as f64 * 1e-6;
+        let (a, b) = (self.angles(last), self.angles(from));
+        core::array::from_fn(|k| core::array::from_fn(|j| if dt > 0.0 { (a[k][j] - b[k][j]) / dt } else { 0.0 }))
+    }
+
+    /// The pulse on `joint`. Measured against the joints' drift before it (a serial
+    /// arm's joints are coupled, and a lightly damped one still coasts from the last
+    /// pulse): each joint's velocity change over the pulse, and its displacement once
+    /// settled less what its drift alone would have moved it.
     fn pulse(&mut self, joint: usize) -> Step<()> {
         let name = std::format!("pulse joint {joint}");
         let torque = self.config.torque_fraction * self.calibration.torque_limit()[joint];
         let t: [f64; N] = core::array::from_fn(|j| if j == joint { torque } else { 0.0 });
         let push = self.calibration.torque_to_volts(&t);
-        let before = *self.hold([0.0; N], Duration::ZERO, &name)?.last().unwrap_or(&RawSample::default());
-        self.hold(push, self.config.pulse, &name)?;
-        let after = *self.hold([0.0; N], self.config.settle, &name)?.last().unwrap_or(&before);
-        let moved = |f: fn(&RigCalibration<N>, &[i32; N]) -> [f64; N], c: fn(&RawSample<N>) -> [i32; N]| -> [f64; N] {
-            let (a, b) = (f(self.calibration, &c(&after)), f(self.calibration, &c(&before)));
-            core::array::from_fn(|j| a[j] - b[j])
+        let quiet = self.hold([0.0; N], WINDOW, &name)?;
+        let pushed = self.hold(push, self.config.pulse, &name)?;
+        let settled = self.hold([0.0; N], self.config.settle, &name)?;
+        let (Some(start), Some(end)) = (quiet.last(), settled.last()) else {
+            return Ok(());
         };
-        let link = moved(RigCalibration::link_angle, |s| s.link_counts);
-        let motor = moved(RigCalibration::motor_angle, |s| s.motor_counts);
+        let (v0, v1) = (self.velocity(&quiet), self.velocity(&pushed));
+        let (p0, p1) = (self.angles(start), self.angles(end));
+        let elapsed = end.timestamp_us.saturating_sub(start.timestamp_us) as f64 * 1e-6;
+        let dv: [[f64; N]; 2] = core::array::from_fn(|k| core::array::from_fn(|j| v1[k][j] - v0[k][j]));
+        let moved: [[f64; N]; 2] = core::array::from_fn(|k| core::array::from_fn(|j| p1[k][j] - p0[k][j] - v0[k][j] * elapsed));
+        let ([dv_link, dv_motor], [link, motor]) = (dv, moved);
         let min = self.config.min_motion;
-        let signs = link[joint] >= min && motor[joint] >= min;
+        let signs = dv_link[joint] > 0.0 && dv_motor[joint] > 0.0 && link[joint] >= min && motor[joint] >= min;
         let ratio = link[joint] / motor[joint];
         let (lo, hi) = self.config.link_to_motor;
         let scale = ratio.is_finite() && (lo..=hi).contains(&ratio);
-        let others = (0..N).filter(|&j| j != joint).all(|j| link[j].abs() < min && motor[j].abs() < min);
+        let others = (0..N).filter(|&j| j != joint).all(|j| dv_motor[j].abs() <= CROSS * dv_motor[joint].abs());
         let mut verdict = Vec::new();
         if !signs {
-            verdict.push("SIGN: a positive torque must move motor and link positive by the minimum");
+            verdict.push("SIGN: a positive torque must speed motor and link up positively and move both by the minimum");
         }
         if signs && !scale {
             verdict.push("SCALE: link and motor encoders disagree with the calibration");
         }
         if !others {
-            verdict.push("WIRING: another joint moved");
+            verdict.push("WIRING: another motor's speed changed as much as the pulsed one's");
         }
         self.report.push(
             name,
             signs && scale && others,
             std::format!(
-                "{torque:.3} N·m for {:?}: link moved {link:.4?} rad, motor {motor:.4?} rad (link/motor {ratio:.3}, \
-                 allowed {lo}–{hi}; at least {min} rad){}{}",
+                "{torque:.3} N·m for {:?}: velocity change link {dv_link:.3?}, motor {dv_motor:.3?} rad/s; moved (less \
+                 drift) link {link:.4?}, motor {motor:.4?} rad (link/motor {ratio:.3}, allowed {lo}–{hi}; at least {min} \
+                 rad){}{}",
                 self.config.pulse,
                 if verdict.is_empty() { "" } else { "; " },
                 verdict.join("; ")

@@ -1,4 +1,4 @@
-//! `fjr run` and `fjr rig-emulator`: a controller of the comparison on a real-time
+//! `fjr run`, `fjr bring-up` and `fjr rig-emulator`: a controller of the comparison on a real-time
 //! backend — the in-process simulated rig (`sim`), a rig (or the emulator) over UDP,
 //! or a Quanser board — and the rig emulator that serves the simulated plant over UDP.
 //!
@@ -15,6 +15,7 @@ use std::time::Duration;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use fjr_controller::{paper_rig, Controller, DerivativeSource, FlexibleParameters, Setup};
+use fjr_hw::bring_up::BringUpConfig;
 use fjr_hw::control_loop::{install_ctrlc_handler, run_loop, LoopConfig};
 use fjr_hw::daq_url::DaqUrl;
 use fjr_hw::emulator::{Emulator, EmulatorConfig, EmulatorReport};
@@ -54,6 +55,44 @@ pub struct RunArgs {
     /// The rig file (default: the shipped `hw/rigs/quanser_2dof.toml`).
     #[arg(long)]
     rig: Option<PathBuf>,
+}
+
+/// Arguments of `fjr bring-up`.
+#[derive(Args)]
+pub struct BringUpArgs {
+    /// The backend: `udp://HOST:PORT` or `quanser://CARD_TYPE/ID` (`sim` has no watchdog,
+    /// so its bring-up fails that check).
+    #[arg(long)]
+    daq: DaqUrl,
+    /// Where to write the pass/fail report.
+    #[arg(long)]
+    report: PathBuf,
+    /// The rig file (default: the shipped `hw/rigs/quanser_2dof.toml`).
+    #[arg(long)]
+    rig: Option<PathBuf>,
+}
+
+/// Runs `fjr bring-up`: `fjr_hw::bring_up`'s checks on the backend, the report written
+/// and printed; an error if any check failed.
+pub fn bring_up(args: &BringUpArgs) -> Result<()> {
+    let calibration = calibration(args.rig.as_deref())?;
+    // The checks run a 1 kHz cycle against the rig's watchdog: set up as `fjr run` does.
+    for warning in fjr_hw::realtime::make_realtime(None).warnings() {
+        eprintln!("{warning}");
+    }
+    let report = with_daq(&args.daq, &calibration, Duration::from_millis(1), |daq| {
+        let report = fjr_hw::bring_up::bring_up(daq, &calibration, &BringUpConfig::default());
+        if let Err(e) = daq.shutdown() {
+            eprintln!("warning: shutting the backend down: {e}");
+        }
+        Ok(report)
+    })?;
+    println!("{report}");
+    std::fs::write(&args.report, format!("{report}\n")).with_context(|| format!("writing {}", args.report.display()))?;
+    if !report.passed() {
+        bail!("bring-up failed (report in {}): fix the rig before running a trajectory", args.report.display());
+    }
+    Ok(())
 }
 
 /// Arguments of `fjr rig-emulator`.
@@ -155,18 +194,23 @@ fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env
     let mut adapter = RigController::new(controller, env.trajectory, env.simulator.period)?;
     let source = chosen.map_or_else(|| "no".to_string(), |d| format!("{d:?}").to_lowercase());
     println!("{} ({source} derivatives) on {:?}", K::NAME, args.daq);
-    match &args.daq {
+    with_daq(&args.daq, &plan.calibration, plan.loop_config.period, |daq| drive(daq, &mut adapter, plan))
+}
+
+/// The backend `url` names (the simulated plant at `period` for `sim`), handed to `f`.
+fn with_daq<T>(url: &DaqUrl, calibration: &RigCalibration<2>, period: Duration, f: impl FnOnce(&mut dyn Daq<2>) -> Result<T>) -> Result<T> {
+    match url {
         DaqUrl::Sim => {
-            let period_us = u64::try_from(plan.loop_config.period.as_micros()).unwrap_or(u64::MAX);
-            let rig = PlantRig::new(plan.calibration, env.simulator.period)?;
+            let period_us = u64::try_from(period.as_micros()).unwrap_or(u64::MAX);
+            let rig = PlantRig::new(*calibration, period.as_secs_f64())?;
             let mut daq = SimDaq::new(rig, period_us).ok_or_else(|| anyhow!("the control period must be positive"))?;
-            drive(&mut daq, &mut adapter, plan)
+            f(&mut daq)
         }
-        DaqUrl::Udp(addr) => drive(&mut UdpDaq::<2>::new(*addr, UdpConfig::default()), &mut adapter, plan),
+        DaqUrl::Udp(addr) => f(&mut UdpDaq::<2>::new(*addr, UdpConfig::default())),
         #[cfg(feature = "quanser")]
         DaqUrl::Quanser { card_type, card_id } => {
             use fjr_hw::quanser::{QuanserConfig, QuanserDaq};
-            drive(&mut QuanserDaq::<2>::new(QuanserConfig::new(card_type, card_id)), &mut adapter, plan)
+            f(&mut QuanserDaq::<2>::new(QuanserConfig::new(card_type, card_id)))
         }
         #[cfg(not(feature = "quanser"))]
         DaqUrl::Quanser { .. } => {
@@ -176,11 +220,11 @@ fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env
 }
 
 /// The loop on `daq`, the log, the shutdown and the report; an error if the loop failed.
-fn drive<D: Daq<2>, C: Controller<2>>(daq: &mut D, controller: &mut RigController<C>, plan: &Plan) -> Result<()> {
+fn drive<C: Controller<2>>(mut daq: &mut dyn Daq<2>, controller: &mut RigController<C>, plan: &Plan) -> Result<()> {
     let mut log = CsvLog::<2>::create(&plan.log).with_context(|| format!("creating {}", plan.log.display()))?;
     install_ctrlc_handler(&STOP).context("installing the Ctrl-C handler")?;
     let safety = SafetyConfig::for_rig(&plan.calibration);
-    let outcome = run_loop(daq, controller, &plan.calibration, safety, &plan.loop_config, &mut log, &STOP);
+    let outcome = run_loop(&mut daq, controller, &plan.calibration, safety, &plan.loop_config, &mut log, &STOP);
     // The backend's words for the failure (e.g. the Quanser board's watchdog), before
     // shutting down can replace them.
     let detail = daq.fault_detail().map(|d| d.to_string());

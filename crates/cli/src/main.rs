@@ -39,6 +39,9 @@ enum Command {
     /// One controller on a real-time backend (sim, udp://HOST:PORT, quanser://TYPE/ID),
     /// with the safety layer and a per-cycle CSV log.
     Run(deploy::RunArgs),
+    /// A new rig's checks before its first trajectory (encoders at rest, a torque pulse
+    /// per joint against the calibration, limit switches, the watchdog), as a report.
+    BringUp(deploy::BringUpArgs),
     /// Serve the simulated rig over UDP for `fjr run --daq udp://…`, until Ctrl-C.
     RigEmulator(deploy::RigEmulatorArgs),
 }
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(&args),
         Command::Conditions(args) => conditions::run(&args),
         Command::Run(args) => deploy::run(&args),
+        Command::BringUp(args) => deploy::bring_up(&args),
         Command::RigEmulator(args) => deploy::emulator(&args),
     };
     match result {

@@ -153,3 +153,21 @@ fn a_bad_daq_is_refused_clearly() {
     assert!(stderr.contains("expected sim, udp://HOST:PORT or quanser://CARD_TYPE/ID"), "{stderr}");
     assert!(!dir.path().join("bad.csv").exists());
 }
+
+#[test]
+fn bring_up_on_the_simulated_plant_passes_every_check_but_the_watchdog_and_writes_its_report() {
+    // The in-process plant (the paper's rig, coupled joints) has no watchdog: bring-up
+    // must fail on that check alone. (Through the emulator it needs a client link
+    // timeout above a loaded machine's hiccups, which `fjr` does not expose; the hw
+    // crate's tests run it there.)
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("bring-up.txt");
+    let o = fjr().args(["bring-up", "--daq", "sim", "--report"]).arg(&report).output().unwrap();
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("bring-up failed"), "{}", text(&o.stderr));
+    let written = std::fs::read_to_string(&report).unwrap();
+    for check in ["PASS at rest", "PASS pulse joint 1", "PASS pulse joint 0", "PASS limit switches", "FAIL watchdog"] {
+        assert!(written.contains(check), "{check} in {written}");
+    }
+    assert!(written.trim_end().ends_with("bring-up FAILED"), "{written}");
+}
