@@ -25,10 +25,11 @@ use fjr_hw::udp::{UdpConfig, UdpDaq};
 use fjr_hw::{Daq, RigCalibration, SafetyConfig};
 use fjr_robots::generated::Quanser2dof;
 use fjr_robots::RigidDynamics;
+use indicatif::ProgressBar;
 
 use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind, RobotContext};
 use crate::rig_adapter::{PlantRig, RigController};
-use crate::runner::{derivatives_for, DerivativePolicy, Env, SensingMode};
+use crate::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
 use crate::settings::{self, Config, Derivatives};
 
 /// Set by Ctrl-C (SIGINT/SIGTERM); the loop and the emulator stop on it.
@@ -55,6 +56,9 @@ pub struct RunArgs {
     /// The rig file (default: the shipped `hw/rigs/quanser_2dof.toml`).
     #[arg(long)]
     rig: Option<PathBuf>,
+    /// Run on a rig (udp, quanser) even though these settings diverge in simulation.
+    #[arg(long)]
+    deploy_diverging: bool,
 }
 
 /// Arguments of `fjr bring-up`.
@@ -193,8 +197,42 @@ fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env
     let controller = K::build(&K::gains(config, &env.nominal)?, setup)?;
     let mut adapter = RigController::new(controller, env.trajectory, env.simulator.period)?;
     let source = chosen.map_or_else(|| "no".to_string(), |d| format!("{d:?}").to_lowercase());
+    if !matches!(args.daq, DaqUrl::Sim) {
+        check_in_simulation::<K>(args, config, env, plan)?;
+    }
     println!("{} ({source} derivatives) on {:?}", K::NAME, args.daq);
     with_daq(&args.daq, &plan.calibration, plan.loop_config.period, |daq| drive(daq, &mut adapter, plan))
+}
+
+/// Before settings reach a rig: kind `K` with them on the simulated plant (as `fjr
+/// experiment` runs it, for the run's duration, else the configuration's), and if
+/// that diverges the nearest converging settings (`runner::run_searched`). Diverging
+/// settings are refused unless `--deploy-diverging`; then they run with a warning.
+fn check_in_simulation<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env: &Env<2, 5>, plan: &Plan) -> Result<()> {
+    let mut sim_env = env.clone();
+    if let Some(d) = plan.loop_config.duration {
+        sim_env.duration = d.as_secs_f64();
+    }
+    let searched = run_searched::<K, Quanser2dof, 2, 5, 7>(config, &sim_env, &ProgressBar::hidden())?;
+    if searched.configured.converged() {
+        println!("in simulation ({} s): {} converged with these settings", sim_env.duration, K::NAME);
+        return Ok(());
+    }
+    let nearest = match &searched.nearest {
+        Some(n) => format!("the nearest converging settings: {}", n.change.as_deref().unwrap_or("(unchanged)")),
+        None => format!("no converging settings found (tried: {})", searched.tried.join("; ")),
+    };
+    let warning = format!(
+        "{} with these settings {} in simulation ({} s); {nearest}",
+        K::NAME,
+        searched.configured.status(),
+        sim_env.duration
+    );
+    if !args.deploy_diverging {
+        bail!("{warning}. Not running them on {:?}: fix the settings, or pass --deploy-diverging to run them anyway", args.daq);
+    }
+    eprintln!("WARNING: {warning}; running them on {:?} because of --deploy-diverging", args.daq);
+    Ok(())
 }
 
 /// The backend `url` names (the simulated plant at `period` for `sim`), handed to `f`.

@@ -171,3 +171,29 @@ fn bring_up_on_the_simulated_plant_passes_every_check_but_the_watchdog_and_write
     }
     assert!(written.trim_end().ends_with("bring-up FAILED"), "{written}");
 }
+
+#[test]
+fn settings_that_diverge_in_simulation_are_not_deployed_to_a_rig_without_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("nac.csv");
+    // Nothing listens on the discard port: the refusal must come before any traffic.
+    let nac = |extra: &[&str]| {
+        fjr()
+            .args(["run", "--daq", "udp://127.0.0.1:9", "--controller", "NAC", "--duration", "10", "--log"])
+            .arg(&log)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = nac(&[]);
+    let err = text(&o.stderr);
+    assert!(!o.status.success());
+    for part in ["NAC with these settings diverged at t = 6.5", "in simulation (10 s)", "nearest converging settings: derivative filters' λ × 3", "--deploy-diverging"] {
+        assert!(err.contains(part), "{part:?} in {err}");
+    }
+    assert!(!log.exists(), "refused before the run");
+    let o = nac(&["--deploy-diverging"]);
+    let err = text(&o.stderr);
+    assert!(err.contains("WARNING: NAC with these settings diverged") && err.contains("because of --deploy-diverging"), "{err}");
+    assert!(!o.status.success(), "no rig there: {err}");
+}
