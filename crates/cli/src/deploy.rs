@@ -1,4 +1,4 @@
-//! `fjr run` and `fjr rig-emulator`: a controller of the comparison on a real-time
+//! `fjr run`, `fjr bring-up` and `fjr rig-emulator`: a controller of the comparison on a real-time
 //! backend — the in-process simulated rig (`sim`), a rig (or the emulator) over UDP,
 //! or a Quanser board — and the rig emulator that serves the simulated plant over UDP.
 //!
@@ -15,6 +15,7 @@ use std::time::Duration;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use fjr_controller::{paper_rig, Controller, DerivativeSource, FlexibleParameters, Setup};
+use fjr_hw::bring_up::BringUpConfig;
 use fjr_hw::control_loop::{install_ctrlc_handler, run_loop, LoopConfig};
 use fjr_hw::daq_url::DaqUrl;
 use fjr_hw::emulator::{Emulator, EmulatorConfig, EmulatorReport};
@@ -24,10 +25,11 @@ use fjr_hw::udp::{UdpConfig, UdpDaq};
 use fjr_hw::{Daq, RigCalibration, SafetyConfig};
 use fjr_robots::generated::Quanser2dof;
 use fjr_robots::RigidDynamics;
+use indicatif::ProgressBar;
 
 use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind, RobotContext};
 use crate::rig_adapter::{PlantRig, RigController};
-use crate::runner::{derivatives_for, DerivativePolicy, Env, SensingMode};
+use crate::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
 use crate::settings::{self, Config, Derivatives};
 
 /// Set by Ctrl-C (SIGINT/SIGTERM); the loop and the emulator stop on it.
@@ -54,6 +56,47 @@ pub struct RunArgs {
     /// The rig file (default: the shipped `hw/rigs/quanser_2dof.toml`).
     #[arg(long)]
     rig: Option<PathBuf>,
+    /// Run on a rig (udp, quanser) even though these settings diverge in simulation.
+    #[arg(long)]
+    deploy_diverging: bool,
+}
+
+/// Arguments of `fjr bring-up`.
+#[derive(Args)]
+pub struct BringUpArgs {
+    /// The backend: `udp://HOST:PORT` or `quanser://CARD_TYPE/ID` (`sim` has no watchdog,
+    /// so its bring-up fails that check).
+    #[arg(long)]
+    daq: DaqUrl,
+    /// Where to write the pass/fail report.
+    #[arg(long)]
+    report: PathBuf,
+    /// The rig file (default: the shipped `hw/rigs/quanser_2dof.toml`).
+    #[arg(long)]
+    rig: Option<PathBuf>,
+}
+
+/// Runs `fjr bring-up`: `fjr_hw::bring_up`'s checks on the backend, the report written
+/// and printed; an error if any check failed.
+pub fn bring_up(args: &BringUpArgs) -> Result<()> {
+    let calibration = calibration(args.rig.as_deref())?;
+    // The checks run a 1 kHz cycle against the rig's watchdog: set up as `fjr run` does.
+    for warning in fjr_hw::realtime::make_realtime(None).warnings() {
+        eprintln!("{warning}");
+    }
+    let report = with_daq(&args.daq, &calibration, Duration::from_millis(1), |daq| {
+        let report = fjr_hw::bring_up::bring_up(daq, &calibration, &BringUpConfig::default());
+        if let Err(e) = daq.shutdown() {
+            eprintln!("warning: shutting the backend down: {e}");
+        }
+        Ok(report)
+    })?;
+    println!("{report}");
+    std::fs::write(&args.report, format!("{report}\n")).with_context(|| format!("writing {}", args.report.display()))?;
+    if !report.passed() {
+        bail!("bring-up failed (report in {}): fix the rig before running a trajectory", args.report.display());
+    }
+    Ok(())
 }
 
 /// Arguments of `fjr rig-emulator`.
@@ -154,19 +197,58 @@ fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env
     let controller = K::build(&K::gains(config, &env.nominal)?, setup)?;
     let mut adapter = RigController::new(controller, env.trajectory, env.simulator.period)?;
     let source = chosen.map_or_else(|| "no".to_string(), |d| format!("{d:?}").to_lowercase());
+    if !matches!(args.daq, DaqUrl::Sim) {
+        check_in_simulation::<K>(args, config, env, plan)?;
+    }
     println!("{} ({source} derivatives) on {:?}", K::NAME, args.daq);
-    match &args.daq {
+    with_daq(&args.daq, &plan.calibration, plan.loop_config.period, |daq| drive(daq, &mut adapter, plan))
+}
+
+/// Before settings reach a rig: kind `K` with them on the simulated plant (as `fjr
+/// experiment` runs it, for the run's duration, else the configuration's), and if
+/// that diverges the nearest converging settings (`runner::run_searched`). Diverging
+/// settings are refused unless `--deploy-diverging`; then they run with a warning.
+fn check_in_simulation<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env: &Env<2, 5>, plan: &Plan) -> Result<()> {
+    let mut sim_env = env.clone();
+    if let Some(d) = plan.loop_config.duration {
+        sim_env.duration = d.as_secs_f64();
+    }
+    let searched = run_searched::<K, Quanser2dof, 2, 5, 7>(config, &sim_env, &ProgressBar::hidden())?;
+    if searched.configured.converged() {
+        println!("in simulation ({} s): {} converged with these settings", sim_env.duration, K::NAME);
+        return Ok(());
+    }
+    let nearest = match &searched.nearest {
+        Some(n) => format!("the nearest converging settings: {}", n.change.as_deref().unwrap_or("(unchanged)")),
+        None => format!("no converging settings found (tried: {})", searched.tried.join("; ")),
+    };
+    let warning = format!(
+        "{} with these settings {} in simulation ({} s); {nearest}",
+        K::NAME,
+        searched.configured.status(),
+        sim_env.duration
+    );
+    if !args.deploy_diverging {
+        bail!("{warning}. Not running them on {:?}: fix the settings, or pass --deploy-diverging to run them anyway", args.daq);
+    }
+    eprintln!("WARNING: {warning}; running them on {:?} because of --deploy-diverging", args.daq);
+    Ok(())
+}
+
+/// The backend `url` names (the simulated plant at `period` for `sim`), handed to `f`.
+fn with_daq<T>(url: &DaqUrl, calibration: &RigCalibration<2>, period: Duration, f: impl FnOnce(&mut dyn Daq<2>) -> Result<T>) -> Result<T> {
+    match url {
         DaqUrl::Sim => {
-            let period_us = u64::try_from(plan.loop_config.period.as_micros()).unwrap_or(u64::MAX);
-            let rig = PlantRig::new(plan.calibration, env.simulator.period)?;
+            let period_us = u64::try_from(period.as_micros()).unwrap_or(u64::MAX);
+            let rig = PlantRig::new(*calibration, period.as_secs_f64())?;
             let mut daq = SimDaq::new(rig, period_us).ok_or_else(|| anyhow!("the control period must be positive"))?;
-            drive(&mut daq, &mut adapter, plan)
+            f(&mut daq)
         }
-        DaqUrl::Udp(addr) => drive(&mut UdpDaq::<2>::new(*addr, UdpConfig::default()), &mut adapter, plan),
+        DaqUrl::Udp(addr) => f(&mut UdpDaq::<2>::new(*addr, UdpConfig::default())),
         #[cfg(feature = "quanser")]
         DaqUrl::Quanser { card_type, card_id } => {
             use fjr_hw::quanser::{QuanserConfig, QuanserDaq};
-            drive(&mut QuanserDaq::<2>::new(QuanserConfig::new(card_type, card_id)), &mut adapter, plan)
+            f(&mut QuanserDaq::<2>::new(QuanserConfig::new(card_type, card_id)))
         }
         #[cfg(not(feature = "quanser"))]
         DaqUrl::Quanser { .. } => {
@@ -176,11 +258,14 @@ fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env
 }
 
 /// The loop on `daq`, the log, the shutdown and the report; an error if the loop failed.
-fn drive<D: Daq<2>, C: Controller<2>>(daq: &mut D, controller: &mut RigController<C>, plan: &Plan) -> Result<()> {
+fn drive<C: Controller<2>>(mut daq: &mut dyn Daq<2>, controller: &mut RigController<C>, plan: &Plan) -> Result<()> {
     let mut log = CsvLog::<2>::create(&plan.log).with_context(|| format!("creating {}", plan.log.display()))?;
     install_ctrlc_handler(&STOP).context("installing the Ctrl-C handler")?;
     let safety = SafetyConfig::for_rig(&plan.calibration);
-    let outcome = run_loop(daq, controller, &plan.calibration, safety, &plan.loop_config, &mut log, &STOP);
+    let outcome = run_loop(&mut daq, controller, &plan.calibration, safety, &plan.loop_config, &mut log, &STOP);
+    // The backend's words for the failure (e.g. the Quanser board's watchdog), before
+    // shutting down can replace them.
+    let detail = daq.fault_detail().map(|d| d.to_string());
     let summary = log.finish();
     if let Err(e) = daq.shutdown() {
         eprintln!("warning: shutting the backend down: {e}");
@@ -197,5 +282,8 @@ fn drive<D: Daq<2>, C: Controller<2>>(daq: &mut D, controller: &mut RigControlle
     }
     let summary = summary.with_context(|| format!("writing {}", plan.log.display()))?;
     println!("{summary} to {}", plan.log.display());
-    outcome.map(drop).map_err(|e| anyhow!("{e}"))
+    outcome.map(drop).map_err(|e| match detail {
+        Some(detail) => anyhow!("{e}: {detail}"),
+        None => anyhow!("{e}"),
+    })
 }

@@ -153,3 +153,47 @@ fn a_bad_daq_is_refused_clearly() {
     assert!(stderr.contains("expected sim, udp://HOST:PORT or quanser://CARD_TYPE/ID"), "{stderr}");
     assert!(!dir.path().join("bad.csv").exists());
 }
+
+#[test]
+fn bring_up_on_the_simulated_plant_passes_every_check_but_the_watchdog_and_writes_its_report() {
+    // The in-process plant (the paper's rig, coupled joints) has no watchdog: bring-up
+    // must fail on that check alone. (Through the emulator it needs a client link
+    // timeout above a loaded machine's hiccups, which `fjr` does not expose; the hw
+    // crate's tests run it there.)
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("bring-up.txt");
+    let o = fjr().args(["bring-up", "--daq", "sim", "--report"]).arg(&report).output().unwrap();
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("bring-up failed"), "{}", text(&o.stderr));
+    let written = std::fs::read_to_string(&report).unwrap();
+    for check in ["PASS at rest", "PASS pulse joint 1", "PASS pulse joint 0", "PASS limit switches", "FAIL watchdog"] {
+        assert!(written.contains(check), "{check} in {written}");
+    }
+    assert!(written.trim_end().ends_with("bring-up FAILED"), "{written}");
+}
+
+#[test]
+fn settings_that_diverge_in_simulation_are_not_deployed_to_a_rig_without_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("nac.csv");
+    // Nothing listens on the discard port: the refusal must come before any traffic.
+    let nac = |extra: &[&str]| {
+        fjr()
+            .args(["run", "--daq", "udp://127.0.0.1:9", "--controller", "NAC", "--duration", "10", "--log"])
+            .arg(&log)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = nac(&[]);
+    let err = text(&o.stderr);
+    assert!(!o.status.success());
+    for part in ["NAC with these settings diverged at t = 6.5", "in simulation (10 s)", "nearest converging settings: derivative filters' λ × 3", "--deploy-diverging"] {
+        assert!(err.contains(part), "{part:?} in {err}");
+    }
+    assert!(!log.exists(), "refused before the run");
+    let o = nac(&["--deploy-diverging"]);
+    let err = text(&o.stderr);
+    assert!(err.contains("WARNING: NAC with these settings diverged") && err.contains("because of --deploy-diverging"), "{err}");
+    assert!(!o.status.success(), "no rig there: {err}");
+}
