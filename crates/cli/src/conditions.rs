@@ -37,6 +37,7 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
         rig: true,
         beta: Quanser2dof::nominal_base_parameters(),
         flexible: FlexibleParameters::paper_rig(),
+        design: None,
     };
     // x̄f of (38) has 6n + 1 = 13 entries for the rig.
     let gains = <NacKind<13> as Kind<Quanser2dof, 2, 5, 7>>::gains(&config, &context)?;

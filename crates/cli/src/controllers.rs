@@ -7,11 +7,12 @@
 //! gains of the controller crate's SCARA tests (Kp0 = 200 J so that the sampled output
 //! loop's rate β2 J⁻¹ Kp0 is 200/s on every joint, Kp = 2, Kd = 0.5, α1 = 0.48, α2 = 20,
 //! β1 = 2, β2 = 1; α = 10, Δ = 0.01, κ = 15, N = 0.2, Γ = 0.01, Kθ = K); DC-BD, AJTF
-//! and ANN have no defaults there, every gain must be configured.
+//! and ANN take the gains designed from the robot's model
+//! ([`fjr_controller::design`]). A configured gain always wins.
 
 use anyhow::{anyhow, Result};
 use fjr_controller::{
-    Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, FlexibleParameters, Mb, MbGains, Nac,
+    Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DesignModel, FlexibleParameters, Mb, MbGains, Nac,
     NacGains, OutputGains, RandomWeights, Setup, WeightDistribution,
 };
 use fjr_plant::PerJoint;
@@ -33,6 +34,8 @@ pub struct RobotContext<const N: usize, const P: usize> {
     pub beta: SVector<f64, P>,
     /// The nominal flexible-joint parameters.
     pub flexible: FlexibleParameters<N>,
+    /// What the model-derived default gains are designed from (off the rig).
+    pub design: Option<DesignModel<N>>,
 }
 
 /// One controller of the comparison, for robot `R` (N joints, P base parameters,
@@ -297,11 +300,15 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         let (c, p, rig) = (&config.dcbd, DcbdGains::paper_rig(), ctx.rig);
+        let designed = ctx.design.map(|m| m.dcbd());
+        let default = |paper_value: &SMatrix<f64, 2, 2>, pick: fn(&DcbdGains<N>) -> SMatrix<f64, N, N>| {
+            paper(rig, &d(paper_value)).or(designed.as_ref().map(|g| pick(g).diagonal()))
+        };
         Ok(DcbdGains {
-            lambda: diag("dcbd.lambda", &c.lambda, paper(rig, &d(&p.lambda)))?,
-            kp_zeta: diag("dcbd.kp_zeta", &c.kp_zeta, paper(rig, &d(&p.kp_zeta)))?,
-            kd_zeta: diag("dcbd.kd_zeta", &c.kd_zeta, paper(rig, &d(&p.kd_zeta)))?,
-            ks: diag("dcbd.ks", &c.ks, paper(rig, &d(&p.ks)))?,
+            lambda: diag("dcbd.lambda", &c.lambda, default(&p.lambda, |g| g.lambda))?,
+            kp_zeta: diag("dcbd.kp_zeta", &c.kp_zeta, default(&p.kp_zeta, |g| g.kp_zeta))?,
+            kd_zeta: diag("dcbd.kd_zeta", &c.kd_zeta, default(&p.kd_zeta, |g| g.kd_zeta))?,
+            ks: diag("dcbd.ks", &c.ks, default(&p.ks, |g| g.ks))?,
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -339,16 +346,19 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         // The paper's bounds sit around the nominal β (see `AjtfGains::paper_rig`).
         let p = (rig && P == 5).then(|| AjtfGains::paper_rig(&SVector::from_column_slice(ctx.beta.as_slice())));
         let pv = |f: fn(&AjtfGains<2, 5>) -> Vec<f64>| p.as_ref().map(f).unwrap_or_default();
+        let designed = ctx.design.map(|m| m.ajtf(&ctx.beta));
+        let dd = |f: fn(&AjtfGains<N, P>) -> SMatrix<f64, N, N>| designed.as_ref().map(|g| f(g).diagonal());
+        let dv = |f: fn(&AjtfGains<N, P>) -> SVector<f64, P>| designed.as_ref().map(f);
         Ok(AjtfGains {
-            k_ld: diag("ajtf.k_ld", &c.k_ld, paper(rig, &pv(|g| d(&g.k_ld))))?,
-            k_tau_d: diag("ajtf.k_tau_d", &c.k_tau_d, paper(rig, &pv(|g| d(&g.k_tau_d))))?,
-            lambda: diag("ajtf.lambda", &c.lambda, paper(rig, &pv(|g| d(&g.lambda))))?,
-            lambda_tau: diag("ajtf.lambda_tau", &c.lambda_tau, paper(rig, &pv(|g| d(&g.lambda_tau))))?,
-            gamma2: vector("ajtf.gamma2", &c.gamma2, paper(rig, &pv(|g| g.gamma2.as_slice().to_vec())))?,
-            lower: vector("ajtf.lower", &c.lower, paper(rig, &pv(|g| g.lower.as_slice().to_vec())))?,
-            upper: vector("ajtf.upper", &c.upper, paper(rig, &pv(|g| g.upper.as_slice().to_vec())))?,
-            rho: scalar("ajtf.rho", c.rho, p.map(|g| g.rho))?,
-            eps2: scalar("ajtf.eps2", c.eps2, p.map(|g| g.eps2))?,
+            k_ld: diag("ajtf.k_ld", &c.k_ld, paper(rig, &pv(|g| d(&g.k_ld))).or(dd(|g| g.k_ld)))?,
+            k_tau_d: diag("ajtf.k_tau_d", &c.k_tau_d, paper(rig, &pv(|g| d(&g.k_tau_d))).or(dd(|g| g.k_tau_d)))?,
+            lambda: diag("ajtf.lambda", &c.lambda, paper(rig, &pv(|g| d(&g.lambda))).or(dd(|g| g.lambda)))?,
+            lambda_tau: diag("ajtf.lambda_tau", &c.lambda_tau, paper(rig, &pv(|g| d(&g.lambda_tau))).or(dd(|g| g.lambda_tau)))?,
+            gamma2: vector("ajtf.gamma2", &c.gamma2, paper(rig, &pv(|g| g.gamma2.as_slice().to_vec())).or(dv(|g| g.gamma2)))?,
+            lower: vector("ajtf.lower", &c.lower, paper(rig, &pv(|g| g.lower.as_slice().to_vec())).or(dv(|g| g.lower)))?,
+            upper: vector("ajtf.upper", &c.upper, paper(rig, &pv(|g| g.upper.as_slice().to_vec())).or(dv(|g| g.upper)))?,
+            rho: scalar("ajtf.rho", c.rho, p.map(|g| g.rho).or(designed.map(|g| g.rho)))?,
+            eps2: scalar("ajtf.eps2", c.eps2, p.map(|g| g.eps2).or(designed.map(|g| g.eps2)))?,
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -388,7 +398,9 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         let (c, rig, p) = (&config.ann, ctx.rig, AnnGains::paper_rig());
-        let q_default = |o: usize| paper::<N>(rig, p.q[o].as_slice());
+        let designed: Option<AnnGains<N, NEURONS>> = ctx.design.map(|m| m.ann());
+        let q_default = |o: usize| paper::<N>(rig, p.q[o].as_slice()).or(designed.map(|g| g.q[o]));
+        let k_default = |o: usize| paper(rig, &d(&p.k[o])).or(designed.map(|g| g.k[o].diagonal()));
         let q = match &c.q {
             Some(q) => [0, 1, 2, 3].map(|o| q[o].resolve::<N>("ann.q")),
             None => [0, 1, 2, 3].map(|o| q_default(o).ok_or(fjr_plant::PlantError::Invalid { what: "ann.q", reason: "has no default for this robot" })),
@@ -396,14 +408,18 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         let [q0, q1, q2, q3] = q;
         Ok(AnnGains {
             k: [
-                diag("ann.k1", &c.k1, paper(rig, &d(&p.k[0])))?,
-                diag("ann.k2", &c.k2, paper(rig, &d(&p.k[1])))?,
-                diag("ann.k3", &c.k3, paper(rig, &d(&p.k[2])))?,
-                diag("ann.k4", &c.k4, paper(rig, &d(&p.k[3])))?,
+                diag("ann.k1", &c.k1, k_default(0))?,
+                diag("ann.k2", &c.k2, k_default(1))?,
+                diag("ann.k3", &c.k3, k_default(2))?,
+                diag("ann.k4", &c.k4, k_default(3))?,
             ],
             q: [q0?, q1?, q2?, q3?],
-            gamma_phi: vector("ann.gamma_phi", &c.gamma_phi, paper(rig, p.gamma_phi.as_slice()))?,
-            gamma_psi: matrix("ann.gamma_psi", &c.gamma_psi, rig.then_some(p.gamma_psi).filter(|_| N == 2).map(|m| SMatrix::from_fn(|i, k| m[(i, k)])))?,
+            gamma_phi: vector("ann.gamma_phi", &c.gamma_phi, paper(rig, p.gamma_phi.as_slice()).or(designed.map(|g| g.gamma_phi)))?,
+            gamma_psi: matrix(
+                "ann.gamma_psi",
+                &c.gamma_psi,
+                rig.then_some(p.gamma_psi).filter(|_| N == 2).map(|m| SMatrix::from_fn(|i, k| m[(i, k)])).or(designed.map(|g| g.gamma_psi)),
+            )?,
             centres: vector("ann.centres", &c.centres, Some(SVector::zeros()))?,
             width2: scalar("ann.width2", c.width2, Some(p.width2))?,
             delta: scalar("ann.delta", c.delta, Some(p.delta))?,

@@ -161,7 +161,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Some(path) => settings::load(path)?,
         None => Config::default(),
     };
-    let nominal = RobotContext { rig: true, beta: Quanser2dof::nominal_base_parameters(), flexible: FlexibleParameters::paper_rig() };
+    let nominal = RobotContext { rig: true, beta: Quanser2dof::nominal_base_parameters(), flexible: FlexibleParameters::paper_rig(), design: None };
     let env = Env::from_config(&config, nominal, paper_rig(), SensingMode::Rig, DerivativePolicy::Paper)?;
     let duration = match args.duration.or(config.duration) {
         Some(d) if d.is_finite() && d > 0.0 => Some(Duration::from_secs_f64(d)),

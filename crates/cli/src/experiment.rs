@@ -55,6 +55,7 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         rig: true,
         beta: Quanser2dof::nominal_base_parameters(),
         flexible: FlexibleParameters::paper_rig(),
+        design: None,
     };
     let (mode, policy) = if args.ideal {
         (SensingMode::Ideal, DerivativePolicy::Analytic)

@@ -12,11 +12,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use fjr_controller::{paper_rig, FlexibleParameters, PaperTrajectory};
+use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory};
 use fjr_description::RobotModel;
 use fjr_plant::PlantParameters;
 use fjr_robots::generated::ROBOTS;
-use fjr_robots::ScaledRegressor;
+use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::SVector;
 
 use crate::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
@@ -122,6 +122,27 @@ fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S
     }
 }
 
+/// M̄ᵢ = max Mᵢᵢ(q) over 512 configurations spread over the joint ranges (a
+/// low-discrepancy Weyl sequence; ±π for a joint without limits): what the
+/// model-derived default gains are designed from.
+fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(model: &RobotModel, beta: &SVector<f64, P>) -> SVector<f64, N> {
+    let ranges: Vec<(f64, f64)> = model
+        .coordinate_joints()
+        .map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper)))
+        .collect();
+    let mut largest = SVector::<f64, N>::zeros();
+    for s in 0..512u32 {
+        let q = SVector::<f64, N>::from_fn(|i, _| {
+            // Weyl sequence with the fractional parts of √(prime) as increments.
+            let step = [2.0f64, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0][i % 10].sqrt().fract();
+            let (lo, hi) = ranges[i];
+            lo + (hi - lo) * (f64::from(s) * step + 0.5).fract()
+        });
+        largest = largest.sup(&R::mass_matrix(beta, &q).diagonal());
+    }
+    largest
+}
+
 /// The default reference: the paper's on the rig, its form scaled to the joint limits
 /// elsewhere.
 fn trajectory<const N: usize>(model: &RobotModel, rig: bool) -> Result<PaperTrajectory<N>> {
@@ -155,7 +176,10 @@ where
 {
     let model = description(R::NAME)?;
     let rig = R::NAME == "quanser_2dof";
-    let nominal = RobotContext { rig, beta: R::nominal_base_parameters(), flexible: flexible::<R, N, P, S>(config, &model)? };
+    let flexible = flexible::<R, N, P, S>(config, &model)?;
+    let beta = R::nominal_base_parameters();
+    let design = (!rig).then(|| DesignModel { link_inertia: largest_link_inertia::<R, N, P>(&model, &beta), flexible });
+    let nominal = RobotContext { rig, beta, flexible, design };
     let env = Env::from_config(config, nominal, trajectory(&model, rig)?, SensingMode::Ideal, DerivativePolicy::Configured)?;
     let progress = progress_bar(samples_per_run(&env));
     let outcome = match name {

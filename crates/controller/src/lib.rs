@@ -7,7 +7,7 @@
 //!   controllers' robot model and derivative sources;
 //! * the five controllers of the paper's comparison (Sec. 5): [`mb`] (20), (31),
 //!   (35)–(36); [`nac`] (38), (39), (43), (44); [`dcbd`] (78)–(79); [`ajtf`]
-//!   (80)–(83); [`ann`] (84)–(88);
+//!   (80)–(83); [`ann`] (84)–(88); [`design`]: their default gains from a robot's model;
 //! * [`rng`]: the seeded PRNG for the NAC's input weights.
 #![no_std]
 
@@ -15,6 +15,7 @@ pub mod ajtf;
 pub mod ann;
 pub mod controller;
 pub mod dcbd;
+pub mod design;
 pub mod filters;
 pub mod mb;
 pub mod model;
@@ -28,6 +29,7 @@ pub use ajtf::{Ajtf, AjtfGains};
 pub use ann::{lyapunov_companion, Ann, AnnGains};
 pub use controller::{Controller, Fault, Measurement};
 pub use dcbd::{Dcbd, DcbdGains};
+pub use design::DesignModel;
 pub use filters::{
     AverageVelocityFilter, DerivativeFilter, Discretization, FilterError, FilterSettings, FirstDerivativeFilter,
     RigVelocityFilter, SecondDerivativeFilter,
