@@ -1,17 +1,19 @@
-//! DC-BD (78)–(79) and AJTF (80)–(83) sample by sample against recomputations written
-//! out here from SPEC §3 and the paper's Sec. 5.1 (the rig's M, C, Fvl, J, Fvm, K in
-//! closed form from Table 1, the printed regressors Φτs and Φτ in the paper's column
-//! layout) — not through the controllers' own helpers or the generated model (only the
-//! SCARA gravity check takes g from the generated model, and the filtered AJTF's
-//! replica filters are the crate's tested `DerivativeFilter`).
+//! DC-BD (78)–(79), AJTF (80)–(83) and ANN (84)–(88) sample by sample against
+//! recomputations written out here from the readings of `docs/equations.md` and the
+//! paper's Sec. 5.1 (the rig's M, C, Fvl, J, Fvm, K in closed form from Table 1, their
+//! time derivatives by hand for the ANN's q⃛l and f_y, the printed regressors Φτs and
+//! Φτ in the paper's column layout) — not through the controllers' own helpers or the
+//! generated model (only the SCARA gravity check takes g from the generated model, the
+//! filtered AJTF's and ANN's replica filters are the crate's tested `DerivativeFilter`,
+//! and the ANN's P is the controller's, its Lyapunov residual checked here).
 
 use fjr_controller::{
-    Ajtf, AjtfGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
+    Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
     Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Setup,
 };
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_robots::RigidDynamics;
-use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+use nalgebra::{Matrix2, Matrix4, SMatrix, SVector, Vector2, Vector4};
 use proptest::prelude::*;
 
 type V2 = Vector2<f64>;
@@ -498,5 +500,223 @@ fn ajtf_analytic_held_component_drops_out_of_the_torque_derivatives() {
         let (t_held, t_frozen, t_free) = (step(held), step(frozen), step(free));
         assert!(rel_err(&t_held, &t_frozen) < 1e-9, "component {i}: {t_held} vs {t_frozen}");
         assert!((t_held - t_free).amax() > 1e-4, "component {i}: the projection must matter here");
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// ANN
+
+/// The bilinear form of the rig's Coriolis torque: C(q, q̇)q̇ = θ2 sin q2 · b(q̇, q̇)
+/// with b(v, a) = (−(v1 a2 + a1 v2 + v2 a2), v1 a1) (symmetric, so d/dt b(q̇, q̇) =
+/// 2 b(q̇, q̈)).
+fn coriolis_form(v: &V2, a: &V2) -> V2 {
+    v2(-(v[0] * a[1] + a[0] * v[1] + v[1] * a[1]), v[0] * a[0])
+}
+
+/// D with M(q) = M(0)|θ2=0 + θ2 cos q2 · D for the rig.
+fn mass_shape() -> Matrix2<f64> {
+    Matrix2::new(2.0, 1.0, 1.0, 0.0)
+}
+
+/// q̈l and q⃛l of the rig from (1), (2) by hand: M q̈ = K(qm − q) − h with h = C q̇ +
+/// Fvl q̇, and its time derivative M q⃛ = K(q̇m − q̇) − ḣ − Ṁ q̈ with Ṁ = −θ2 s2 q̇2 D,
+/// ḣ = θ2 (c2 q̇2 b(q̇, q̇) + 2 s2 b(q̇, q̈)) + Fvl q̈.
+fn rig_link_jet(m: &Measurement<2>) -> (V2, V2) {
+    let (k, fvl) = (diag(TH[9], TH[10]), diag(TH[5], TH[6]));
+    let (q, qd) = (m.ql, m.qld);
+    let (s2, c2) = (q[1].sin(), q[1].cos());
+    let minv = rig_mass(&q).try_inverse().unwrap();
+    let qdd = minv * (k * (m.qm - q) - rig_coriolis(&q, &qd) * qd - fvl * qd);
+    let m_dot = mass_shape() * (-TH[1] * s2 * qd[1]);
+    let h_dot = (coriolis_form(&qd, &qd) * (c2 * qd[1]) + coriolis_form(&qd, &qdd) * (2.0 * s2)) * TH[1] + fvl * qdd;
+    (qdd, minv * (k * (m.qmd - qd) - h_dot - m_dot * qdd))
+}
+
+/// f_y and M_y of y⁽⁴⁾ = f_y + M_y τm for the rig by hand, along the link jet
+/// (q, q̇, q̈, q⃛) = (ql, q̇l, `qdd`, `qddd`) with the rotor state of `m`: twice
+/// differentiating M q̈ + h = K(qm − q) and q̈m from (2),
+/// M q⁽⁴⁾ = K J⁻¹(τm − Fvm q̇m − K(qm − q)) − K q̈ − ḧ − M̈ q̈ − 2Ṁ q⃛, with
+/// M̈ = −θ2 (c2 q̇2² + s2 q̈2) D and ḧ = θ2 ((c2 q̈2 − s2 q̇2²) b(q̇, q̇) + 4 c2 q̇2 b(q̇, q̈)
+/// + 2 s2 (b(q̈, q̈) + b(q̇, q⃛))) + Fvl q⃛.
+fn rig_fourth_order(m: &Measurement<2>, qdd: &V2, qddd: &V2) -> (V2, Matrix2<f64>) {
+    let (k, j, fvm, fvl) = (diag(TH[9], TH[10]), diag(TH[3], TH[4]), diag(TH[7], TH[8]), diag(TH[5], TH[6]));
+    let (q, qd) = (m.ql, m.qld);
+    let (s2, c2) = (q[1].sin(), q[1].cos());
+    let minv = rig_mass(&q).try_inverse().unwrap();
+    let m_dot = mass_shape() * (-TH[1] * s2 * qd[1]);
+    let m_ddot = mass_shape() * (-TH[1] * (c2 * qd[1] * qd[1] + s2 * qdd[1]));
+    let h_ddot = (coriolis_form(&qd, &qd) * (c2 * qdd[1] - s2 * qd[1] * qd[1])
+        + coriolis_form(&qd, qdd) * (4.0 * c2 * qd[1])
+        + (coriolis_form(qdd, qdd) + coriolis_form(&qd, qddd)) * (2.0 * s2))
+        * TH[1]
+        + fvl * qddd;
+    let kj = k * j.try_inverse().unwrap();
+    let rhs = -kj * (fvm * m.qmd + k * (m.qm - q)) - k * qdd - h_ddot - m_ddot * qdd - m_dot * qddd * 2.0;
+    (minv * rhs, minv * kj)
+}
+
+/// The ANN estimates as (84)–(88) define them: `phi[i]` = φ̂_i, `psi[i][k]` = ψ̂_ik.
+#[derive(Clone, Copy)]
+struct AnnEstimates<const LY: usize> {
+    phi: [SVector<f64, LY>; 2],
+    psi: [[SVector<f64, LY>; 2]; 2],
+}
+
+/// Which of the printed laws to leave out or flip in [`AnnLaw`], to show that each
+/// one changes the torque by more than the comparison's tolerance.
+#[derive(Clone, Copy, PartialEq)]
+enum AnnVariant {
+    /// (84)–(88) as read.
+    AsRead,
+    /// (87) with the printed sign φ̂̇_i = +γ_i0 η s_i.
+    PhiSignFlipped,
+    /// (88) with the printed sign ψ̂̇_ik = +γ_ik ξ u_nn,k s_i.
+    PsiSignFlipped,
+    /// u_rb with the printed sign −δ s/‖s‖.
+    RobustSignFlipped,
+}
+
+/// One sample of the ANN as written out here from (84)–(88) with the readings of
+/// `MISPRINTS.md` ((85) labels swapped, (87)–(88) and u_rb signs for x̃ = y_d − y):
+/// e = qld − ql, x̃ = (e, ė, ë, e⃛) with q̈l, q⃛l = `qdd`, `qddd`;
+/// u_nn = M̂y⁻¹(qld⁽⁴⁾ + Σ K_o e⁽ᵒ⁾ − F̂y), F̂y_i = f_y,i + φ̂_iᵀη(x),
+/// M̂y_ik = M_y,ik + ψ̂_ikᵀξ(ql), a_j(z) = exp(−‖z − μ_j 1‖²/σ²);
+/// s_i = Σ_o P_i[3, o] x̃_o,i; τm = u_nn + δ s/‖s‖; then the Euler steps
+/// φ̂_i −= T γ_i0 η s_i and ψ̂_ik −= T γ_ik ξ u_nn,k s_i. `p` = the controller's
+/// per-joint Lyapunov blocks (their residual is checked by [`checked_lyapunov_blocks`]).
+struct AnnLaw<'a, const LY: usize> {
+    g: &'a AnnGains<2, LY>,
+    p: [Matrix4<f64>; 2],
+    period: f64,
+}
+
+impl<const LY: usize> AnnLaw<'_, LY> {
+    /// τm for the sample (`m`, `r`) with q̈l, q⃛l = `qdd`, `qddd`, advancing `est`.
+    fn step(&self, est: &mut AnnEstimates<LY>, m: &Measurement<2>, r: &Jet<2>, (qdd, qddd): (V2, V2), variant: AnnVariant) -> V2 {
+        let (g, p, period) = (self.g, &self.p, self.period);
+        let x = [r.q - m.ql, r.qd - m.qld, r.qdd - qdd, r.qddd - qddd];
+        let (f_y, m_y) = rig_fourth_order(m, &qdd, &qddd);
+        let state = [m.ql, m.qld, m.qm, m.qmd];
+        let basis = |z: &[V2]| {
+            SVector::<f64, LY>::from_fn(|jn, _| {
+                let c = g.centres[jn];
+                (-z.iter().map(|v| (v[0] - c).powi(2) + (v[1] - c).powi(2)).sum::<f64>() / g.width2).exp()
+            })
+        };
+        let (eta, xi) = (basis(&state), basis(&state[..1]));
+        let f_hat = f_y + v2(est.phi[0].dot(&eta), est.phi[1].dot(&eta));
+        let m_hat = m_y + Matrix2::from_fn(|i, k| est.psi[i][k].dot(&xi));
+        let v = r.qdddd + g.k[0] * x[0] + g.k[1] * x[1] + g.k[2] * x[2] + g.k[3] * x[3] - f_hat;
+        let u_nn = m_hat.try_inverse().unwrap() * v;
+        let s = V2::from_fn(|i, _| (0..4).map(|o| p[i][(3, o)] * x[o][i]).sum());
+        let sign = |flipped: AnnVariant| if variant == flipped { -1.0 } else { 1.0 };
+        let u_rb = s * (sign(AnnVariant::RobustSignFlipped) * g.delta / s.norm());
+        for i in 0..2 {
+            est.phi[i] -= eta * (sign(AnnVariant::PhiSignFlipped) * period * g.gamma_phi[i] * s[i]);
+            for k in 0..2 {
+                est.psi[i][k] -= xi * (sign(AnnVariant::PsiSignFlipped) * period * g.gamma_psi[(i, k)] * u_nn[k] * s[i]);
+            }
+        }
+        u_nn + u_rb
+    }
+}
+
+/// Hand-picked ANN gains, three neurons with distinct centres, every gain different
+/// per joint and γ_ik not symmetric (so a swapped index shows): A_T's poles at
+/// −2, −3, −4, −5 (joint 1) and −6 (fourfold, joint 2).
+fn ann_gains() -> AnnGains<2, 3> {
+    AnnGains {
+        k: [diag(120.0, 1296.0), diag(154.0, 864.0), diag(71.0, 216.0), diag(14.0, 24.0)],
+        q: [v2(10.0, 20.0), v2(1.0, 2.0), v2(0.5, 0.3), v2(0.1, 0.2)],
+        gamma_phi: v2(3.0, 7.0),
+        gamma_psi: Matrix2::new(0.02, 0.3, 0.07, 0.01),
+        centres: SVector::from([-0.5, 0.1, 0.8]),
+        width2: 2.0,
+        delta: 0.05,
+    }
+}
+
+/// The controller's P blocks after checking A_Tᵀ P_i + P_i A_T = −Q_i to 1e-9
+/// (relative to Q).
+fn checked_lyapunov_blocks<const LY: usize>(g: &AnnGains<2, LY>, c: &Ann<Quanser2dof, 2, 5, LY>) -> [Matrix4<f64>; 2] {
+    let p = c.lyapunov_blocks();
+    for (i, pi) in p.iter().enumerate() {
+        let a = Matrix4::from_fn(|row, col| if row == 3 { -g.k[col][(i, i)] } else if col == row + 1 { 1.0 } else { 0.0 });
+        let q = Matrix4::from_diagonal(&Vector4::from_fn(|o, _| g.q[o][i]));
+        let residual = (a.transpose() * pi + pi * a + q).amax() / q.amax();
+        assert!(residual < 1e-9, "joint {i}: Lyapunov residual {residual:e}");
+    }
+    p
+}
+
+/// The ANN's link jet for the sample: analytic from the model by hand (`filters` =
+/// `None`), or the rig's G1²(ql), G1³(ql) (λ = 10 rad/s, ZOH at T) advanced here.
+struct AnnDerivatives {
+    filters: Option<(DerivativeFilter<2, 2>, DerivativeFilter<2, 3>)>,
+}
+
+impl AnnDerivatives {
+    fn new(source: DerivativeSource, period: f64) -> Self {
+        let filtered = source == DerivativeSource::Filtered;
+        Self { filters: filtered.then(|| (rig_filter(period), rig_filter(period))) }
+    }
+
+    fn update(&mut self, m: &Measurement<2>) -> (V2, V2) {
+        match &mut self.filters {
+            None => rig_link_jet(m),
+            Some((qdd, qddd)) => (qdd.update(m.ql), qddd.update(m.ql)),
+        }
+    }
+}
+
+/// Runs `Ann::step` over `samples` samples of the smooth path against [`AnnLaw`]
+/// (as read) to `tol` relative, for gains `g` and derivative source `source`; returns
+/// per variant the largest deviation of that variant's torque from the controller's.
+fn ann_against_the_law<const LY: usize>(g: AnnGains<2, LY>, source: DerivativeSource, samples: usize, tol: f64) -> [f64; 4] {
+    let period = 1e-3;
+    let mut c = Ann::<Quanser2dof, 2, 5, LY>::new(g, rig_setup(period, source)).unwrap();
+    let law = AnnLaw { g: &g, p: checked_lyapunov_blocks(&g, &c), period };
+    let variants = [AnnVariant::AsRead, AnnVariant::PhiSignFlipped, AnnVariant::PsiSignFlipped, AnnVariant::RobustSignFlipped];
+    let zero = AnnEstimates { phi: [SVector::zeros(); 2], psi: [[SVector::zeros(); 2]; 2] };
+    let mut est = [zero; 4];
+    let mut derivatives = AnnDerivatives::new(source, period);
+    let mut deviation = [0.0f64; 4];
+    let mut first = None;
+    for k in 0..samples {
+        let (m, r) = ajtf_path(k, period);
+        let tau = c.step(&m, &r);
+        assert!(c.fault().is_none(), "{source:?} sample {k}");
+        let jet = derivatives.update(&m);
+        for (v, variant) in variants.into_iter().enumerate() {
+            let want = law.step(&mut est[v], &m, &r, jet, variant);
+            if variant == AnnVariant::AsRead {
+                assert!(rel_err(&tau, &want) < tol, "{source:?} sample {k}: {tau} vs {want}");
+            }
+            deviation[v] = deviation[v].max(rel_err(&tau, &want));
+        }
+        first.get_or_insert((m, r, tau));
+    }
+    // After reset the estimates are zero again (and the filters at rest).
+    let (m, r, tau) = first.expect("samples > 0");
+    c.reset();
+    assert!(rel_err(&c.step(&m, &r), &tau) < 1e-15, "{source:?}: reset restores the initial state");
+    deviation
+}
+
+/// `Ann::step` is (84)–(88) as read, sample by sample over 100 samples, for
+/// hand-picked gains (three distinct neurons, asymmetric γ_ik) and the paper's (ten
+/// identical neurons), with the model's q̈l, q⃛l and with the filtered ones — against
+/// [`AnnLaw`], whose f_y, M_y, q̈l, q⃛l are the rig's closed forms written out here.
+/// The printed sign of (87), of (88) or of u_rb, each alone, moves τm by more than
+/// 100× the tolerance (so the comparison sees each law).
+#[test]
+fn ann_step_is_eqs_84_88() {
+    for source in [DerivativeSource::Analytic, DerivativeSource::Filtered] {
+        let tol = 1e-10;
+        let [_, phi, psi, robust] = ann_against_the_law(ann_gains(), source, 100, tol);
+        println!("{source:?}: printed-sign deviations (87) {phi:.2e}, (88) {psi:.2e}, u_rb {robust:.2e}");
+        assert!(phi > 100.0 * tol && psi > 100.0 * tol && robust > 100.0 * tol, "{source:?}: (87) {phi:e}, (88) {psi:e}, u_rb {robust:e}");
+        let [_, phi, psi, robust] = ann_against_the_law(AnnGains::paper_rig(), source, 100, tol);
+        assert!(phi > 100.0 * tol && psi > 100.0 * tol && robust > 100.0 * tol, "paper gains {source:?}: (87) {phi:e}, (88) {psi:e}, u_rb {robust:e}");
     }
 }
