@@ -62,14 +62,19 @@ fn rel_err<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f
 // ---------------------------------------------------------------------------------
 // DC-BD
 
-/// (78)–(79) as SPEC §3 reads them, with general matrix inverses (no use of the gains
-/// being diagonal), for the rig: ζ = qm − ql, ζ̇ given.
+/// (78)–(79) as `docs/equations.md` reads them, with general matrix inverses (no use
+/// of the gains being diagonal), for the rig: ζ = qm − ql, ζ̇ given.
 fn dcbd_law(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<2>, zeta_d: &V2) -> V2 {
+    dcbd_law_with_errors(g, m, r, zeta_d, (r.q - m.ql, r.qd - m.qld))
+}
+
+/// (78)–(79) with `(e, ed)` in the places of q̃l, q̃̇l: the read law with the tracking
+/// errors, the printed one (tildes lost, MISPRINTS "(79)") with (q̇l, q̇l).
+fn dcbd_law_with_errors(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<2>, zeta_d: &V2, (e, ed): (V2, V2)) -> V2 {
     let k = diag(TH[9], TH[10]);
     let j = diag(TH[3], TH[4]);
     let fvm = diag(TH[7], TH[8]);
     let fvl = diag(TH[5], TH[6]);
-    let (e, ed) = (r.q - m.ql, r.qd - m.qld);
     let k_kp = k + g.kp_zeta;
     let tau_d = rig_mass(&r.q) * (r.qdd + g.lambda * ed)
         + rig_coriolis(&r.q, &r.qd) * (r.qd + g.lambda * e)
@@ -119,6 +124,24 @@ fn dcbd_step_is_eqs_78_79() {
     c.reset();
     let tau3 = c.step(&m1, &r1);
     assert!(rel_err(&tau3, &want1) < 1e-12, "after reset: {tau3} vs {want1}");
+}
+
+/// (79) read with tildes: on the reference (ql = qld, q̇l = q̇ld) the Λ and Ks terms
+/// act on zero errors, so DC-BD's torque is the same for any Λ, Ks (the desired
+/// compensation reduces to the inverse dynamics). The printed (79) (Λq̇l, Ks(q̇l +
+/// Λq̇l)) keeps them: between the two gain sets it moves τm by more than 1e-2.
+#[test]
+fn dcbd_torque_on_the_reference_does_not_depend_on_lambda_or_ks() {
+    let g1 = dcbd_gains();
+    let g2 = DcbdGains { lambda: diag(4.0, 0.2), ks: diag(0.3, 12.0), ..g1 };
+    let r = jet(v2(0.31, -0.42), v2(0.8, -1.1), v2(-0.6, 2.3));
+    let m = meas(0.0, r.q, r.qd, v2(0.34, -0.38), v2(0.7, -1.2));
+    let step = |g| Dcbd::<Quanser2dof, 2, 5>::new(g, rig_setup(1e-3, DerivativeSource::Analytic)).unwrap().step(&m, &r);
+    let (tau1, tau2) = (step(g1), step(g2));
+    assert!(rel_err(&tau1, &tau2) < 1e-12, "Λ, Ks act on the reference: {tau1} vs {tau2}");
+    let printed = |g: &DcbdGains<2>| dcbd_law_with_errors(g, &m, &r, &V2::zeros(), (m.qld, m.qld));
+    assert!((printed(&g1) - printed(&g2)).amax() > 1e-2, "printed (79): {} vs {}", printed(&g1), printed(&g2));
+    assert!((tau1 - printed(&g1)).amax() > 1e-2, "the printed (79) is not what is implemented");
 }
 
 /// With gravity (the SCARA's prismatic joint): at a static equilibrium on a reference
@@ -268,6 +291,8 @@ struct TorqueTerms {
     robust: V2,
     /// ‖s‖ = ‖Φτᵀ rτ‖.
     s_norm: f64,
+    /// rτ = τ̇s − vτ.
+    r_tau: V2,
     /// The filtered q̈l (Φτ's first columns).
     qdd: V2,
     /// The filtered v̇τ (Φτ's last columns).
@@ -300,7 +325,7 @@ fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measur
     let s = phi.transpose() * r_tau;
     let delta_mu = if s.norm() > g.eps2 { -s * (g.rho / s.norm()) } else { -s * (g.rho / g.eps2) };
     let robust = phi * delta_mu;
-    TorqueTerms { tau: phi * theta_tau + robust - g.k_tau_d * r_tau, robust, s_norm: s.norm(), qdd, v_tau_d }
+    TorqueTerms { tau: phi * theta_tau + robust - g.k_tau_d * r_tau, robust, s_norm: s.norm(), r_tau, qdd, v_tau_d }
 }
 
 /// A hand-picked sample off the reference (every error and rate non-zero).
@@ -358,6 +383,33 @@ fn ajtf_torque_is_eq_83_with_delta_mu() {
             max_v_tau_d = max_v_tau_d.max(want.v_tau_d.amax());
         }
         assert!(max_qdd > 1e-2 && max_v_tau_d > 1e-2, "the filtered columns are exercised");
+    }
+}
+
+/// (83)'s robust term as read, Φτ(θτ + Δμ), removes power from the torque error:
+/// the part of the filtered AJTF's τm that ρ scales (τm(2ρ) − τm(ρ), unit-vector
+/// branch, the estimates and filters do not depend on ρ) has rτᵀ(τm(2ρ) − τm(ρ)) =
+/// sᵀΔμ = −ρ‖s‖ (s = Φτᵀrτ, to 1e-9 relative) at every one of 200 samples; the printed
+/// sign Φτ(θτ − Δμ) would inject +ρ‖s‖ > 0.
+#[test]
+fn ajtf_robust_term_removes_power_from_the_torque_error() {
+    let period = 1e-3;
+    let setup = rig_setup(period, DerivativeSource::Filtered);
+    let (lower, upper) = (setup.beta * -10.0, setup.beta * 10.0);
+    let rho = 0.4;
+    let g = ajtf_gains(lower, upper, rho, 1e-6);
+    let mut single = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
+    let mut double = Ajtf::<Quanser2dof, 2, 5>::new(AjtfGains { rho: 2.0 * rho, ..g }, setup).unwrap();
+    let mut f = RigFilters::new(period);
+    let mut theta = setup.beta;
+    for k in 0..200 {
+        let (m, r) = ajtf_path(k, period);
+        let robust = double.step(&m, &r) - single.step(&m, &r);
+        let want = ajtf_filtered_torque(&g, &theta, &m, &r, &mut f);
+        theta = (theta + ajtf_rate(&g, &m, &r) * period).zip_zip_map(&lower, &upper, |x, l, b| x.clamp(l, b));
+        assert!(want.s_norm > g.eps2, "unit-vector branch at sample {k}");
+        let power = want.r_tau.dot(&robust);
+        assert!((power + rho * want.s_norm).abs() < 1e-9 * rho * want.s_norm, "sample {k}: rτᵀΦτΔμ = {power} vs −ρ‖s‖ = {}", -rho * want.s_norm);
     }
 }
 
@@ -718,5 +770,40 @@ fn ann_step_is_eqs_84_88() {
         assert!(phi > 100.0 * tol && psi > 100.0 * tol && robust > 100.0 * tol, "{source:?}: (87) {phi:e}, (88) {psi:e}, u_rb {robust:e}");
         let [_, phi, psi, robust] = ann_against_the_law(AnnGains::paper_rig(), source, 100, tol);
         assert!(phi > 100.0 * tol && psi > 100.0 * tol && robust > 100.0 * tol, "paper gains {source:?}: (87) {phi:e}, (88) {psi:e}, u_rb {robust:e}");
+    }
+}
+
+/// Sec. 5.1's μ = 0: all L_y = 10 RBF neurons of each network are the same function,
+/// and with φ̂(0) = ψ̂(0) = 0 they receive the same updates, so the paper's ANN is
+/// exactly (to 1e-12, 500 samples, both derivative sources) the ANN with one neuron
+/// per network and ten times the adaptation gains γ_i0, γ_ik — one effective neuron.
+/// With the gains not scaled the one-neuron ANN differs (the comparison sees the
+/// networks).
+#[test]
+fn ann_paper_neurons_act_as_one() {
+    let period = 1e-3;
+    let paper = AnnGains::paper_rig();
+    let one = |scale: f64| AnnGains::<2, 1> {
+        k: paper.k,
+        q: paper.q,
+        gamma_phi: paper.gamma_phi * scale,
+        gamma_psi: paper.gamma_psi * scale,
+        centres: SVector::zeros(),
+        width2: paper.width2,
+        delta: paper.delta,
+    };
+    for source in [DerivativeSource::Analytic, DerivativeSource::Filtered] {
+        let setup = rig_setup(period, source);
+        let mut ten = Ann::<Quanser2dof, 2, 5, 10>::new(paper, setup).unwrap();
+        let mut single = Ann::<Quanser2dof, 2, 5, 1>::new(one(10.0), setup).unwrap();
+        let mut unscaled = Ann::<Quanser2dof, 2, 5, 1>::new(one(1.0), setup).unwrap();
+        let mut apart = 0.0f64;
+        for k in 0..500 {
+            let (m, r) = ajtf_path(k, period);
+            let (tau, tau1) = (ten.step(&m, &r), single.step(&m, &r));
+            assert!(rel_err(&tau, &tau1) < 1e-12, "{source:?} sample {k}: {tau} vs {tau1}");
+            apart = apart.max(rel_err(&tau, &unscaled.step(&m, &r)));
+        }
+        assert!(apart > 1e-6, "{source:?}: the networks' adaptation must matter here ({apart:e})");
     }
 }

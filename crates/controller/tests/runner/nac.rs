@@ -26,10 +26,12 @@ fn rig_nac(gains: NacGains<2, 7, 10>, source: DerivativeSource) -> RigNac {
 /// well as the worst controller did on the rig.
 const RMS_BOUND: f64 = 0.1;
 
-/// Sec. 5.1's gains with this crate's V (uniform on [−0.1, 0.1], seed 1) converge
-/// with analytic q̇md, q̈md; RMS below [`RMS_BOUND`].
+/// Sec. 5.1's gains with this crate's V (uniform on [−0.1, 0.1], seed 1) and
+/// analytic q̇md, q̈md: no divergence over 50 s and RMS q̃l (20–50 s) below
+/// [`RMS_BOUND`] — within the paper's worst hardware entry, not convergence to zero
+/// (joint 2 stays at ≈ 0.066 rad RMS).
 #[test]
-fn converges_with_paper_gains_and_small_input_weights() {
+fn paper_gains_and_small_input_weights_track_within_the_worst_table2_rms() {
     let mut c = rig_nac(NacGains::paper_rig(), DerivativeSource::Analytic);
     let res = run(&mut c, &mut rig_plant(), &paper_rig(), 50.0, 1e-3, 1, 20.0, |_, _, _, _, _| {});
     println!("NAC analytic, V ~ U[−0.1, 0.1]: RMS q̃l (20–50 s) = {:?}", res.rms.as_slice());
@@ -123,6 +125,8 @@ fn one_step_matches_the_printed_laws() {
     let sign = y.map(|x| x.signum());
     let tau_ref = w0.transpose() * sigma + o.kp0 * y + g.delta * sign;
     assert!((tau - tau_ref).amax() < 1e-12, "(38)");
+    // (38) as printed, Kp y for Kp0 y, would move τm by more than the tolerance here.
+    assert!(((o.kp - o.kp0) * y).amax() > 1e-6, "Kp y and Kp0 y indistinguishable: y = {y}");
     let w_dot = SMatrix::<f64, 10, 10>::from_diagonal(&g.n) * (sigma * y.transpose() * g.alpha - w0 * (g.kappa * y.norm()));
     assert!((c.weights() - (w0 + w_dot * 1e-3)).amax() < 1e-14, "(39)");
     let _: Measurement<2> = m;
