@@ -274,7 +274,7 @@ fn diagnosis_notes<const N: usize>(runs: &[Searched<N>]) -> Vec<String> {
              q̇md in y with filtered network inputs converges, and without the network (V = 0) the filtered run converges \
              (joint 2 tracking ≈ 4 × worse). It grows as a ≈ 4 Hz oscillation of joint 1 near its rotor-loop corner \
              α2/β2 ≈ 27 rad/s, where the λ = 10 rad/s filter passes ≈ 40 % of q̇md, ≈ 66° late; with λ = 30 rad/s the \
-             filtered run converges (λ is not a setting of `fjr`: the diagnosis used a replica of the NAC step)."
+             filtered run converges (`[filter] lambda = 30.0`, `configs/nac-diagnosis/rig-filtered-lambda30.toml`)."
                 .to_string()
         })
         .collect()

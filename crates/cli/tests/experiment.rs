@@ -128,10 +128,12 @@ fn simulate_unknown_robot_or_controller_is_a_clear_error() {
     assert!(!o.status.success() && stderr.contains("unknown controller \"PID\""), "{stderr}");
 }
 
-/// The full default experiment (50 s, the rig's sensing): every controller, with the
-/// paper's settings or the nearest converging ones, stays bounded over the whole run.
+/// The full default experiment (50 s, the rig's sensing) completes, reports the
+/// sensing, and names every controller; for each one the nearest-converging search
+/// finds some settings (this checks that a search succeeded, not how well any run
+/// tracks).
 #[test]
-fn every_controller_stays_bounded_over_50_s_with_the_rigs_sensing() {
+fn experiment_finds_converging_settings_for_every_controller() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("out");
     let o = fjr(&["experiment", "--out", out.to_str().unwrap()]);
