@@ -48,21 +48,21 @@ pub struct Outcome {
     pub margin: f64,
     /// Whether the claim holds on every case tried.
     pub holds: bool,
-    /// Whether the paper's claim is expected to hold (`Some(false)`: a documented
-    /// finding of `MISPRINTS.md`; `None`: not a claim of the paper, reported only).
-    pub expected: Option<bool>,
+    /// Whether the claim is expected to hold (`false`: a documented finding of
+    /// `MISPRINTS.md`).
+    pub expected: bool,
     /// Per-case details printed under the table.
     pub details: Vec<String>,
 }
 
 impl Outcome {
-    fn new(claim: &str, cases: String, margin: f64, expected: Option<bool>) -> Self {
+    fn new(claim: &str, cases: String, margin: f64, expected: bool) -> Self {
         Self { claim: claim.to_string(), cases, margin, holds: margin >= 0.0, expected, details: Vec::new() }
     }
 
-    /// Whether the outcome is the expected one (always for `expected = None`).
+    /// Whether the outcome is the expected one.
     pub fn as_expected(&self) -> bool {
-        self.expected.is_none_or(|e| e == self.holds)
+        self.expected == self.holds
     }
 }
 
@@ -93,7 +93,7 @@ pub fn property1(budget: Budget) -> Outcome {
         };
     }
     fjr_robots::for_each_robot!(each);
-    let mut o = Outcome::new("Property 1 (8): M = Mᵀ > 0", format!("{} × {cases} q", robot_names!()), worst, Some(true));
+    let mut o = Outcome::new("Property 1 (8): M = Mᵀ > 0", format!("{} × {cases} q", robot_names!()), worst, true);
     o.holds = worst > 0.0;
     o.details = details;
     o
@@ -105,7 +105,7 @@ pub fn rig_mass_extremes() -> Outcome {
     let (min, max) = mass_eigenvalue_range::<Rig, 2, 5>(&beta(), configuration, (-JOINT_LIMIT, JOINT_LIMIT));
     let p = Constants::printed();
     let dev = (min.value - p.mass_min).abs().max((max.value - p.mass_max).abs());
-    Outcome::new("Sec. 5.1: λmin{M} = 0.0091, λmax{M} = 0.2464", "rig, q2 ∈ [−90°, 90°] (grid + golden section)".into(), 5e-5 - dev, Some(true))
+    Outcome::new("Sec. 5.1: λmin{M} = 0.0091, λmax{M} = 0.2464", "rig, q2 ∈ [−90°, 90°] (grid + golden section)".into(), 5e-5 - dev, true)
 }
 
 /// Property 2 (eq (9)) on the rig with the printed kC1 = 0.0703: margin 0.0703 − the
@@ -118,7 +118,7 @@ pub fn property2_rig() -> Outcome {
         "Property 2 (9): ‖C(q,x)y‖ ≤ kC1‖x‖‖y‖, kC1 = 0.0703",
         "rig, q2 ∈ [−90°, 90°] × unit x (grid + golden section)".into(),
         Constants::printed().kc1 - tight.value,
-        Some(true),
+        true,
     );
     o.details = vec![format!(
         "kC1: tight {:.6} (q2 = {:.4}), Christoffel–Frobenius bound {:.6}, n²·max|c_ijk| {:.6} (the printed value's form)",
@@ -136,7 +136,7 @@ pub fn property2_certificate() -> Outcome {
         "Property 2 (9): kC1 = 0.0703 valid for all q (certified bound)",
         "rig, ‖c(0, q2)‖_F² as a trig. polynomial of degree ≤ 4, 512 points".into(),
         Constants::printed().kc1 - cert.bound,
-        Some(true),
+        true,
     );
     o.holds &= cert.high_degree < 1e-12;
     o.details = vec![format!("certified sup_q ‖c(q)‖_F ≤ {:.6}; DFT residue above degree 4: {:.1e}", cert.bound, cert.high_degree)];
@@ -165,7 +165,7 @@ pub fn property2_all(budget: Budget) -> Outcome {
         "Property 2 (9): sup ‖C(q,x)y‖ ≤ ‖c(q)‖_F (any n)",
         format!("{} × {samples} q + {sweeps} refinement sweeps", robot_names!()),
         worst,
-        Some(true),
+        true,
     );
     o.holds = worst >= -1e-12;
     o.details = details;
@@ -184,7 +184,7 @@ fn identities_claim(budget: Budget, claim: &str, pick: fn(&crate::identities::Re
         };
     }
     fjr_robots::for_each_robot!(each);
-    let mut o = Outcome::new(claim, format!("{} × {cases} states", robot_names!()), 1e-9 - worst, Some(true));
+    let mut o = Outcome::new(claim, format!("{} × {cases} states", robot_names!()), 1e-9 - worst, true);
     o.details = details;
     o
 }
@@ -205,22 +205,35 @@ pub fn assumption1(budget: Budget) -> Outcome {
 /// (expected to fail by 3e-5: the supremum rounded down).
 pub fn reference_speed_bound() -> Outcome {
     let s = reference_speed(&trajectory(), RUN_END);
-    let mut o = Outcome::new("Sec. 5.1: ‖q̇ld‖ ≤ 2.1259", "(76)–(77), t ∈ [0, 50] s (1 ms grid + golden section)".into(), Constants::printed().speed - s.value, Some(false));
+    let mut o = Outcome::new("Sec. 5.1: ‖q̇ld‖ ≤ 2.1259", "(76)–(77), t ∈ [0, 50] s (1 ms grid + golden section)".into(), Constants::printed().speed - s.value, false);
     o.details = vec![format!("sup ‖q̇ld‖ = {:.6} at t = {:.4} s", s.value, s.at)];
     o
 }
 
 /// The gain conditions (52)–(54), (61), (67)–(69) for the paper's gains: one outcome
-/// per row of [`evaluate`] with the printed constants (margin left − right), and the
-/// worst row with the recomputed constants.
+/// per row of [`evaluate`] with the printed constants and, for (54), the ε̄ = max ‖ε‖
+/// and ‖W‖_F = ‖W*‖_F of the rig's NAC loop ([`crate::rig_output`], 50 s from x(0) = 0;
+/// expected to fail, `MISPRINTS.md` "(54) satisfied on the rig"; the largest ‖W‖_F
+/// the derived (54) admits with ε̄ = 0 is reported in the details); margin left −
+/// right. Then the worst row with the recomputed constants (ε̄ = ‖W‖ = 0).
 pub fn gain_conditions() -> Vec<Outcome> {
-    let mut out: Vec<Outcome> = evaluate(&Config::paper())
+    let a = analyse(&record(NacGains::paper_rig(), &SVector::zeros(), RUN_END, 2), 5.0);
+    let rig = Config { epsilon: a.max_epsilon, ideal_weight_norm: a.ideal_norm, ..Config::paper() };
+    let cases = format!("paper's gains, printed constants, ε̄ = {:.3}, ‖W‖_F = {:.2} (rig loop)", a.max_epsilon, a.ideal_norm);
+    let mut out: Vec<Outcome> = evaluate(&rig)
         .into_iter()
-        .map(|r| Outcome::new(&r.name, "paper's gains, printed constants, ε̄ = ‖W‖ = 0".into(), r.left - r.right, Some(true)))
+        .map(|r| {
+            let expected = !r.name.starts_with("(54)");
+            let mut o = Outcome::new(&r.name, cases.clone(), r.left - r.right, expected);
+            if !expected {
+                o.details = vec![format!("{:.6} vs {:.6}; admissible with ε̄ = 0: ‖W‖_F < {:.4}", r.left, r.right, a.admissible_norm)];
+            }
+            o
+        })
         .collect();
     let rows = evaluate(&Config { constants: rig_constants(), ..Config::paper() });
     let worst = rows.iter().min_by(|a, b| (a.left - a.right).total_cmp(&(b.left - b.right))).expect("rows");
-    let mut o = Outcome::new("(52)–(69) with the recomputed constants", "paper's gains, tight kC1, workspace λ's, sup ‖q̇ld‖".into(), worst.left - worst.right, Some(true));
+    let mut o = Outcome::new("(52)–(69) with the recomputed constants", "paper's gains, tight kC1, workspace λ's, sup ‖q̇ld‖, ε̄ = ‖W‖ = 0".into(), worst.left - worst.right, true);
     o.details = vec![format!("tightest row: {} ({:.6} vs {:.6})", worst.name, worst.left, worst.right)];
     out.push(o);
     out
@@ -236,7 +249,7 @@ pub fn v1_synthetic(budget: Budget) -> Outcome {
     let run = sys.simulate(&x0, 1e-4, (seconds * 1e4) as usize);
     let converged = run.y_norms.2 < 1e-2 * run.y_norms.0;
     let margin = if converged { -run.worst_rate } else { f64::NEG_INFINITY };
-    let mut o = Outcome::new("V1 (51) non-increasing, y → 0 (synthetic, exact W)", format!("‖W‖_F = 0.3, RK4 1e-4 s, {seconds} s"), margin, Some(true));
+    let mut o = Outcome::new("V1 (51) non-increasing, y → 0 (synthetic, exact W)", format!("‖W‖_F = 0.3, RK4 1e-4 s, {seconds} s"), margin, true);
     o.details = vec![format!("V1 {:.4e} → {:.4e}; ‖y‖ {:.2e} → {:.2e}", run.v1_first_last.0, run.v1_first_last.1, run.y_norms.0, run.y_norms.2)];
     o
 }
@@ -245,14 +258,14 @@ pub fn v1_synthetic(budget: Budget) -> Outcome {
 /// (a) the derived (54) attainable by some W along the run (margin −the unattainability
 /// margin; expected to fail), (b) the ultimate-boundedness form V̇1 ≤ bound with
 /// ‖ε(t)‖ (margin −excess/bound range; holds also needs the closed form below its
-/// bound and the (37) sandwich at > 99 % of periods), (c) y → 0 (margin 1 − RMS‖y‖
-/// last/first 5 s, reported: the paper's claim needs (54)).
+/// bound, the (37) sandwich at > 99 % of periods and no divergence), (c) y → 0
+/// (margin 0.01 − RMS‖y‖ last/first 5 s; expected to fail: (54) is unattainable).
 pub fn v1_rig(budget: Budget) -> Vec<Outcome> {
     let seconds = budget.pick(RUN_END, 200.0);
     let run = record(NacGains::paper_rig(), &SVector::zeros(), seconds, 2);
     let a = analyse(&run, 5.0);
     let cases = format!("rig, NAC paper gains, x(0) = 0, {seconds} s at 1 kHz");
-    let mut attainable = Outcome::new("(54) attainable along the rig's loop (some W, ε̄ = max‖ε‖)", cases.clone(), -a.unattainable_54_margin, Some(false));
+    let mut attainable = Outcome::new("(54) attainable along the rig's loop (some W, ε̄ = max‖ε‖)", cases.clone(), -a.unattainable_54_margin, false);
     attainable.details = vec![format!(
         "W* = LS fit of F (37): ‖W*‖_F = {:.3} (admissible < {:.4}), max ‖ε‖ = {:.4}, RMS ‖ε‖ {:.4} of RMS ‖F‖ {:.4}; (54) holds at {:.1} % of samples",
         a.ideal_norm, a.admissible_norm, a.max_epsilon, a.rms_epsilon, a.rms_f, 100.0 * a.condition_54_fraction
@@ -261,17 +274,18 @@ pub fn v1_rig(budget: Budget) -> Vec<Outcome> {
         "V̇1 ≤ re-derived bound with ‖ε(t)‖ (rig, ultimate boundedness)",
         cases.clone(),
         -a.worst_bound_excess / a.bound_scale,
-        Some(true),
+        true,
     );
     // The closed form meets its bound (both 0) at y = 0: checked to rounding instead.
-    bounded.holds &= a.worst_closed_form_excess <= 1e-9 * a.bound_scale && a.between_ends_fraction > 0.99;
+    bounded.holds &= run.diverged_at.is_none() && a.worst_closed_form_excess <= 1e-9 * a.bound_scale && a.between_ends_fraction > 0.99;
     bounded.details = vec![format!(
         "V̇1 ≤ 0 at {:.1} % of samples, worst V̇1 {:.3}, V1 {:.1} → {:.1}; (37) sandwich at {:.2} % of periods",
         100.0 * a.decreasing_fraction, a.worst_rate, a.v1_first_last.0, a.v1_first_last.1, 100.0 * a.between_ends_fraction
     )];
     let (start, end) = a.y_rms_start_end;
-    let mut y = Outcome::new("y → 0 along the rig's loop", cases, 1.0 - end / start, None);
-    y.details = vec![format!("RMS ‖y‖ first 5 s {start:.4}, last 5 s {end:.4}")];
+    let mut y = Outcome::new("y → 0 along the rig's loop (RMS ‖y‖ of the last 5 s < 1 % of the first 5 s)", cases, 0.01 - end / start, false);
+    y.holds &= run.diverged_at.is_none();
+    y.details = vec![format!("RMS ‖y‖ first 5 s {start:.4}, last 5 s {end:.4}; diverged: {:?}", run.diverged_at)];
     vec![attainable, bounded, y]
 }
 
@@ -281,7 +295,7 @@ pub fn v1_rig(budget: Budget) -> Vec<Outcome> {
 pub fn v2_closed_form(budget: Budget) -> Outcome {
     let cases = budget.pick(200, 20_000);
     let z = ZeroDynamics::new(Config::paper(), trajectory());
-    Outcome::new("V̇2 of (59) re-derived = d/dt V2 (printed (63) is not)", format!("rig, {cases} random states, ‖η‖ ≲ 0.1"), 1e-6 - z.worst_rate_mismatch(cases, 1), Some(true))
+    Outcome::new("V̇2 of (59) re-derived = d/dt V2 (printed (63) is not)", format!("rig, {cases} random states, ‖η‖ ≲ 0.1"), 1e-6 - z.worst_rate_mismatch(cases, 1), true)
 }
 
 /// V̇2 ≤ −‖η‖ᵀQ‖η‖ ≤ 0 inside B_r ((64)–(67), printed constants); margin −max of
@@ -290,7 +304,7 @@ pub fn v2_sign_in_ball(budget: Budget) -> Outcome {
     let cases = budget.pick(500, 50_000);
     let z = ZeroDynamics::new(Config::paper(), trajectory());
     let (above, bound) = z.worst_in_ball(cases, 1);
-    let mut o = Outcome::new("V̇2 ≤ −‖η‖ᵀQ‖η‖ ≤ 0 in B_r (64)–(67)", format!("rig, {cases} random states, r = {:.4}", z.radius()), -above.max(bound), Some(true));
+    let mut o = Outcome::new("V̇2 ≤ −‖η‖ᵀQ‖η‖ ≤ 0 in B_r (64)–(67)", format!("rig, {cases} random states, r = {:.4}", z.radius()), -above.max(bound), true);
     o.holds = above <= 1e-15 && bound <= 0.0;
     o
 }
@@ -307,7 +321,7 @@ pub fn initial_level() -> Outcome {
         details.push(format!("{label} constants: V2(0) = {v0:.4e}, level ½λmin{{P}}r² = {level:.4e}"));
         worst = worst.min(level - v0);
     }
-    let mut o = Outcome::new("θ̂(0) = 0 inside the proof's level set {V2 < ½λmin{P}r²}", "rig, printed and recomputed constants".into(), worst, Some(false));
+    let mut o = Outcome::new("θ̂(0) = 0 inside the proof's level set {V2 < ½λmin{P}r²}", "rig, printed and recomputed constants".into(), worst, false);
     o.details = details;
     o
 }
@@ -321,46 +335,72 @@ pub fn initial_errors(size: f64, seed: u64) -> SVector<f64, 8> {
     x
 }
 
-/// Theorem 1 on the rig: from ‖η(0)‖ < r of (67) (printed constants) the tracking
-/// errors tend to zero (read: max ‖x‖ on the last fifth of the run < ‖x(0)‖; margin
-/// the worst ‖x(0)‖ − that), and, not claimed, the runs from 10r and 50r stay bounded.
-pub fn theorem1(budget: Budget) -> Vec<Outcome> {
-    let r = radius(&Config::paper());
-    let (seconds, seeds) = budget.pick((10.0, 1..=1u64), (RUN_END, 1..=3u64));
-    let sizes = |inside: bool| if inside { vec![0.5 * r, 0.99 * r] } else { budget.pick(vec![10.0 * r], vec![10.0 * r, 50.0 * r]) };
-    let mut out = Vec::new();
-    for inside in [true, false] {
-        let (mut worst, mut details, mut runs) = (f64::INFINITY, Vec::new(), 0);
-        for size in sizes(inside) {
-            for seed in seeds.clone() {
-                let x0 = initial_errors(size, seed);
-                let run = nac_run(NacGains::paper_rig(), &trajectory(), &x0, seconds, 2);
-                let late = run.worst_after(0.8 * seconds);
-                let late_ql = run.times.iter().zip(&run.errors).filter(|(t, _)| **t >= 0.8 * seconds).map(|(_, e)| e.fixed_rows::<2>(0).norm()).fold(0.0, f64::max);
-                let margin = match run.diverged_at {
-                    Some(_) => f64::NEG_INFINITY,
-                    None if inside => x0.norm() - late,
-                    None => 0.0,
-                };
-                worst = worst.min(margin);
-                runs += 1;
-                let tail = match run.diverged_at {
-                    Some(t) => format!("diverged at {t:.2} s"),
-                    None => format!("on the last fifth {late:.4} (‖q̃l‖ {late_ql:.4}), bounded"),
-                };
-                details.push(format!("‖η(0)‖ = {size:.4} seed {seed}: ‖x(0)‖ {:.4}, max ‖x‖ {:.4}, {tail}", x0.norm(), run.worst_after(0.0)));
-            }
-        }
-        let (claim, expected) = if inside {
-            ("Theorem 1: x → 0 from η(0) ∈ B_r (θ̂(0) = 0)", Some(false))
-        } else {
-            ("outside B_r (no claim): runs stay bounded", None)
-        };
-        let mut o = Outcome::new(claim, format!("rig, {runs} runs of {seconds} s, r = {r:.4}"), worst, expected);
-        o.details = details;
-        out.push(o);
+/// One NAC run of [`theorem1`]: paper gains, θ̂(0) = 0, Ŵ(0) = 0, initial errors
+/// [`initial_errors`]`(size, seed)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Theorem1Run {
+    /// ‖η(0)‖.
+    pub size: f64,
+    /// The seed of the initial errors' direction.
+    pub seed: u64,
+    /// ‖x(0)‖.
+    pub initial: f64,
+    /// max ‖x‖ over the run (up to divergence).
+    pub peak: f64,
+    /// max ‖x‖ over the last fifth of the run.
+    pub late: f64,
+    /// max ‖q̃l‖ over the last fifth of the run.
+    pub late_link: f64,
+    /// When the run diverged, if it did ([`crate::closed_loop::Run::diverged_at`]).
+    pub diverged_at: Option<f64>,
+}
+
+impl Theorem1Run {
+    /// Runs the NAC on the rig for `seconds` (2 RK4 steps per 1 ms sample).
+    pub fn simulate(size: f64, seed: u64, seconds: f64) -> Self {
+        let x0 = initial_errors(size, seed);
+        let run = nac_run(NacGains::paper_rig(), &trajectory(), &x0, seconds, 2);
+        let late_from = 0.8 * seconds;
+        let late_link = run.times.iter().zip(&run.errors).filter(|(t, _)| **t >= late_from).map(|(_, e)| e.fixed_rows::<2>(0).norm()).fold(0.0, f64::max);
+        Self { size, seed, initial: x0.norm(), peak: run.worst_after(0.0), late: run.worst_after(late_from), late_link, diverged_at: run.diverged_at }
     }
-    out
+
+    fn detail(&self) -> String {
+        let tail = match self.diverged_at {
+            Some(t) => format!("diverged at {t:.2} s"),
+            None => format!("on the last fifth {:.4} (‖q̃l‖ {:.4}), bounded", self.late, self.late_link),
+        };
+        format!("‖η(0)‖ = {:.4} seed {}: ‖x(0)‖ {:.4}, max ‖x‖ {:.4}, {tail}", self.size, self.seed, self.initial, self.peak)
+    }
+}
+
+/// The runs of [`theorem1`], 50 s each, seeds 1–3: from inside B_r of (67) (printed
+/// constants; ‖η(0)‖ = 0.5r, 0.99r) if `inside`, else from 10r and 50r.
+pub fn theorem1_runs(inside: bool) -> Vec<Theorem1Run> {
+    let r = radius(&Config::paper());
+    let sizes = if inside { [0.5 * r, 0.99 * r] } else { [10.0 * r, 50.0 * r] };
+    sizes.iter().flat_map(|&size| (1..=3u64).map(move |seed| Theorem1Run::simulate(size, seed, RUN_END))).collect()
+}
+
+/// Theorem 1 on the rig (the runs are short enough for every budget): from ‖η(0)‖ <
+/// r (a) no run diverges (margin −1 if one does; expected to hold), (b) the tracking
+/// errors tend to zero (read: max ‖x‖ on the last fifth < ‖x(0)‖; margin the worst
+/// ‖x(0)‖ − that; expected to fail, θ̂(0) = 0 is far outside the proof's level set);
+/// (c) outside B_r (no claim of the paper) every run stays bounded (margin −the
+/// number of diverging runs; expected to fail: 5 of 6 diverge).
+pub fn theorem1() -> Vec<Outcome> {
+    let r = radius(&Config::paper());
+    let (inside, outside) = (theorem1_runs(true), theorem1_runs(false));
+    let cases = |runs: &[Theorem1Run]| format!("rig, {} runs of {RUN_END} s, r = {r:.4}", runs.len());
+    let diverged = |runs: &[Theorem1Run]| runs.iter().filter(|x| x.diverged_at.is_some()).count() as f64;
+    let details = |runs: &[Theorem1Run]| runs.iter().map(Theorem1Run::detail).collect::<Vec<_>>();
+    let mut bounded = Outcome::new("Theorem 1, η(0) ∈ B_r (θ̂(0) = 0): no run diverges", cases(&inside), -diverged(&inside), true);
+    bounded.details = details(&inside);
+    let converges = inside.iter().map(|x| if x.diverged_at.is_some() { f64::NEG_INFINITY } else { x.initial - x.late }).fold(f64::INFINITY, f64::min);
+    let converged = Outcome::new("Theorem 1: x → 0 from η(0) ∈ B_r (θ̂(0) = 0)", cases(&inside), converges, false);
+    let mut out_of_ball = Outcome::new("outside B_r (10r, 50r; no claim): runs stay bounded", cases(&outside), -diverged(&outside), false);
+    out_of_ball.details = details(&outside);
+    vec![bounded, converged, out_of_ball]
 }
 
 /// The MB loop (35)–(36) equals its linear normal form (32)–(33) with Kp0; margin
@@ -371,7 +411,7 @@ pub fn mb_linear(budget: Budget) -> Outcome {
     let samples = mb_normal_form(s0, &trajectory(), (0.5, 0.5 + seconds), 1e-3, 100);
     let worst = samples.iter().map(|(_, sim, lin, _)| (sim - lin).amax()).fold(0.0, f64::max);
     let printed = samples.iter().map(|(_, sim, _, p)| (sim - p).amax()).fold(0.0, f64::max);
-    let mut o = Outcome::new("MB loop = linear normal form (32)–(33) (Kp0)", format!("rig, continuous-time MB, {seconds} s"), 1e-7 - worst, Some(true));
+    let mut o = Outcome::new("MB loop = linear normal form (32)–(33) (Kp0)", format!("rig, continuous-time MB, {seconds} s"), 1e-7 - worst, true);
     o.details = vec![format!("max |ζ_sim − ζ_(32)–(33)| = {worst:.2e}; with the printed Kp in (33): {printed:.2e}")];
     o
 }
@@ -383,7 +423,7 @@ pub fn all(budget: Budget) -> Vec<Outcome> {
     out.push(v1_synthetic(budget));
     out.extend(v1_rig(budget));
     out.extend([v2_closed_form(budget), v2_sign_in_ball(budget), initial_level()]);
-    out.extend(theorem1(budget));
+    out.extend(theorem1());
     out.push(mb_linear(budget));
     out
 }
@@ -393,11 +433,7 @@ pub fn all(budget: Budget) -> Vec<Outcome> {
 pub fn markdown(outcomes: &[Outcome]) -> String {
     let mut s = String::from("| claim | robots / cases | worst margin | holds | expected |\n|---|---|---|---|---|\n");
     for o in outcomes {
-        let expected = match o.expected {
-            Some(true) => "holds",
-            Some(false) => "fails (MISPRINTS.md)",
-            None => "no claim",
-        };
+        let expected = if o.expected { "holds" } else { "fails (MISPRINTS.md)" };
         let flag = if o.as_expected() { "" } else { " **UNEXPECTED**" };
         s += &format!("| {} | {} | {:.3e} | {} | {expected}{flag} |\n", o.claim, o.cases, o.margin, if o.holds { "yes" } else { "no" });
     }

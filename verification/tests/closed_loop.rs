@@ -1,14 +1,13 @@
 //! Closed loops on the rig (Table 1, no sensor effects): the MB loop against the
 //! linear normal form (32)–(33), and Theorem 1 — the NAC from initial tracking errors
-//! inside and outside B_r of (67). `cargo test -p fjr-verification -- --ignored`
-//! runs the long sweep (`fjr_verification::summary::theorem1` with the full budget).
+//! inside and outside B_r of (67) (the runs of `fjr_verification::summary::theorem1`).
 
-use fjr_controller::NacGains;
 use fjr_plant::PlantState;
-use fjr_verification::closed_loop::{mb_normal_form, nac_run};
+use fjr_verification::closed_loop::mb_normal_form;
 use fjr_verification::conditions::{radius, Config};
 use fjr_verification::rig::trajectory;
-use fjr_verification::summary::{initial_errors, markdown, theorem1, Budget};
+use fjr_verification::rounds_to;
+use fjr_verification::summary::{markdown, theorem1, theorem1_runs, Theorem1Run};
 use nalgebra::SVector;
 
 #[test]
@@ -21,35 +20,38 @@ fn mb_closed_loop_matches_the_linear_normal_form() {
         worst_printed = worst_printed.max((simulated - printed).amax());
     }
     println!("MB: max |ζ_sim − ζ_(32)–(33)| over 5 s = {worst:.2e}; with the printed Kp in (33): {worst_printed:.2e}");
-    assert!(worst < 1e-7, "normal form differs by {worst}");
-    assert!(worst_printed > 1e-3, "printed (33) indistinguishable: {worst_printed}");
+    // MISPRINTS.md: to 1e-9 over 5 s; with the printed Kp off by more than 1 (8.0).
+    assert!(worst < 1e-9, "normal form differs by {worst}");
+    assert!(worst_printed > 1.0 && rounds_to(worst_printed, "8.0"), "printed (33): {worst_printed}");
 }
 
+/// Theorem 1 with θ̂(0) = 0 (Sec. 5.1): from ‖η(0)‖ = 0.5r, 0.99r (three directions
+/// each, 50 s) no run diverges, every run leaves B_r (peak ‖x‖ > 10r; the peaks span
+/// 0.72–0.79), and none tends to zero: max ‖q̃l‖ on 40–50 s spans 0.127–0.128 rad, and
+/// max ‖x‖ there exceeds ‖x(0)‖ — the initial parameter error dominates (V2(0) is
+/// outside the level set the proof needs, see zero_dynamics.rs).
 #[test]
-fn nac_from_inside_the_ball_stays_bounded_but_leaves_it() {
-    // Finding: with θ̂(0) = 0 (Sec. 5.1) the initial parameter error dominates: from
-    // ‖η(0)‖ < r the errors grow far beyond r (V2(0) is outside the level set the
-    // proof needs, see zero_dynamics.rs), stay bounded and shrink slowly.
+fn nac_from_inside_the_ball_leaves_it_and_does_not_converge() {
     let r = radius(&Config::paper());
-    let mut rows = Vec::new();
-    for seed in 1..=2 {
-        let x0 = initial_errors(0.9 * r, seed);
-        let run = nac_run(NacGains::paper_rig(), &trajectory(), &x0, 10.0, 2);
-        assert!(run.diverged_at.is_none(), "diverged at {:?}", run.diverged_at);
-        let (early, late) = (run.worst_after(0.0), run.worst_after(8.0));
-        rows.push((seed, x0.norm(), early, late));
-        assert!(early > 10.0 * r, "seed {seed}: stayed near B_r ({early})");
-        assert!(late < early, "seed {seed}: late {late} vs peak {early}");
+    let runs = theorem1_runs(true);
+    println!("{}", markdown(&theorem1()[..2]));
+    for run in &runs {
+        assert!(run.diverged_at.is_none(), "{run:?}");
+        assert!(run.peak > 10.0 * r && run.late > run.initial, "{run:?}");
     }
-    for (seed, x0, peak, late) in rows {
-        println!("NAC inside B_r (r = {r:.4}): seed {seed} ‖x(0)‖ = {x0:.4}, max ‖x‖ {peak:.4}, max ‖x‖ on [8, 10] s {late:.4}");
-    }
+    let span = |f: fn(&Theorem1Run) -> f64| runs.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (peak, late) = (span(|x| x.peak), span(|x| x.late_link));
+    assert!(rounds_to(peak.0, "0.72") && rounds_to(peak.1, "0.79"), "peaks {peak:?}");
+    assert!(rounds_to(late.0, "0.127") && rounds_to(late.1, "0.128"), "late ‖q̃l‖ {late:?}");
 }
 
+/// Outside B_r (no claim of the paper): from 10r and 50r (three directions each,
+/// 50 s) 5 of the 6 runs diverge (‖x‖ > 10), and the divergence is detected.
 #[test]
-#[ignore = "long sweep: cargo test -p fjr-verification -- --ignored"]
-fn theorem1_sweep_inside_and_outside_the_ball() {
-    let outcomes = theorem1(Budget::Full);
-    println!("{}", markdown(&outcomes));
-    assert!(outcomes.iter().all(|o| o.as_expected()));
+fn nac_from_outside_the_ball_five_of_six_diverge() {
+    let runs = theorem1_runs(false);
+    for run in &runs {
+        println!("{run:?}");
+    }
+    assert_eq!(runs.iter().filter(|x| x.diverged_at.is_some()).count(), 5);
 }

@@ -7,7 +7,7 @@ use fjr_verification::summary::{self, markdown, Budget, Outcome};
 fn check(outcomes: &[Outcome]) {
     println!("{}", markdown(outcomes));
     for o in outcomes {
-        assert!(o.as_expected(), "{}: holds = {}, expected {:?} (margin {:e})", o.claim, o.holds, o.expected, o.margin);
+        assert!(o.as_expected(), "{}: holds = {}, expected {} (margin {:e})", o.claim, o.holds, o.expected, o.margin);
         assert!(!o.margin.is_nan(), "{}: NaN margin", o.claim);
     }
 }
@@ -45,7 +45,7 @@ fn zero_dynamics() {
 
 #[test]
 fn closed_loops() {
-    let mut outcomes = summary::theorem1(Budget::Quick);
+    let mut outcomes = summary::theorem1();
     outcomes.push(summary::mb_linear(Budget::Quick));
     check(&outcomes);
 }
