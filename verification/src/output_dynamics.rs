@@ -108,21 +108,15 @@ impl OutputLoop {
         self.j.component_div(&self.gains.output.beta2.diagonal())
     }
 
-    /// (ẏ, Ŵ̇) of the plant Jβ2⁻¹ẏ = Wᵀσ − τm under (38)–(39) with gain `output_gain`
-    /// on y in (38) (Kp0 as read; the printed (38) has Kp).
-    pub fn rate_with_gain(&self, t: f64, x: &OutputState, output_gain: &SMatrix<f64, 2, 2>) -> OutputState {
+    /// (ẏ, Ŵ̇) of the plant Jβ2⁻¹ẏ = Wᵀσ − τm under (38) as read (Kp0 on y) and (39).
+    pub fn rate(&self, t: f64, x: &OutputState) -> OutputState {
         let g = &self.gains;
         let s = self.sigma(t);
-        let tau = x.w.transpose() * s + output_gain * x.y + g.delta * sign(&x.y);
+        let tau = x.w.transpose() * s + g.output.kp0 * x.y + g.delta * sign(&x.y);
         let y_rate = (self.ideal.transpose() * s - tau).component_div(&self.jb());
         let w_rate = SMatrix::<f64, NEURONS, NEURONS>::from_diagonal(&g.n)
             * (s * (g.alpha * x.y).transpose() - x.w * (g.kappa * x.y.norm()));
         OutputState { y: y_rate, w: w_rate }
-    }
-
-    /// (ẏ, Ŵ̇) with (38) as read (Kp0).
-    pub fn rate(&self, t: f64, x: &OutputState) -> OutputState {
-        self.rate_with_gain(t, x, &self.gains.output.kp0)
     }
 
     /// The right side of (49): W̃ᵀσ − Kp0y − Δ sign(y), divided by Jβ2⁻¹.
@@ -152,6 +146,19 @@ impl OutputLoop {
         -x.y.dot(&(g.alpha * g.output.kp0 * x.y)) - x.y.dot(&(g.alpha * g.delta * sign(&x.y)))
             + x.y.dot(&(g.alpha * epsilon))
             + g.kappa * x.y.norm() * wt.dot(&x.w)
+    }
+
+    /// The upper bound on V̇1 as printed after (51) (ε ≡ 0):
+    /// −λmax{α}λmax{Kp0}‖y‖² − κ‖y‖(‖W̃‖_F − ‖W‖_F)²
+    /// − (λmax{α}λmax{Δ} − κ‖W‖_F²/4)‖y‖ — not an upper bound
+    /// (`MISPRINTS.md`, "After (51)").
+    pub fn v1_rate_bound_printed(&self, x: &OutputState) -> f64 {
+        let g = &self.gains;
+        let a_max = g.alpha.diagonal().max();
+        let (w, wt, y) = (self.ideal.norm(), (self.ideal - x.w).norm(), x.y.norm());
+        -a_max * g.output.kp0.diagonal().max() * y * y
+            - g.kappa * y * (wt - w).powi(2)
+            - (a_max * g.delta.diagonal().max() - g.kappa * w * w / 4.0) * y
     }
 
     /// The re-derived upper bound on V̇1 given ‖ε‖ ≤ `epsilon` (module docs of

@@ -3,7 +3,9 @@
 
 use fjr_verification::conditions::{evaluate, Config, ConditionRow};
 use fjr_verification::constants::rig_constants;
+use fjr_controller::NacGains;
 use fjr_verification::rig::PRINTED_KD_MIN;
+use fjr_verification::rounds_to;
 
 fn print(title: &str, rows: &[ConditionRow]) {
     println!("{title}");
@@ -31,11 +33,17 @@ fn paper_gains_outcome_is_pinned() {
     // (54): ‖W‖_F must stay below √(4·40·0.01/15) = 0.3266 (derived, λmin{α} = 40).
     let w = find(&rows, "(54) derived: √");
     assert!((w.left - (4.0f64 * 40.0 * 0.01 / 15.0).sqrt()).abs() < 1e-12);
+    assert!(rounds_to(w.left, "0.3266"), "{w:?}");
     // (69): the printed number 0.0355 is kC1‖q̇ld‖/λmin{K} (kC1, not kC1²).
     let derived = find(&rows, "(69) derived");
     let printed = find(&rows, "(69) as printed");
     assert!((derived.right - PRINTED_KD_MIN).abs() < 5e-5, "{derived:?}");
     assert!((printed.right - PRINTED_KD_MIN).abs() > 0.03, "{printed:?}");
+    assert!(rounds_to(derived.right, "0.035475") && rounds_to(printed.right, "0.0025"), "{derived:?} {printed:?}");
+    // The gain list labelled Kv is Kd = diag(0.1, 0.05), and with it λmin{Kd} > 0.0355.
+    let kd = NacGains::paper_rig().output.kd;
+    assert_eq!((kd[(0, 0)], kd[(1, 1)], kd[(0, 1)], kd[(1, 0)]), (0.1, 0.05, 0.0, 0.0));
+    assert!(derived.holds && derived.left == 0.05, "{derived:?}");
 }
 
 #[test]
@@ -48,6 +56,7 @@ fn conditions_with_recomputed_constants() {
     let (r_printed, r_tight) = (find(&evaluate(&Config::paper()), "(67)").left, find(&rows, "(67)").left);
     println!("r of (67): printed constants {r_printed:.6}, recomputed {r_tight:.6}");
     assert!(r_tight > 10.0 * r_printed);
+    assert!(rounds_to(r_printed, "0.0116") && rounds_to(r_tight, "2.10"), "{r_printed} {r_tight}");
 }
 
 #[test]

@@ -1,86 +1,121 @@
 //! Tests of the readings of the comparison controllers and of the rig's data that
-//! `MISPRINTS.md` lists, and the check that every entry of `MISPRINTS.md` names a test
-//! that exists.
+//! `MISPRINTS.md` lists (those on the controllers' steps are in
+//! `crates/controller/tests/equations.rs`), and the check that every entry of
+//! `MISPRINTS.md` names tests that exist and run.
 
 use fjr_controller::{lyapunov_companion, AjtfGains, AnnGains, Measurement, RobotModel};
 use fjr_plant::{Encoder, FlexibleJointModel, PlantParameters, PlantState};
-use fjr_robots::{JointJet, RigidDynamics};
-use fjr_verification::rig::{beta, flexible, trajectory, Rig};
+use fjr_robots::JointJet;
+use fjr_verification::rig::{beta, flexible, Rig};
+use fjr_verification::rounds_to;
 use nalgebra::{SMatrix, SVector, Vector4};
 use std::path::Path;
 
 type V2d = SVector<f64, 2>;
 
+/// The `## ` entries of `MISPRINTS.md`: heading and the `path::name` of each `Test:` line.
+fn entries(text: &str) -> Vec<(String, Vec<String>)> {
+    let mut out: Vec<(String, Vec<String>)> = Vec::new();
+    for line in text.lines() {
+        if let Some(heading) = line.strip_prefix("## ") {
+            out.push((heading.to_string(), Vec::new()));
+        } else if let Some(test) = line.strip_prefix("Test: `").and_then(|t| t.strip_suffix('`')) {
+            out.last_mut().unwrap_or_else(|| panic!("{line} before any entry")).1.push(test.to_string());
+        } else {
+            assert!(!line.starts_with("Test:"), "malformed {line}");
+        }
+    }
+    out
+}
+
+/// The attributes directly above `fn name(` in `source` (doc comments skipped), or
+/// `None` if there is no such function or more than one.
+fn attributes_of(source: &str, name: &str) -> Option<Vec<String>> {
+    let lines: Vec<&str> = source.lines().collect();
+    let header = format!("fn {name}(");
+    let mut at = lines.iter().enumerate().filter(|(_, l)| l.trim_start().starts_with(&header)).map(|(i, _)| i);
+    let i = at.next()?;
+    if at.next().is_some() {
+        return None;
+    }
+    let above = lines[..i].iter().rev().map(|l| l.trim()).take_while(|l| l.starts_with("#[") || l.starts_with("//"));
+    Some(above.filter(|l| l.starts_with("#[")).map(str::to_string).collect())
+}
+
+/// Whether `file` (relative to the workspace root) is compiled as a test: directly
+/// in a `tests/` directory, or a module `mod x;` of a `tests/<dir>/main.rs`.
+fn is_test_target(root: &Path, file: &str) -> bool {
+    let path = Path::new(file);
+    let parent = path.parent().expect("a file in a directory");
+    if parent.file_name().is_some_and(|d| d == "tests") {
+        return true;
+    }
+    let main = root.join(parent).join("main.rs");
+    let module = path.file_stem().and_then(|m| m.to_str()).expect("a file name");
+    parent.parent().and_then(Path::file_name).is_some_and(|d| d == "tests")
+        && std::fs::read_to_string(main).is_ok_and(|m| m.lines().any(|l| l.trim() == format!("mod {module};")))
+}
+
+/// Every entry of `MISPRINTS.md` names at least one test; each named test exists once
+/// in its file, is a `#[test]` in a test target, and is not `#[ignore]`d — except in
+/// `verification/`, whose ignored tests `cargo xtask verify --full` runs
+/// (`--include-ignored`).
 #[test]
 fn misprints_entries_name_existing_tests() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(root.join("MISPRINTS.md")).expect("MISPRINTS.md exists");
-    let mut count = 0;
-    for line in text.lines().filter(|l| l.starts_with("Test: `")) {
-        let spec = line.trim_start_matches("Test: `").trim_end_matches('`');
-        let (file, name) = spec.split_once("::").unwrap_or_else(|| panic!("malformed {line}"));
-        let source = std::fs::read_to_string(root.join("..").join(file)).unwrap_or_else(|_| panic!("{file} missing"));
-        assert!(source.contains(&format!("fn {name}(")), "{file} has no fn {name}");
-        count += 1;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let text = std::fs::read_to_string(root.join("verification/MISPRINTS.md")).expect("MISPRINTS.md exists");
+    let entries = entries(&text);
+    assert!(entries.len() >= 20, "{} entries", entries.len());
+    for (heading, tests) in &entries {
+        assert!(!tests.is_empty(), "entry \"{heading}\" names no test");
+        for test in tests {
+            let (file, name) = test.split_once("::").unwrap_or_else(|| panic!("malformed Test: {test}"));
+            let source = std::fs::read_to_string(root.join(file)).unwrap_or_else(|_| panic!("{file} missing"));
+            assert!(is_test_target(&root, file), "{file} is not compiled as a test");
+            let attributes = attributes_of(&source, name).unwrap_or_else(|| panic!("{file}: no single fn {name}"));
+            assert!(attributes.iter().any(|a| a == "#[test]"), "{file}::{name} is not a #[test]: {attributes:?}");
+            let ignored = attributes.iter().any(|a| a.starts_with("#[ignore"));
+            assert!(!ignored || file.starts_with("verification/"), "{file}::{name} is ignored and no `cargo xtask verify` runs it");
+        }
     }
-    let entries = text.lines().filter(|l| l.starts_with("## ")).count();
-    assert!(entries > 0 && count >= entries, "{entries} entries, {count} tests");
+}
+
+/// The meta-test's parsing: a test that is not a `#[test]`, an ignored one and a
+/// missing one are told apart.
+#[test]
+fn attributes_are_read_from_the_lines_above_the_function() {
+    let source = "/// doc\n#[test]\nfn a() {}\n\n#[test]\n#[ignore = \"long\"]\n/// doc\nfn b() {}\nfn c() {}\n";
+    assert_eq!(attributes_of(source, "a"), Some(vec!["#[test]".to_string()]));
+    assert_eq!(attributes_of(source, "b").map(|a| a.len()), Some(2));
+    assert_eq!(attributes_of(source, "c"), Some(vec![]));
+    assert_eq!(attributes_of(source, "d"), None);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    assert!(is_test_target(&root, "crates/controller/tests/runner/mb.rs"));
+    assert!(!is_test_target(&root, "crates/controller/tests/runner/nonexistent.rs"));
+    assert!(!is_test_target(&root, "verification/src/summary.rs"));
+    assert!(is_test_target(&root, "verification/tests/misprints.rs"));
 }
 
 #[test]
 fn ajtf_printed_bounds_exclude_table1_and_nominal_bounds_contain_it() {
     // (82): l = −h, b = h with h1 = 0.05 cannot contain θ1 = 0.207; β0 ± h does.
     let b = beta();
+    assert!(rounds_to(b[0], "0.207"), "θ1 = {}", b[0]);
     let h = SVector::<f64, 5>::from([0.05, 0.005, 0.005, 0.02, 0.001]);
     assert!((0..5).any(|i| b[i].abs() >= h[i]), "printed [−h, h] contains β");
     let g = AjtfGains::paper_rig(&b);
     assert!((0..5).all(|i| g.lower[i] < b[i] && b[i] < g.upper[i]));
 }
 
-#[test]
-fn ajtf_printed_robust_term_sign_injects_energy() {
-    // (83): τm ∋ Φτ(θτ ∓ Δμ) with Δμ = −ρΦτᵀrτ/‖Φτᵀrτ‖. The power of the robust term on
-    // the torque error rτ is rτᵀΦτ(∓Δμ): printed (−) ≥ 0, read (+) ≤ 0.
-    let rho = 0.01;
-    for k in 0..20 {
-        let phi = SMatrix::<f64, 2, 10>::from_fn(|i, j| ((k * 31 + i * 7 + j * 3) as f64).sin());
-        let r = V2d::from([(k as f64).cos(), (2.0 * k as f64).sin()]);
-        let s = phi.transpose() * r;
-        let delta = -s * (rho / s.norm());
-        let (printed, read) = (r.dot(&(phi * -delta)), r.dot(&(phi * delta)));
-        assert!(printed > 0.0 && read < 0.0, "{printed} {read}");
-    }
-}
-
-#[test]
-fn ann_printed_network_shapes_do_not_fit() {
-    // (85): φ̂ᵀE(x) = [φ1ᵀη1; φ2ᵀη2] is an n-vector, Ψ̂ᵀ·Ξ an n × n matrix; M̂y is n × n and
-    // F̂y an n-vector, so the printed assignment (ΔM0 ← φ̂ᵀE, Δf_y ← Ψ̂ᵀ·Ξ) cannot be added.
-    let vector_net = SMatrix::<f64, 2, 1>::zeros().shape();
-    let matrix_net = SMatrix::<f64, 2, 2>::zeros().shape();
-    let (m_y, f_y) = ((2, 2), (2, 1));
-    assert!(vector_net != m_y && matrix_net != f_y);
-    assert!(vector_net == f_y && matrix_net == m_y);
-}
-
-#[test]
-fn ann_rbf_neurons_identical_at_zero_centres() {
-    // Sec. 5.1 sets μ = 0: every RBF a_j(z) = exp(−‖z − μ_j‖²/σ²) is the same function,
-    // so the L_y = 10 neurons of each network act as one.
-    let g = AnnGains::paper_rig();
-    for k in 0..10 {
-        let z = SVector::<f64, 8>::from_fn(|i, _| ((k * 8 + i) as f64).sin());
-        let a: Vec<f64> = g.centres.iter().map(|mu| (-(z.add_scalar(-mu)).norm_squared() / g.width2).exp()).collect();
-        assert!(a.iter().all(|v| *v == a[0]), "{a:?}");
-    }
-}
-
-/// V̇ of V = x̃ᵀPx̃ + φ̃ᵀφ̃/γ for one joint, ẋ̃ = A x̃ − B(φ̃ᵀη + m_y u_rb), with the
-/// adaptation sign `law` (φ̂̇ = law·γ η s) and robust sign `rb` (u_rb = rb·δ s/|s|).
-fn ann_lyapunov_rate(law: f64, rb: f64) -> f64 {
+/// For one joint of the paper's ANN, V = x̃ᵀPx̃ + φ̃ᵀφ̃/γ (P the implementation's
+/// solution of A_TᵀP + PA_T = −Q, φ̃ = φ* − φ̂), ẋ̃ = A_T x̃ − B(φ̃ᵀη + m_y u_rb), with
+/// the adaptation sign `law` (φ̂̇ = law·γηs) and robust sign `rb` (u_rb = rb·δ s/|s|):
+/// (V̇ + x̃ᵀQx̃, sφ̃ᵀη, m_yδ|s|) at a fixed state.
+fn ann_lyapunov_rate(law: f64, rb: f64) -> (f64, f64, f64) {
     let g = AnnGains::paper_rig();
     let k = [0, 1, 2, 3].map(|i| g.k[i][(0, 0)]);
-    let p = lyapunov_companion(k, [0, 1, 2, 3].map(|i| g.q[i][0])).expect("Hurwitz");
+    let q = [0, 1, 2, 3].map(|i| g.q[i][0]);
+    let p = lyapunov_companion(k, q).expect("Hurwitz");
     let mut a = SMatrix::<f64, 4, 4>::zeros();
     for i in 0..3 {
         a[(i, i + 1)] = 1.0;
@@ -95,16 +130,21 @@ fn ann_lyapunov_rate(law: f64, rb: f64) -> f64 {
     let u_rb = rb * delta * s.signum();
     let xd = a * x - Vector4::new(0.0, 0.0, 0.0, phi_t.dot(&eta) + m_y * u_rb);
     let phi_t_d = -(eta * (law * gamma * s));
-    2.0 * x.dot(&(p * xd)) + 2.0 * phi_t.dot(&phi_t_d) / gamma + x.dot(&(-(a.transpose() * p + p * a) * x))
+    let x_q_x = x.dot(&(SMatrix::<f64, 4, 4>::from_diagonal(&Vector4::from(q)) * x));
+    let rate = 2.0 * x.dot(&(p * xd)) + 2.0 * phi_t.dot(&phi_t_d) / gamma;
+    (rate + x_q_x, s * phi_t.dot(&eta), m_y * delta * s.abs())
 }
 
+/// (87), (88), u_rb: with x̃ = y_d − y the read signs (φ̂̇ = −γηs, u_rb = +δs/|s|)
+/// leave V̇ + x̃ᵀQx̃ = −2m_yδ|s| ≤ 0 (the φ̃ terms cancel); the printed ones leave
+/// −4sφ̃ᵀη + 2m_yδ|s| (to 1e-9 relative; > 0 at the state used).
 #[test]
 fn ann_printed_adaptation_and_robust_signs_break_the_lyapunov_cancellation() {
-    // With SPEC's x̃ = y_d − y: read signs (φ̂̇ = −γηs, u_rb = +δs/|s|) leave
-    // V̇ + x̃ᵀQx̃ = −2 m_y δ|s| ≤ 0; the printed ones add +4sφ̃ᵀη and +2m_yδ|s|.
-    let read = ann_lyapunov_rate(-1.0, 1.0);
-    let printed = ann_lyapunov_rate(1.0, -1.0);
-    assert!(read <= 0.0, "{read}");
+    let (read, s_phi_eta, robust) = ann_lyapunov_rate(-1.0, 1.0);
+    let (printed, _, _) = ann_lyapunov_rate(1.0, -1.0);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (s_phi_eta.abs() + robust);
+    assert!(close(read, -2.0 * robust) && read < 0.0, "read: {read} vs {}", -2.0 * robust);
+    assert!(close(printed, -4.0 * s_phi_eta + 2.0 * robust), "printed: {printed} vs {}", -4.0 * s_phi_eta + 2.0 * robust);
     assert!(printed > 0.0, "{printed}");
 }
 
@@ -127,28 +167,12 @@ fn ajtf_torque_regressor_needs_link_accelerations() {
 }
 
 #[test]
-fn dcbd_printed_feedforward_does_not_vanish_on_the_reference() {
-    // (79) as printed (Λq̇l, Λq̇l, Ks(q̇l + Λq̇l)) keeps Λ-terms when q̃ = 0: on the
-    // reference the desired compensation must reduce to the inverse dynamics.
-    let b = beta();
-    let r = fjr_controller::ReferenceTrajectory::jet(&trajectory(), 3.0);
-    let lambda = SMatrix::<f64, 2, 2>::from_diagonal(&V2d::from([0.5, 4.333]));
-    let m = Rig::mass_matrix(&b, &r.q);
-    let c = Rig::coriolis_matrix(&b, &r.q, &r.qd);
-    let (e, ed) = (V2d::zeros(), V2d::zeros());
-    let read = m * (r.qdd + lambda * ed) + c * (r.qd + lambda * e);
-    let printed = m * (r.qdd + lambda * r.qd) + c * (r.qd + lambda * r.qd);
-    let inverse = m * r.qdd + c * r.qd;
-    assert!((read - inverse).amax() < 1e-15);
-    assert!((printed - inverse).amax() > 1e-3);
-}
-
-#[test]
 fn sample_period_is_one_millisecond() {
     // "T = 0.001 [ms]": at 1 µs one link-encoder count per averaging window (p + 1 = 5
     // samples) reads as ~12 rad/s, above sup‖q̇ld‖ = 2.13 rad/s; at 1 ms it is 0.012 rad/s.
     let res = Encoder::rig_link().resolution();
     let quantum = |t: f64| res / (5.0 * t);
+    assert!(rounds_to(quantum(1e-6), "12") && rounds_to(quantum(1e-3), "0.012"), "{} {}", quantum(1e-6), quantum(1e-3));
     assert!(quantum(1e-6) > 2.13);
     assert!(quantum(fjr_controller::filters::RIG_PERIOD) < 2.13 && fjr_controller::filters::RIG_PERIOD == 1e-3);
 }
@@ -179,4 +203,13 @@ fn fourth_order_link_dynamics_match_finite_differences() {
     let fourth = model.fourth_order(&lj, &m).unwrap();
     let analytic = fourth.f + fourth.m * tau;
     assert!((analytic - numeric).amax() < 1e-5 * (1.0 + analytic.amax()), "{analytic} vs {numeric}");
+}
+
+/// `rounds_to` accepts half a unit in the last stated digit and no more.
+#[test]
+fn rounds_to_is_half_a_unit_in_the_last_digit() {
+    assert!(rounds_to(0.12049, "0.120") && !rounds_to(0.12051, "0.120"));
+    assert!(rounds_to(5.74e-7, "5.7e-7") && !rounds_to(5.76e-7, "5.7e-7"));
+    assert!(rounds_to(39.4, "39") && !rounds_to(39.6, "39"));
+    assert!(rounds_to(-0.03585, "-0.0359") && !rounds_to(-0.03584, "-0.0359"));
 }

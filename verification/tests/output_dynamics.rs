@@ -8,6 +8,7 @@ use fjr_verification::conditions::{evaluate, Config};
 use fjr_verification::output_dynamics::{OutputLoop, OutputState, Weights};
 use fjr_verification::rig::RUN_END;
 use fjr_verification::rig_output::{analyse, record, V1OnRig};
+use fjr_verification::rounds_to;
 use nalgebra::SVector;
 
 fn initial() -> OutputState {
@@ -31,7 +32,7 @@ fn v1_rate_matches_closed_form() {
         worst = worst.max((numeric - closed).abs() / closed.abs());
     }
     println!("V̇1 closed form vs numeric: worst relative mismatch {worst:.2e}");
-    assert!(worst < 1e-6);
+    assert!(worst < 1e-10, "{worst}");
 }
 
 #[test]
@@ -51,10 +52,18 @@ fn v1_non_increasing_and_y_converges() {
     assert!(y_end < 1e-2 * initial().y.norm() && y_end < y_half, "y: {y_half} at 10 s, {y_end} at 20 s");
 }
 
+/// ‖W‖_F² between 4λmin{α}λmin{Δ}/κ = 0.1067 and 4λmax{α}λmax{Δ}/κ = 0.12 (the
+/// interval's ends found by the rows of (54) switching): the printed (54) holds, the
+/// derived fails, and V̇1 > 0 at y = (0, s), W̃ = W/2.
 #[test]
 fn printed_condition_54_admits_increasing_v1() {
-    // ‖W‖² between 4λmin{α}λmin{Δ}/κ = 0.1067 and 4λmax{α}λmax{Δ}/κ = 0.12: the printed
-    // (54) holds, the derived fails, and V̇1 > 0 at y = (0, s), W̃ = W/2.
+    let holds = |w2: f64, prefix: &str| {
+        let rows = evaluate(&Config { ideal_weight_norm: w2.sqrt(), ..Config::paper() });
+        rows.iter().find(|r| r.name.starts_with(prefix)).expect("a (54) row").holds
+    };
+    let (derived, printed) = ("(54) derived: λmin", "(54) as printed");
+    assert!(holds(0.10665, derived) && !holds(0.10668, derived), "derived (54) switches at 0.1067");
+    assert!(holds(0.11995, printed) && !holds(0.12005, printed), "printed (54) switches at 0.12");
     let sys = OutputLoop::example(0.113f64.sqrt());
     let rows = evaluate(&Config { ideal_weight_norm: sys.ideal.norm(), ..Config::paper() });
     assert!(rows.iter().find(|r| r.name.starts_with("(54) as printed")).is_some_and(|r| r.holds));
@@ -65,18 +74,25 @@ fn printed_condition_54_admits_increasing_v1() {
     assert!(rate > 0.0);
 }
 
+/// After (51): V̇1 along the loop (the closed form, equal to the numerical
+/// derivative) exceeds the printed bound −λmax{α}λmax{Kp0}‖y‖² − κ‖y‖(‖W̃‖ − ‖W‖)² −
+/// (λmax{α}λmax{Δ} − κ‖W‖²/4)‖y‖ at y = (0, 1e-3), W̃ = W/2, for ‖W‖_F = 0.1 and 0.3,
+/// while staying below the re-derived bound.
 #[test]
-fn output_gain_of_eq38_is_kp0() {
-    // (49) follows from (37)–(38) only with Kp0 on y in (38); the printed Kp does not.
-    let sys = OutputLoop::example(0.3);
-    let x = initial();
-    let read = sys.rate_with_gain(1.0, &x, &sys.gains.output.kp0).y;
-    let printed = sys.rate_with_gain(1.0, &x, &sys.gains.output.kp).y;
-    let eq49 = sys.rate_eq49(1.0, &x);
-    assert!((read - eq49).amax() < 1e-12);
-    assert!((printed - eq49).amax() > 0.1);
+fn printed_bound_after_51_is_not_an_upper_bound() {
+    for norm in [0.1, 0.3] {
+        let sys = OutputLoop::example(norm);
+        let x = OutputState { y: SVector::from([0.0, 1e-3]), w: sys.ideal * 0.5 };
+        let f = sys.rate(1.0, &x);
+        let h = 1e-7;
+        let at = |s: f64| OutputState { y: x.y + f.y * s, w: x.w + f.w * s };
+        let numeric = (sys.v1(&at(h)) - sys.v1(&at(-h))) / (2.0 * h);
+        let (rate, printed, derived) = (sys.v1_rate(&x), sys.v1_rate_bound_printed(&x), sys.v1_rate_bound(&x, 0.0));
+        println!("‖W‖_F = {norm}: V̇1 {rate:.4e} (numeric {numeric:.4e}), printed bound {printed:.4e}, derived bound {derived:.4e}");
+        assert!((rate - numeric).abs() < 1e-6 * rate.abs(), "{rate} vs {numeric}");
+        assert!(rate > printed && rate <= derived + 1e-12 * derived.abs(), "V̇1 {rate}, printed {printed}, derived {derived}");
+    }
 }
-
 
 /// Prints and checks V1 of (51) along the rig's NAC run of `seconds` from zero
 /// tracking errors (θ̂(0) = 0, Ŵ(0) = 0, Sec. 5.1).
@@ -118,6 +134,26 @@ fn v1_on_the_rig_closed_loop() {
     assert!(a.unattainable_54_margin > 0.0, "some W might satisfy (54): {}", a.unattainable_54_margin);
     assert!(a.worst_rate > 1.0 && a.decreasing_fraction < 0.9, "V1 non-increasing: {a:?}");
     assert!(a.y_rms_start_end.1 > 0.5 * a.y_rms_start_end.0, "y converges: {:?}", a.y_rms_start_end);
+    // The numbers of MISPRINTS.md, "Sec. 5.1: (54) \"satisfied\" on the rig", at their
+    // stated precision: ‖W‖_F < 0.3266 admitted, ε̄ ≤ 0.0089 at W = 0, missed by 2.97;
+    // ‖W*‖_F = 39, max ‖ε‖ = 1.06; V̇1 ≤ 0 at 60 %, V1 3459 → 3463; RMS ‖y‖ 0.85, 1.08.
+    let g = NacGains::paper_rig();
+    let epsilon_at_zero = g.alpha.diagonal().min() * g.delta.diagonal().min() / g.alpha.diagonal().max();
+    let stated = [
+        (a.admissible_norm, "0.3266"),
+        (epsilon_at_zero, "0.0089"),
+        (a.unattainable_54_margin, "2.97"),
+        (a.ideal_norm, "39"),
+        (a.max_epsilon, "1.06"),
+        (a.decreasing_fraction * 100.0, "60"),
+        (a.v1_first_last.0, "3459"),
+        (a.v1_first_last.1, "3463"),
+        (a.y_rms_start_end.0, "0.85"),
+        (a.y_rms_start_end.1, "1.08"),
+    ];
+    for (value, text) in stated {
+        assert!(rounds_to(value, text), "{value} is not {text}");
+    }
 }
 
 #[test]

@@ -12,6 +12,7 @@ use fjr_verification::constants::{
 };
 use fjr_verification::identities::{is_symmetric_positive_definite_dyn, worst_mass_definiteness};
 use fjr_verification::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, RUN_END};
+use fjr_verification::rounds_to;
 use nalgebra::{DMatrix, SVector};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -82,7 +83,10 @@ fn rig_kc1_tight_value_analytic_bound_and_the_papers() {
     assert!(frobenius.value <= paper_style.value, "Frobenius is the finer bound");
     // Finding: the printed 0.0703 is n²·max|c_ijk| = 4θ2, a valid but loose bound.
     assert!((paper_style.value - Constants::printed().kc1).abs() < 5e-5);
+    assert!((paper_style.value - 4.0 * b[1]).abs() < 1e-12, "n²·max|c_ijk| = 4θ2");
     assert!(tight.value < 0.5 * Constants::printed().kc1);
+    assert!(rounds_to(tight.value, "0.028910") && rounds_to(tight.at.abs(), "1.5708"), "tight {tight:?}");
+    assert!(rounds_to(frobenius.value, "0.035160") && rounds_to(paper_style.value, "0.070320"), "{frobenius:?} {paper_style:?}");
     // Eq (9) with the tight constant at random (q2, x, y); the bound is attained.
     let mut runner = TestRunner::new(Config { cases: 512, ..Config::default() });
     runner
@@ -104,6 +108,8 @@ fn rig_reference_speed_bound() {
     // bound it is exceeded by ~3e-5 near t = 0.697 s (harmless for (67)–(69)).
     assert!((speed.value - Constants::printed().speed).abs() < 5e-5, "tight to the printed digits");
     assert!(speed.value > Constants::printed().speed, "the printed value is rounded down");
+    assert!(rounds_to(speed.value, "2.125931") && rounds_to(speed.at, "0.697"), "{speed:?}");
+    assert!(rounds_to(speed.value - Constants::printed().speed, "3e-5"), "exceeded by {}", speed.value - Constants::printed().speed);
 }
 
 #[test]
@@ -128,6 +134,8 @@ fn rig_kc1_certified_bound() {
     println!("rig: certified sup_q ‖c(q)‖_F ≤ {:.6} (high-degree DFT residue {:.1e}); sampled on the workspace {sampled:.6}; paper kC1 {}", cert.bound, cert.high_degree, Constants::printed().kc1);
     assert!(cert.high_degree < 1e-12, "not a trigonometric polynomial of degree ≤ 4: {}", cert.high_degree);
     assert!(cert.bound >= sampled && cert.bound < sampled * (1.0 + 1e-3));
+    // MISPRINTS.md: "certified ≤ 0.035166" (the certificate is 0.0351653).
+    assert!(cert.bound <= 0.035166 && rounds_to(cert.bound, "0.0351653"), "certified bound {}", cert.bound);
     // Hence the printed kC1 = 0.0703 is a valid (rigorous) constant for (9).
     assert!(cert.bound < Constants::printed().kc1);
 }
