@@ -3,11 +3,11 @@
 //! bound (64) ≤ 0 inside B_r, and the initial parameter error of Sec. 5.1 is far
 //! outside the level set the proof needs.
 
-use fjr_controller::ReferenceTrajectory;
+use fjr_controller::{PaperTrajectory, ReferenceTrajectory};
 use fjr_verification::conditions::Config;
 use fjr_verification::constants::rig_constants;
 use fjr_verification::rig::trajectory;
-use fjr_verification::zero_dynamics::{join, ZeroDynamics};
+use fjr_verification::zero_dynamics::{join, State, ZeroDynamics};
 use fjr_verification::rounds_to;
 use nalgebra::{SMatrix, SVector};
 
@@ -124,4 +124,40 @@ fn initial_parameter_error_is_outside_the_guaranteed_level() {
         let stated_level = if label == "printed" { "5.7e-7" } else { "1.9e-2" };
         assert!(rounds_to(v0, "0.120") && rounds_to(level, stated_level), "{label}: V2(0) {v0}, level {level}");
     }
+}
+
+/// The part of Theorem 1 the proof covers: from inside the guaranteed level set —
+/// θ̂(0) = θ (θ̃(0) = 0) and η(0) with V2(0) = ½ · ½λmin{P}r² (printed constants) —
+/// along the zero dynamics (56)–(58) with the true model (RK4, 1 ms, 50 s from
+/// t = 0.5 s) V2 never increases (beyond rounding), η stays in B_r, and η → 0:
+/// ‖η‖ falls below 5 % of ‖η(0)‖ (4.2 %; the θ̃ the adaptation picks up slows the
+/// decay: 5.4 % at 25 s) and keeps falling.
+#[test]
+fn v2_decreases_and_eta_vanishes_from_inside_the_guaranteed_level() {
+    let z = system();
+    let direction = join(SVector::from([1.0, -0.5]), SVector::from([-0.3, 0.8]), SVector::from([0.6, 0.2]), SVector::zeros());
+    let t0 = 0.5;
+    let scale = (0.5 * z.guaranteed_level() / z.v2(t0, &direction)).sqrt();
+    let mut x = direction * scale;
+    let (v0, eta0) = (z.v2(t0, &x), ZeroDynamics::<PaperTrajectory<2>>::eta_norm(&x));
+    let (h, steps) = (1e-3, 50_000);
+    let (mut prev, mut worst_increase, mut largest_eta, mut eta_half) = (v0, f64::NEG_INFINITY, eta0, f64::NAN);
+    for k in 0..steps {
+        let t = t0 + k as f64 * h;
+        x = fjr_plant::rk4_step(&mut |t, x: &State| z.rate(t, x), t, &x, h);
+        let v = z.v2(t + h, &x);
+        worst_increase = worst_increase.max(v - prev);
+        prev = v;
+        let eta = ZeroDynamics::<PaperTrajectory<2>>::eta_norm(&x);
+        largest_eta = largest_eta.max(eta);
+        if k == steps / 2 {
+            eta_half = eta;
+        }
+    }
+    let eta_end = ZeroDynamics::<PaperTrajectory<2>>::eta_norm(&x);
+    println!("V2 {v0:.3e} → {prev:.3e} (level {:.3e}), largest step increase {worst_increase:.2e}; ‖η‖ {eta0:.3e} → {eta_half:.3e} (25 s) → {eta_end:.3e}, max {largest_eta:.3e}, r = {:.4}", z.guaranteed_level(), z.radius());
+    assert!(v0 < z.guaranteed_level() && eta0 < z.radius());
+    assert!(worst_increase <= 1e-12 * v0, "V2 increased by {worst_increase}");
+    assert!(largest_eta < z.radius(), "left B_r: {largest_eta}");
+    assert!(eta_end < 5e-2 * eta0 && eta_end < eta_half, "η does not vanish: {eta0} → {eta_half} → {eta_end}");
 }
