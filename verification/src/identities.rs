@@ -1,5 +1,5 @@
 //! Property 3 (eqs (10)–(11)) and Assumption 1 (eq (12), with Φθ = K⁻¹Yβ of
-//! SPEC §2) as relative residuals of the generated code of any robot, and the
+//! docs/equations.md §2) as relative residuals of the generated code of any robot, and the
 //! Christoffel structure of C (C(q, x)_ij = Σ_k c_ijk x_k with c from ∂M/∂q).
 
 use fjr_robots::{JointJet, RigidDynamics, ScaledRegressor};

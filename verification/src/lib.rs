@@ -1,4 +1,4 @@
-//! Checks of the claims of Montoya-Cháirez et al. (2021), SPEC §6.
+//! Checks of the claims of Montoya-Cháirez et al. (2021), docs/equations.md §6.
 //!
 //! * [`rig`]: the rig of Sec. 5.1 (Table 1), its workspace and the constants the
 //!   paper prints;

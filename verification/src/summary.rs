@@ -1,4 +1,4 @@
-//! One record per claim of SPEC §6 / Sec. 4.3 ([`Outcome`]): the claim, the robots
+//! One record per claim of docs/equations.md §6 / Sec. 4.3 ([`Outcome`]): the claim, the robots
 //! and cases tried, the worst margin found and whether it holds, beside whether the
 //! paper's claim is expected to hold (`MISPRINTS.md` documents the failures). Each
 //! claim is one function of a [`Budget`], built from the checks of the other modules;

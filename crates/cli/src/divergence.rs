@@ -1,5 +1,5 @@
 //! The anatomy of a diverged run: which logged signal grew first, on which joint, how
-//! fast and at what frequency (SPEC §3, "Gains": show "which loop, which signal grows
+//! fast and at what frequency (docs/equations.md §3, "Gains": show "which loop, which signal grows
 //! first").
 //!
 //! For each joint and each [`Signal`] the envelope at a sample is the half range

@@ -1,5 +1,5 @@
 //! One closed-loop run of any controller [`Kind`] on the simulated robot, and the
-//! bounded search for the nearest converging settings when it diverges (SPEC §3,
+//! bounded search for the nearest converging settings when it diverges (docs/equations.md §3,
 //! "Gains").
 //!
 //! The search, in this fixed order, stopping at the first run that does not diverge:
@@ -133,7 +133,7 @@ pub fn cause_text(cause: &DivergenceCause) -> String {
 /// Which effects the simulated plant has by default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SensingMode {
-    /// As on the rig (SPEC §4): encoder quantization (4096 × 4 counts/rev, links 6.4:1,
+    /// As on the rig (docs/equations.md §4): encoder quantization (4096 × 4 counts/rev, links 6.4:1,
     /// motors 100:1 and 50:1) and velocities by the average filter (71)–(73), p = 4.
     Rig,
     /// Exact positions and velocities.

@@ -53,7 +53,7 @@ use serde::Deserialize;
 pub struct Config {
     /// Seed of the NAC's input weights V; default 1.
     pub seed: Option<u64>,
-    /// Run length \[s\]; default 50 (SPEC §5).
+    /// Run length \[s\]; default 50 (docs/equations.md §5).
     pub duration: Option<f64>,
     /// The RMS window \[s\]; default [20, 50].
     pub rms_window: Option<[f64; 2]>,
@@ -99,7 +99,7 @@ pub fn parse(text: &str) -> Result<Config> {
     Ok(toml::from_str(text)?)
 }
 
-/// Where a controller takes its derivative signals from (SPEC §3).
+/// Where a controller takes its derivative signals from (docs/equations.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Derivatives {

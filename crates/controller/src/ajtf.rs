@@ -1,5 +1,5 @@
 //! **AJTF** — adaptive control with joint torque feedback, eqs (80)–(83) (Tian &
-//! Goldenberg 1995, ref. [72]), read as in SPEC §3 ("read in full"):
+//! Goldenberg 1995, ref. [72]), read as in docs/equations.md §3 ("read in full"):
 //!
 //! * τs = K(qm − ql), el = ql − qld, vl = q̇ld − Λ el, rl = q̇l − vl;
 //! * (80) τsd = Y(ql, q̇l, vl, v̇l) θ̂ − K_LD rl, Y the generated Slotine–Li regressor
@@ -8,7 +8,7 @@
 //! * eτ = τs − τsd, vτ = τ̇sd − Λτ eτ, rτ = τ̇s − vτ;
 //! * (83) τm = Φτ (θτ + Δμ) − KτD rτ, with θτ = [J, Fvm, 1, Fvm/K, J/K] from the
 //!   nominal J, Fvm, K, Φτ's row i = [q̈li, q̇li, τsi, vτi, v̇τi] in the matching
-//!   columns (SPEC: from J K⁻¹ τ̈s + Fvm K⁻¹ τ̇s + τs + J q̈l + Fvm q̇l = τm with τ̈s,
+//!   columns (docs/equations.md §3: from J K⁻¹ τ̈s + Fvm K⁻¹ τ̇s + τs + J q̈l + Fvm q̇l = τm with τ̈s,
 //!   τ̇s → v̇τ, vτ), and the robust term Δμ = −ρ Φτᵀrτ/‖Φτᵀrτ‖ if ‖Φτᵀrτ‖ > ε2,
 //!   −(ρ/ε2) Φτᵀrτ otherwise.
 //!

@@ -1,5 +1,5 @@
 //! **ANN** — adaptive neural-network feedback linearization, eqs (84)–(88) (Ge, Lee
-//! & Tan 1998, ref. [65]), read as in SPEC §3 ("read in full").
+//! & Tan 1998, ref. [65]), read as in docs/equations.md §3 ("read in full").
 //!
 //! Outputs y = (ql, q̇l, q̈l, q⃛l), y⁽⁴⁾ = f_y + M_y τm with M_y = M⁻¹KJ⁻¹ and f_y
 //! re-derived ([`RobotModel::fourth_order`]; the printed (86) is garbled). With
@@ -16,8 +16,8 @@
 //! * s = B_Tᵀ P x̃ with A_Tᵀ P + P A_T = −Q ([`lyapunov_companion`]);
 //! * (87) φ̂̇_i = −γ_i0 η s_i, (88) ψ̂̇_ik = −γ_ik ξ u_nn,k s_i, u_rb = +δ s/‖s‖
 //!   (0 where s = 0), τm = u_nn + u_rb. Reading: the printed signs (+ in (87)–(88),
-//!   − in u_rb) are those of Ge et al.'s error x̃ = y − y_d; with SPEC's
-//!   x̃ = y_d − y (the sign u_nn's K-terms use) they flip, else V = x̃ᵀPx̃ + Σ‖φ̃‖²/γ
+//!   − in u_rb) are those of Ge et al.'s error x̃ = y − y_d; with x̃ = y_d − y
+//!   (docs/equations.md §3; the sign u_nn's K-terms use) they flip, else V = x̃ᵀPx̃ + Σ‖φ̃‖²/γ
 //!   gains +2sᵀ(…) terms (tested).
 //!
 //! Derivative signals: q̈l, q⃛l from the model ([`DerivativeSource::Analytic`],

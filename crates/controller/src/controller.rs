@@ -1,5 +1,5 @@
 //! The controller seam: one `step` per sample, fixed-size state, no allocation, and a
-//! defined, latched fault state on non-finite input (SPEC §3; ARCHITECTURE "Seams").
+//! defined, latched fault state on non-finite input (docs/equations.md §3, "Fault behaviour"; docs/architecture.md, "Code map").
 
 use nalgebra::SVector;
 
@@ -62,7 +62,7 @@ pub(crate) fn jet_is_finite<const N: usize>(r: &Jet<N>) -> bool {
         .all(|v| v.iter().all(|x| x.is_finite()))
 }
 
-/// The fault discipline every controller shares (SPEC §3, "Fault behaviour").
+/// The fault discipline every controller shares (docs/equations.md §3, "Fault behaviour").
 ///
 /// Checks the inputs, runs `compute` on the current state, and commits the new
 /// state only if it and the torque are finite (and `compute` succeeded, i.e. no

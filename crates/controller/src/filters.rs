@@ -8,7 +8,7 @@
 //!   [`Discretization::Tustin`].
 //!
 //! The paper prints "T = 0.001 \[ms\]" for the sample period; that is a misprint for
-//! T = 0.001 s = 1 ms (SPEC §3 and §4: the controllers run at 1 kHz).
+//! T = 0.001 s = 1 ms (docs/equations.md §3 and §4: the controllers run at 1 kHz).
 //!
 //! Everything is `Copy` and fixed-size: no allocation, no panics on finite input.
 //! A non-finite input propagates into the state; [`AverageVelocityFilter::reset`]

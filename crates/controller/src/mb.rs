@@ -1,5 +1,5 @@
 //! **MB** — the model-based input–output feedback-linearizing controller,
-//! eqs (20), (31), (35), (36), read as in SPEC §3.
+//! eqs (20), (31), (35), (36), read as in docs/equations.md §3.
 //!
 //! With the errors q̃l = qld − ql, q̃m = qmd − qm (14):
 //!
@@ -12,7 +12,7 @@
 //!   + Kp q̃l + Kd q̃̇l.
 //!
 //! Analytic q̇md, q̈md (the remark after (36)). Write w := M q̈ld + C q̇l + Fvl q̇l + g
-//! = Y(ql, q̇l, q̇l, q̈ld) β (Slotine–Li regressor, SPEC §2). Then
+//! = Y(ql, q̇l, q̇l, q̈ld) β (Slotine–Li regressor, docs/equations.md §2). Then
 //!
 //! * q̇md = K⁻¹ ẇ + q̇l + Kp q̃̇l + Kd q̃̈l,
 //! * q̈md = K⁻¹ ẅ + q̈l + Kp q̃̈l + Kd q̃⃛l,

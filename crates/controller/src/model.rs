@@ -2,7 +2,7 @@
 //! parameters β, plus the flexible-joint parameters K, J, Fvm (eqs (1)–(2)), and the
 //! model-based derivative signals several controllers need.
 //!
-//! Everything link-side goes through the Slotine–Li regressor (SPEC §2):
+//! Everything link-side goes through the Slotine–Li regressor (docs/equations.md §2):
 //! `h(q, q̇) := C(q, q̇) q̇ + Fvl q̇ + g(q) = Y(q, q̇, q̇, 0) β`, whose total time
 //! derivatives ḣ, ḧ are `Ẏβ`, `Ÿβ` from the generated jet with v = q̇ (v̇ = q̈,
 //! v̈ = q⃛) and a ≡ 0 — so gravity needs no jet of its own. Where ḣ or ḧ is needed
@@ -28,7 +28,7 @@ pub enum DerivativeSource {
     /// From the generated jets (Ṁ, M̈, Ċ, C̈, Ẏ, Ÿ, Φ̇, Φ̈) and the model: q̈l and q⃛l
     /// are the model's forward dynamics evaluated at the measurement
     /// ([`RobotModel::link_jet`]); everything else follows by the chain rule
-    /// (SPEC §2 "Analytic time derivatives", the expressions after (36) and (44)).
+    /// (docs/equations.md §2 "Analytic time derivatives", the expressions after (36) and (44)).
     #[default]
     Analytic,
     /// As on the rig: the low-pass derivative filters (74)–(75), λ = 10 rad/s,

@@ -1,5 +1,5 @@
 //! **NAC** — the paper's combined adaptive controller, eqs (38), (39), (43), (44),
-//! read as in SPEC §3.
+//! read as in docs/equations.md §3.
 //!
 //! * (38) τm = Ŵᵀ tanh(Vᵀ x̄f) + Kp0 y + Δ sign(y), x̄f = [q̃l, q̃m, q̃̇l, q̃̇m, q̈ld,
 //!   q̈md, 1] ∈ R^{6n+1}, V ∈ R^{(6n+1)×L} constant and random (from a seed);
@@ -9,7 +9,7 @@
 //!
 //! **No model parameter at run time.** The K of (44) is a *gain* here, Kθ, taken
 //! from configuration ([`NacGains::k_theta`]; Sec. 5.1 uses Table 1's K). Φ is the
-//! generated K⁻¹-scaled regressor (SPEC §2), a function of the measured and desired
+//! generated K⁻¹-scaled regressor (docs/equations.md §2), a function of the measured and desired
 //! signals only. The one exception is [`DerivativeSource::Analytic`]: the analytic
 //! q̇md, q̈md below need q̈l and q⃛l, which are taken from the *model's* forward
 //! dynamics at the measurement ([`RobotModel::link_jet`], β and K of the

@@ -7,7 +7,7 @@ use nalgebra::{SMatrix, SVector};
 /// joint stiffness K, the rotor inertia J and the rotor viscous friction Fvm.
 ///
 /// The link side (M, C, g, Fvl) comes from the generated robot and its base
-/// parameters β (SPEC §1–§2).
+/// parameters β (docs/equations.md §1–§2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FlexibleParameters<const N: usize> {

@@ -234,7 +234,7 @@ fn ajtf_gains(lower: SVector<f64, 5>, upper: SVector<f64, 5>, rho: f64, eps2: f6
     }
 }
 
-/// vl, v̇l, rl of SPEC §3 (AJTF), from el = ql − qld.
+/// vl, v̇l, rl of docs/equations.md §3 (AJTF), from el = ql − qld.
 struct LinkErrors {
     vl: V2,
     vld: V2,
@@ -265,7 +265,7 @@ fn ajtf_rate(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> SVector<f64
     -SMatrix::<f64, 5, 5>::from_diagonal(&g.gamma2) * phi_tau_s(m, &le).transpose() * le.rl
 }
 
-/// The rig AJTF's derivative filters, rebuilt here from SPEC §3–§5: λ = 10 rad/s,
+/// The rig AJTF's derivative filters, rebuilt here from docs/equations.md §3–§5: λ = 10 rad/s,
 /// zero-order hold at T; q̈l = G1²(ql) (75), τ̇sd = G1(τsd), v̇τ = G1(vτ) (74).
 struct RigFilters {
     qdd: DerivativeFilter<2, 2>,
@@ -302,7 +302,7 @@ struct TorqueTerms {
 /// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`,
 /// written out in the paper's 10-column layout: θτ = [θ4 θ5 θ8 θ9 1 1 θ8/θ10 θ9/θ11
 /// θ4/θ10 θ5/θ11] and Φτ's rows [q̈l1 0 q̇l1 0 τs1 0 vτ1 0 v̇τ1 0],
-/// [0 q̈l2 0 q̇l2 0 τs2 0 vτ2 0 v̇τ2] (SPEC: q̈l in the first columns).
+/// [0 q̈l2 0 q̇l2 0 τs2 0 vτ2 0 v̇τ2] (docs/equations.md §3: q̈l in the first columns).
 fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>, f: &mut RigFilters) -> TorqueTerms {
     let k = diag(TH[9], TH[10]);
     let le = link_errors(g, m, r);

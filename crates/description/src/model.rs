@@ -45,7 +45,7 @@ pub struct JointLimits {
     pub effort: Option<f64>,
 }
 
-/// Flexible-joint data of SPEC §1 (eqs (1)–(2)) and the rig's sensing of SPEC §4.
+/// Flexible-joint data of docs/equations.md §1 (eqs (1)–(2)) and the rig's sensing of docs/equations.md §4.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlexibleJoint {
     /// Joint stiffness k (diagonal entry of K), N·m/rad; > 0.

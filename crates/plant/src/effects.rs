@@ -7,7 +7,7 @@
 //! [coulomb]                       # Coulomb friction Fc·sgn(q̇)
 //! link = 0.01
 //! rotor = [0.02, 0.03]
-//! [quantization]                  # the rig's encoders (SPEC §4) unless overridden
+//! [quantization]                  # the rig's encoders (docs/equations.md §4) unless overridden
 //! [noise]
 //! seed = 7
 //! position = 1e-5                 # σ on q_l, q_m [rad]
@@ -87,7 +87,7 @@ impl CoulombConfig {
     }
 }
 
-/// Encoder quantization of the measured positions (SPEC §4, [`crate::Encoder`]).
+/// Encoder quantization of the measured positions (docs/equations.md §4, [`crate::Encoder`]).
 /// The defaults are the rig's: 4096 counts/rev ×4, links geared 6.4:1, motors
 /// 100:1 (shoulder) and 50:1 (elbow) — the motor default fits 2-joint plants only.
 #[derive(Clone, Debug, PartialEq, Deserialize)]

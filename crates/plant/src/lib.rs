@@ -1,10 +1,10 @@
-//! The simulated flexible-joint robot (SPEC §1, §4, §5), its integrators, sensor model
+//! The simulated flexible-joint robot (docs/equations.md §1, §4, §5), its integrators, sensor model
 //! and the closed-loop runner of the experiment.
 //!
 //! * [`model`]: the reduced (Spong) model, eqs (1)–(2), for any generated robot, with
 //!   its true parameters and parameter error;
 //! * [`integrate`]: fixed-step RK4 and adaptive Dormand–Prince 5(4);
-//! * [`sensing`]: the rig's encoder quantization and seeded measurement noise (SPEC §4);
+//! * [`sensing`]: the rig's encoder quantization and seeded measurement noise (docs/equations.md §4);
 //! * [`stops`]: ±90° joint limits as stiff damped stops with limit switches;
 //! * [`effects`]: the optional effects (Coulomb friction, saturation, quantization,
 //!   noise, joint limits, rig velocity sensing), all off by default;

@@ -1,4 +1,4 @@
-//! The reduced (Spong) flexible-joint model, eqs (1)–(2) of the paper (SPEC §1):
+//! The reduced (Spong) flexible-joint model, eqs (1)–(2) of the paper (docs/equations.md §1):
 //!
 //! ```text
 //! M(ql) q̈l + C(ql, q̇l) q̇l + g(ql) + Fvl q̇l + Fcl·sgn(q̇l) + K (ql − qm) = τext   (1)

@@ -24,7 +24,7 @@ use crate::simulator::Simulator;
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RunConfig {
-    /// The RMS window [t0, t1] \[s\], both ends included; default [20, 50] (SPEC §5).
+    /// The RMS window [t0, t1] \[s\], both ends included; default [20, 50] (docs/equations.md §5).
     pub rms_window: [f64; 2],
     /// Divergence when any |q_l,i| or |q_m,i| exceeds this \[rad or m\]; default 100.
     pub position_bound: f64,

@@ -1,4 +1,4 @@
-//! The rig's sensors (SPEC §4, paper Sec. 5.1): quadrature encoders and noise.
+//! The rig's sensors (docs/equations.md §4, paper Sec. 5.1): quadrature encoders and noise.
 //!
 //! The rig has four optical encoders of 4096 counts/rev read in quadrature (×4).
 //! Each sits on a shaft geared to the quantity it measures: the link encoders turn

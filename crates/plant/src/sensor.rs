@@ -1,5 +1,5 @@
 //! The sensor model: from the plant state to the controller's [`Measurement`] and
-//! the limit switches, once per control period (SPEC §4, paper Sec. 5.1).
+//! the limit switches, once per control period (docs/equations.md §4, paper Sec. 5.1).
 //!
 //! Positions: the true q_l, q_m, plus Gaussian noise when enabled, then quantized by
 //! the encoders when enabled. Velocities: exact ([`Sensing::Ideal`]) or the average

@@ -47,7 +47,7 @@ impl Default for Integrator {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimulatorConfig {
-    /// Control (sample) period T \[s\]; default 1 ms (SPEC §3).
+    /// Control (sample) period T \[s\]; default 1 ms (docs/equations.md §3).
     pub period: f64,
     /// Integrator; default RK4 × 10.
     pub integrator: Integrator,

@@ -1,5 +1,5 @@
 //! Analytic configuration derivatives of the mass matrix and the Christoffel-symbol
-//! Coriolis matrix built from them (SPEC §1, Property 3: `Ṁ − 2C` skew-symmetric).
+//! Coriolis matrix built from them (docs/equations.md §1, Property 3: `Ṁ − 2C` skew-symmetric).
 //!
 //! Everything here is in base (world) coordinates, where the derivatives take a simple
 //! form. With `S_i` the world motion subspace of joint `i` and `Iᶜ_i` the world

@@ -2,7 +2,7 @@
 //! readability with spatial vectors (Featherstone, *Rigid Body Dynamics Algorithms*).
 //!
 //! The rigid link dynamics are `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)`, with `C` the
-//! Christoffel-symbol matrix (SPEC §1) and link-side friction `Fvl q̇` kept separate:
+//! Christoffel-symbol matrix (docs/equations.md §1) and link-side friction `Fvl q̇` kept separate:
 //!
 //! * [`inverse_dynamics`], [`gravity_torque`] — recursive Newton–Euler ([`rnea`]);
 //! * [`mass_matrix`] — composite-rigid-body algorithm ([`crba`]);
@@ -37,7 +37,7 @@ pub use regressor::standard_regressor;
 pub use rnea::{gravity_torque, inverse_dynamics};
 
 /// Link-side viscous friction `Fvl q̇` (`Fvl = diag(viscous_friction)`), the term of
-/// SPEC eq. (1) that [`inverse_dynamics`] leaves out.
+/// eq. (1) (docs/equations.md §1) that [`inverse_dynamics`] leaves out.
 ///
 /// Panics if `qd` does not have one entry per joint.
 pub fn friction_torque(model: &RobotModel, qd: &[f64]) -> DVector<f64> {

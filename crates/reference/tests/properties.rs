@@ -1,6 +1,6 @@
 //! Property tests on random trees (`fjr_reference::testing`): the algorithms agree with
 //! each other, with finite differences, and with the structural properties of the
-//! Euler–Lagrange equations (SPEC §1, Property 3).
+//! Euler–Lagrange equations (docs/equations.md §1, Property 3).
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! The latched fault every controller shares (SPEC §3, "Fault behaviour").
+//! The latched fault every controller shares (docs/equations.md §3, "Fault behaviour").
 
 use fjr_controller::{Controller, Fault, Jet, Measurement};
 use nalgebra::SVector;

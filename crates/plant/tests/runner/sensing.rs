@@ -1,4 +1,4 @@
-//! Tests of the encoder model and the seeded noise (SPEC §4).
+//! Tests of the encoder model and the seeded noise (docs/equations.md §4).
 
 use fjr_plant::sensing::{Encoder, GaussianNoise, SensorError, RIG_LINK_RATIO, RIG_MOTOR_RATIOS};
 use std::f64::consts::TAU;
