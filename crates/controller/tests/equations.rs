@@ -1,15 +1,16 @@
-//! DC-BD (78)–(79), AJTF (80)–(83) and ANN (84)–(88) sample by sample against
-//! recomputations written out here from the readings of `docs/equations.md` and the
-//! paper's Sec. 5.1 (the rig's M, C, Fvl, J, Fvm, K in closed form from Table 1, their
-//! time derivatives by hand for the ANN's q⃛l and f_y, the printed regressors Φτs and
-//! Φτ in the paper's column layout) — not through the controllers' own helpers or the
-//! generated model (only the SCARA gravity check takes g from the generated model, the
+//! DC-BD (78)–(79), AJTF (80)–(83), ANN (84)–(88) and the NAC's analytic q̇md, q̈md
+//! (after (44)) sample by sample against recomputations written out here from the
+//! readings of `docs/equations.md` and the paper's Sec. 5.1 (the rig's M, C, Fvl, J,
+//! Fvm, K in closed form from Table 1, their time derivatives by hand for q⃛l and the
+//! ANN's f_y, the printed regressors Φτs and Φτ in the paper's column layout, the
+//! analytic derivative signals by forward-mode time jets) — not through the
+//! controllers' own helpers or the generated model (only the SCARA gravity check takes g from the generated model, the
 //! filtered AJTF's and ANN's replica filters are the crate's tested `DerivativeFilter`,
 //! and the ANN's P is the controller's, its Lyapunov residual checked here).
 
 use fjr_controller::{
     Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
-    Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Setup,
+    Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Nac, NacGains, Setup,
 };
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_robots::RigidDynamics;
@@ -248,15 +249,95 @@ fn link_errors(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> LinkError
     LinkErrors { vl, vld, rl: m.qld - vl }
 }
 
+/// A scalar signal with its first two time derivatives: evaluating an expression on
+/// these applies the product and chain rules (forward-mode differentiation), an
+/// independent recomputation of the analytic derivative signals (the controllers use
+/// the generator's symbolic jets and hand-written chain rules).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TimeJet {
+    v: f64,
+    d: f64,
+    dd: f64,
+}
+
+impl core::ops::Add for TimeJet {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self { v: self.v + o.v, d: self.d + o.d, dd: self.dd + o.dd }
+    }
+}
+
+impl core::ops::Sub for TimeJet {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self { v: self.v - o.v, d: self.d - o.d, dd: self.dd - o.dd }
+    }
+}
+
+impl core::ops::Mul for TimeJet {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self { v: self.v * o.v, d: self.d * o.v + self.v * o.d, dd: self.dd * o.v + 2.0 * self.d * o.d + self.v * o.dd }
+    }
+}
+
+impl core::ops::Mul<f64> for TimeJet {
+    type Output = Self;
+    fn mul(self, c: f64) -> Self {
+        Self { v: self.v * c, d: self.d * c, dd: self.dd * c }
+    }
+}
+
+/// What the rig's regressor is evaluated on: numbers, or [`TimeJet`]s.
+trait Signal: Copy + core::ops::Add<Output = Self> + core::ops::Sub<Output = Self> + core::ops::Mul<Output = Self> + core::ops::Mul<f64, Output = Self> {
+    fn constant(x: f64) -> Self;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+}
+
+impl Signal for f64 {
+    fn constant(x: f64) -> Self {
+        x
+    }
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+}
+
+impl Signal for TimeJet {
+    fn constant(x: f64) -> Self {
+        Self { v: x, d: 0.0, dd: 0.0 }
+    }
+    fn sin(self) -> Self {
+        let (s, c) = (self.v.sin(), self.v.cos());
+        Self { v: s, d: c * self.d, dd: -s * self.d * self.d + c * self.dd }
+    }
+    fn cos(self) -> Self {
+        let (s, c) = (self.v.sin(), self.v.cos());
+        Self { v: c, d: -s * self.d, dd: -c * self.d * self.d - s * self.dd }
+    }
+}
+
+/// The jets (x, ẋ, ẍ) of the two components of a vector signal.
+fn jets(x: V2, xd: V2, xdd: V2) -> [TimeJet; 2] {
+    [0, 1].map(|i| TimeJet { v: x[i], d: xd[i], dd: xdd[i] })
+}
+
+/// The rig's Slotine–Li regressor Y(q, q̇, v, v̇) as printed in Sec. 5.1 (Φτs of
+/// (80); columns θ1, θ2, θ3, θ6, θ7), by rows.
+fn slotine_li<T: Signal>(q2: T, qd: [T; 2], v: [T; 2], vd: [T; 2]) -> [[T; 5]; 2] {
+    let (s2, c2, z) = (q2.sin(), q2.cos(), T::constant(0.0));
+    let y12 = c2 * vd[0] * 2.0 + c2 * vd[1] - s2 * v[1] * (qd[0] + qd[1]) - s2 * v[0] * qd[1];
+    [[vd[0], y12, vd[1], v[0], z], [z, s2 * qd[0] * v[0] + c2 * vd[0], vd[0] + vd[1], z, v[1]]]
+}
+
 /// Φτs(ql, q̇l, vl, v̇l) as printed in Sec. 5.1 (columns θ1, θ2, θ3, θ6, θ7).
 fn phi_tau_s(m: &Measurement<2>, le: &LinkErrors) -> SMatrix<f64, 2, 5> {
-    let (q, qd, v, vd) = (m.ql, m.qld, le.vl, le.vld);
-    let (s2, c2) = (q[1].sin(), q[1].cos());
-    let phi12 = 2.0 * c2 * vd[0] + c2 * vd[1] - s2 * v[1] * (qd[0] + qd[1]) - s2 * v[0] * qd[1];
-    SMatrix::from_row_slice(&[
-        vd[0], phi12, vd[1], v[0], 0.0, //
-        0.0, s2 * qd[0] * v[0] + c2 * vd[0], vd[0] + vd[1], 0.0, v[1],
-    ])
+    let y = slotine_li(m.ql[1], [m.qld[0], m.qld[1]], [le.vl[0], le.vl[1]], [le.vld[0], le.vld[1]]);
+    SMatrix::from_fn(|i, j| y[i][j])
 }
 
 /// The unprojected rate of (81): −Γ2 Φτsᵀ rl.
@@ -293,26 +374,20 @@ struct TorqueTerms {
     s_norm: f64,
     /// rτ = τ̇s − vτ.
     r_tau: V2,
-    /// The filtered q̈l (Φτ's first columns).
+    /// The q̈l of Φτ's first columns.
     qdd: V2,
-    /// The filtered v̇τ (Φτ's last columns).
+    /// The v̇τ of Φτ's last columns.
     v_tau_d: V2,
 }
 
-/// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`,
-/// written out in the paper's 10-column layout: θτ = [θ4 θ5 θ8 θ9 1 1 θ8/θ10 θ9/θ11
-/// θ4/θ10 θ5/θ11] and Φτ's rows [q̈l1 0 q̇l1 0 τs1 0 vτ1 0 v̇τ1 0],
-/// [0 q̈l2 0 q̇l2 0 τs2 0 vτ2 0 v̇τ2] (docs/equations.md §3: q̈l in the first columns).
-fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>, f: &mut RigFilters) -> TorqueTerms {
+/// τm of (83) at a sample with Φτ's signals q̈l, vτ, v̇τ given, written out in the
+/// paper's 10-column layout: θτ = [θ4 θ5 θ8 θ9 1 1 θ8/θ10 θ9/θ11 θ4/θ10 θ5/θ11] and
+/// Φτ's rows [q̈l1 0 q̇l1 0 τs1 0 vτ1 0 v̇τ1 0], [0 q̈l2 0 q̇l2 0 τs2 0 vτ2 0 v̇τ2]
+/// (docs/equations.md §3: q̈l in the first columns).
+fn ajtf_torque(g: &AjtfGains<2, 5>, m: &Measurement<2>, (qdd, v_tau, v_tau_d): (V2, V2, V2)) -> TorqueTerms {
     let k = diag(TH[9], TH[10]);
-    let le = link_errors(g, m, r);
     let tau_s = k * (m.qm - m.ql);
-    let tau_s_d = k * (m.qmd - m.qld);
-    let tau_sd = phi_tau_s(m, &le) * theta - g.k_ld * le.rl;
-    let qdd = f.qdd.update(m.ql);
-    let v_tau = f.tau_sd.update(tau_sd) - g.lambda_tau * (tau_s - tau_sd);
-    let v_tau_d = f.v_tau.update(v_tau);
-    let r_tau = tau_s_d - v_tau;
+    let r_tau = k * (m.qmd - m.qld) - v_tau;
     let theta_tau = SVector::<f64, 10>::from([
         TH[3], TH[4], TH[7], TH[8], 1.0, 1.0, TH[7] / TH[9], TH[8] / TH[10], TH[3] / TH[9], TH[4] / TH[10],
     ]);
@@ -326,6 +401,45 @@ fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measur
     let delta_mu = if s.norm() > g.eps2 { -s * (g.rho / s.norm()) } else { -s * (g.rho / g.eps2) };
     let robust = phi * delta_mu;
     TorqueTerms { tau: phi * theta_tau + robust - g.k_tau_d * r_tau, robust, s_norm: s.norm(), r_tau, qdd, v_tau_d }
+}
+
+/// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`.
+fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>, f: &mut RigFilters) -> TorqueTerms {
+    let le = link_errors(g, m, r);
+    let tau_s = diag(TH[9], TH[10]) * (m.qm - m.ql);
+    let tau_sd = phi_tau_s(m, &le) * theta - g.k_ld * le.rl;
+    let qdd = f.qdd.update(m.ql);
+    let v_tau = f.tau_sd.update(tau_sd) - g.lambda_tau * (tau_s - tau_sd);
+    let v_tau_d = f.v_tau.update(v_tau);
+    ajtf_torque(g, m, (qdd, v_tau, v_tau_d))
+}
+
+/// τm of (80), (83) for the analytic AJTF with estimate θ̂ (no component held by
+/// (82)), by [`TimeJet`]s: q̈l, q⃛l of the rig by hand ([`rig_link_jet`]), the jets of
+/// el = ql − qld, vl = q̇ld − Λel, v̇l, rl = q̇l − vl, Y = Φτs on them, θ̂̇ = −Γ2 Yᵀ rl
+/// (whose derivative is θ̂̈), τsd = Y θ̂ − K_LD rl; then vτ = τ̇sd − Λτ(τs − τsd),
+/// v̇τ = τ̈sd − Λτ(τ̇s − τ̇sd).
+fn ajtf_analytic_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>) -> TorqueTerms {
+    let k = diag(TH[9], TH[10]);
+    let (qdd, qddd) = rig_link_jet(m);
+    let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
+    let qd = jets(m.qld, qdd, qddd);
+    let el = jets(m.ql - r.q, m.qld - r.qd, qdd - r.qdd);
+    let eld = jets(m.qld - r.qd, qdd - r.qdd, qddd - r.qddd);
+    let (ref_v, ref_vd) = (jets(r.qd, r.qdd, r.qddd), jets(r.qdd, r.qddd, r.qdddd));
+    let vl = [0, 1].map(|i| ref_v[i] - el[i] * g.lambda[(i, i)]);
+    let vld = [0, 1].map(|i| ref_vd[i] - eld[i] * g.lambda[(i, i)]);
+    let rl = [0, 1].map(|i| qd[i] - vl[i]);
+    let y = slotine_li(q2, qd, vl, vld);
+    let theta_jet: [TimeJet; 5] = core::array::from_fn(|c| {
+        let rate = (y[0][c] * rl[0] + y[1][c] * rl[1]) * -g.gamma2[c];
+        TimeJet { v: theta[c], d: rate.v, dd: rate.d }
+    });
+    let tau_sd = [0, 1].map(|i| (0..5).fold(rl[i] * -g.k_ld[(i, i)], |acc, c| acc + y[i][c] * theta_jet[c]));
+    let (tau_s, tau_s_d) = (k * (m.qm - m.ql), k * (m.qmd - m.qld));
+    let v_tau = V2::from_fn(|i, _| tau_sd[i].d - g.lambda_tau[(i, i)] * (tau_s[i] - tau_sd[i].v));
+    let v_tau_d = V2::from_fn(|i, _| tau_sd[i].dd - g.lambda_tau[(i, i)] * (tau_s_d[i] - tau_sd[i].d));
+    ajtf_torque(g, m, (qdd, v_tau, v_tau_d))
 }
 
 /// A hand-picked sample off the reference (every error and rate non-zero).
@@ -410,6 +524,70 @@ fn ajtf_robust_term_removes_power_from_the_torque_error() {
         assert!(want.s_norm > g.eps2, "unit-vector branch at sample {k}");
         let power = want.r_tau.dot(&robust);
         assert!((power + rho * want.s_norm).abs() < 1e-9 * rho * want.s_norm, "sample {k}: rτᵀΦτΔμ = {power} vs −ρ‖s‖ = {}", -rho * want.s_norm);
+    }
+}
+
+/// The analytic AJTF (model-based q̈l, q⃛l; τ̇sd, τ̈sd, v̇τ by the chain rule) sample
+/// by sample over 200 samples, bounds wide enough that no component is held, both
+/// branches of Δμ: τm against [`ajtf_analytic_torque`] (time jets, not the generated
+/// regressor jet) to 1e-10, θ̂ against the Euler step of (81).
+#[test]
+fn ajtf_analytic_torque_is_eq_83_with_chain_rule_derivatives() {
+    let period = 1e-3;
+    let setup = rig_setup(period, DerivativeSource::Analytic);
+    let (lower, upper) = (setup.beta * -100.0, setup.beta * 100.0);
+    for (rho, eps2) in [(0.4, 1e-3), (4e4, 1e6)] {
+        let g = ajtf_gains(lower, upper, rho, eps2);
+        let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
+        let mut theta = setup.beta;
+        let mut max_v_tau_d = 0.0f64;
+        for k in 0..200 {
+            let (m, r) = ajtf_path(k, period);
+            let tau = c.step(&m, &r);
+            let want = ajtf_analytic_torque(&g, &theta, &m, &r);
+            assert!(rel_err(&tau, &want.tau) < 1e-10, "ρ = {rho}, sample {k}: {tau} vs {}", want.tau);
+            theta += ajtf_rate(&g, &m, &r) * period;
+            assert!((c.theta() - theta).amax() < 1e-13, "θ̂ at sample {k}: {} vs {theta}, bounds {lower} {upper}", c.theta());
+            max_v_tau_d = max_v_tau_d.max(want.v_tau_d.amax());
+        }
+        assert!(max_v_tau_d > 1e-2, "v̇τ is exercised: {max_v_tau_d}");
+    }
+}
+
+/// The NAC's analytic q̇md, q̈md (after (44)) sample by sample over 200 samples
+/// against (43) differentiated by [`TimeJet`]s — qmd = Φ(ql, q̇l, q̈ld) θ̂ + ql +
+/// Kp q̃l + Kd q̃̇l with the printed Φ (from Φτs), θ̂'s jet from θ̂̇ = ΓΦᵀ(γKq̃l +
+/// Kq̃̇l), and the rig's q̈l, q⃛l by hand — to 1e-10 relative (the finite-difference
+/// check in `runner/nac.rs` reaches 1e-2 for q̈md).
+#[test]
+fn nac_analytic_qmd_derivatives_are_the_chain_rule_of_eq_43() {
+    let period = 1e-3;
+    let g = NacGains::paper_rig();
+    let mut c = Nac::<Quanser2dof, 2, 5, 7, 10, 13>::new(g, rig_setup(period, DerivativeSource::Analytic)).unwrap();
+    let o = g.output;
+    for k in 0..200 {
+        let (m, r) = ajtf_path(k, period);
+        let theta = c.theta();
+        c.step(&m, &r);
+        let sig = c.signals();
+        let (qdd, qddd) = rig_link_jet(&m);
+        let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
+        let (ql, qd) = (jets(m.ql, m.qld, qdd), jets(m.qld, qdd, qddd));
+        let e = jets(r.q - m.ql, r.qd - m.qld, r.qdd - qdd);
+        let ed = jets(r.qd - m.qld, r.qdd - qdd, r.qddd - qddd);
+        let y = slotine_li(q2, qd, qd, jets(r.qdd, r.qddd, r.qdddd));
+        let z = TimeJet::constant(0.0);
+        let phi = [[y[0][0], y[0][1], y[0][2], y[0][3], z, z, z], [z, z, z, z, y[1][2], y[1][1], y[1][4]]];
+        let drive = [0, 1].map(|i| (e[i] * g.gamma + ed[i]) * g.k_theta[(i, i)]);
+        let theta_jet: [TimeJet; 7] = core::array::from_fn(|j| {
+            let rate = (phi[0][j] * drive[0] + phi[1][j] * drive[1]) * g.gamma_theta[j];
+            TimeJet { v: theta[j], d: rate.v, dd: rate.d }
+        });
+        let qmd = [0, 1].map(|i| (0..7).fold(ql[i] + e[i] * o.kp[(i, i)] + ed[i] * o.kd[(i, i)], |acc, j| acc + phi[i][j] * theta_jet[j]));
+        for (got, want, what) in [(sig.qmd, qmd.map(|x| x.v), "qmd"), (sig.qmd_d, qmd.map(|x| x.d), "q̇md"), (sig.qmd_dd, qmd.map(|x| x.dd), "q̈md")] {
+            let want = V2::from(want);
+            assert!(rel_err(&got, &want) < 1e-10, "sample {k}: {what} {got} vs {want}");
+        }
     }
 }
 
