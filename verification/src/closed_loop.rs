@@ -83,12 +83,14 @@ pub(crate) fn plant() -> FlexibleJointModel<Rig, 2, P> {
     FlexibleJointModel::new(PlantParameters::new(beta(), flexible()).expect("Table 1 is valid"))
 }
 
-/// Runs the NAC with `gains` from the initial tracking errors `x0` = (q̃l, q̃̇l, q̃m,
-/// q̃̇m)(0) (θ̂(0) = 0, Ŵ(0) = 0) for `t_end` seconds, 1 ms samples, `substeps` RK4
-/// steps per sample, calling `observe` at every finite sample; returns the time the
-/// loop stopped being finite (state, torque or controller fault) or ‖x‖ exceeded 10.
+/// Runs the NAC with `gains` from the parameter estimate θ̂(0) = `theta0` and the
+/// initial tracking errors `x0` = (q̃l, q̃̇l, q̃m, q̃̇m)(0) (Ŵ(0) = 0) for `t_end`
+/// seconds, 1 ms samples, `substeps` RK4 steps per sample, calling `observe` at every
+/// finite sample; returns the time the loop stopped being finite (state, torque or
+/// controller fault) or ‖x‖ exceeded 10.
 pub(crate) fn nac_simulate(
     gains: NacGains<2, 7, 10>,
+    theta0: &SVector<f64, 7>,
     reference: &impl ReferenceTrajectory<2>,
     x0: &SVector<f64, 8>,
     t_end: f64,
@@ -102,14 +104,15 @@ pub(crate) fn nac_simulate(
     let (ql, qld) = (r0.q - e(0), r0.qd - e(1));
     // qmd(0) does not depend on qm; q̇md(0) depends on qm (through q̈l) but not on q̇m:
     // probe for qmd, set qm(0), probe again for q̇md.
+    let new = || RigNac::new(gains, setup).expect("paper gains are valid").with_initial_estimate(*theta0);
     let probe = |qm: V2d| {
-        let mut nac = RigNac::new(gains, setup).expect("paper gains are valid");
+        let mut nac = new();
         nac.step(&Measurement { t: 0.0, ql, qld, qm, qmd: V2d::zeros() }, &r0);
         nac.signals()
     };
     let qm = probe(ql).qmd - e(2);
     let mut s = PlantState { ql, qld, qm, qmd: probe(qm).qmd_d - e(3) };
-    let mut nac = RigNac::new(gains, setup).expect("paper gains are valid");
+    let mut nac = new();
     let model = plant();
     let steps = (t_end / period).round() as usize;
     for k in 0..steps {
@@ -137,12 +140,17 @@ pub(crate) fn nac_simulate(
 }
 
 /// Runs the NAC with `gains` from the initial tracking errors `x0` = (q̃l, q̃̇l, q̃m,
-/// q̃̇m)(0) (θ̂(0) = 0, Ŵ(0) = 0) for `t_end` seconds, 1 ms samples, `substeps` RK4
-/// steps per sample.
+/// q̃̇m)(0) (θ̂(0) = 0, Ŵ(0) = 0, Sec. 5.1) for `t_end` seconds, 1 ms samples,
+/// `substeps` RK4 steps per sample.
 pub fn nac_run(gains: NacGains<2, 7, 10>, reference: &impl ReferenceTrajectory<2>, x0: &SVector<f64, 8>, t_end: f64, substeps: usize) -> Run {
+    nac_run_from_estimate(gains, &SVector::zeros(), reference, x0, t_end, substeps)
+}
+
+/// [`nac_run`] from the parameter estimate θ̂(0) = `theta0`.
+pub fn nac_run_from_estimate(gains: NacGains<2, 7, 10>, theta0: &SVector<f64, 7>, reference: &impl ReferenceTrajectory<2>, x0: &SVector<f64, 8>, t_end: f64, substeps: usize) -> Run {
     let steps = (t_end * 1000.0).round() as usize;
     let (mut times, mut errors) = (Vec::with_capacity(steps), Vec::with_capacity(steps));
-    let diverged_at = nac_simulate(gains, reference, x0, t_end, substeps, |s| {
+    let diverged_at = nac_simulate(gains, theta0, reference, x0, t_end, substeps, |s| {
         times.push(s.t);
         errors.push(s.errors);
     });

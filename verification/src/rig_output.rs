@@ -69,7 +69,7 @@ pub fn record(gains: NacGains<2, 7, NEURONS>, x0: &SVector<f64, 8>, t_end: f64, 
     let jb = flex.j.component_div(&o.beta2.diagonal());
     let mut records = Vec::with_capacity((t_end * 1000.0).round() as usize);
     let mut v = SMatrix::zeros();
-    let diverged_at = nac_simulate(gains, &trajectory(), x0, t_end, substeps, |s| {
+    let diverged_at = nac_simulate(gains, &SVector::zeros(), &trajectory(), x0, t_end, substeps, |s| {
         v = s.nac.input_weights();
         let sig = s.nac.signals();
         let e = |i: usize| -> V2d { s.errors.fixed_rows::<2>(2 * i).into() };

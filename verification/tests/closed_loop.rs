@@ -3,11 +3,13 @@
 //! inside and outside B_r of (67) (the runs of `fjr_verification::summary::theorem1`).
 
 use fjr_plant::PlantState;
-use fjr_verification::closed_loop::mb_normal_form;
+use fjr_controller::NacGains;
+use fjr_verification::closed_loop::{mb_normal_form, nac_run_from_estimate};
 use fjr_verification::conditions::{radius, Config};
-use fjr_verification::rig::trajectory;
+use fjr_verification::rig::{trajectory, RUN_END};
 use fjr_verification::rounds_to;
-use fjr_verification::summary::{markdown, theorem1, theorem1_runs, Theorem1Run};
+use fjr_verification::summary::{initial_errors, markdown, theorem1, theorem1_runs, Theorem1Run};
+use fjr_verification::zero_dynamics::{join, ZeroDynamics};
 use nalgebra::SVector;
 
 #[test]
@@ -54,4 +56,23 @@ fn nac_from_outside_the_ball_five_of_six_diverge() {
         println!("{run:?}");
     }
     assert_eq!(runs.iter().filter(|x| x.diverged_at.is_some()).count(), 5);
+}
+
+/// From inside the level set the proof covers — θ̂(0) = θ, ‖η(0)‖ = 1e-4 (V2(0) =
+/// 1.4e-8 below ½λmin{P}r² = 5.7e-7) — the NAC loop does not diverge but does not
+/// converge either: the errors grow to a peak ‖x‖ of 0.88 and max ‖q̃l‖ on 40–50 s is
+/// 0.130 rad, as from θ̂(0) = 0. (Along the zero dynamics, y ≡ 0, the same start has
+/// V2 decreasing and η → 0: zero_dynamics.rs.)
+#[test]
+fn nac_from_inside_the_guaranteed_level_set_does_not_converge() {
+    let z = ZeroDynamics::new(Config::paper(), trajectory());
+    let x0 = initial_errors(1e-4, 1);
+    let e = |i: usize| -> SVector<f64, 2> { x0.fixed_rows::<2>(2 * i).into() };
+    let v2 = z.v2(0.0, &join(e(0), e(1), e(2), SVector::zeros()));
+    assert!(v2 < z.guaranteed_level() && rounds_to(v2, "1.4e-8") && rounds_to(z.guaranteed_level(), "5.7e-7"), "V2(0) {v2}");
+    let run = nac_run_from_estimate(NacGains::paper_rig(), &z.theta(), &trajectory(), &x0, RUN_END, 2);
+    let late = run.times.iter().zip(&run.errors).filter(|(t, _)| **t >= 40.0).map(|(_, e)| e.fixed_rows::<2>(0).norm()).fold(0.0, f64::max);
+    println!("θ̂(0) = θ, ‖η(0)‖ = 1e-4: max ‖x‖ {:.4}, max ‖q̃l‖ on 40–50 s {late:.4}, diverged {:?}", run.worst_after(0.0), run.diverged_at);
+    assert!(run.diverged_at.is_none(), "diverged at {:?}", run.diverged_at);
+    assert!(rounds_to(run.worst_after(0.0), "0.88") && rounds_to(late, "0.130"), "peak {}, late ‖q̃l‖ {late}", run.worst_after(0.0));
 }

@@ -268,6 +268,15 @@ where
         })
     }
 
+    /// The same controller started (and reset) from the parameter estimate `theta`
+    /// instead of θ̂(0) = 0 — e.g. the true θ, inside the level set Theorem 1's proof
+    /// covers.
+    pub fn with_initial_estimate(mut self, theta: SVector<f64, S>) -> Self {
+        self.initial.theta = theta;
+        self.state = self.initial;
+        self
+    }
+
     /// The signals (y, qmd, q̇md, q̈md) of the last successful step.
     pub fn signals(&self) -> RotorSignals<N> {
         self.state.signals

@@ -174,3 +174,23 @@ fn name_and_fault_latch() {
     assert_eq!(c.name(), "NAC");
     crate::faults::check_latch(&mut c);
 }
+
+/// `with_initial_estimate` sets θ̂(0), and `reset` returns to it (not to 0); qmd of
+/// (43) at the first sample uses it.
+#[test]
+fn initial_estimate_is_the_reset_state() {
+    let theta = SVector::<f64, 7>::from_fn(|i, _| 0.01 * (i + 1) as f64);
+    let mut c = rig_nac(NacGains::paper_rig(), DerivativeSource::Analytic).with_initial_estimate(theta);
+    assert_eq!(c.theta(), theta);
+    let traj = paper_rig();
+    let m = rig_plant().measure();
+    let r: Jet<2> = fjr_controller::ReferenceTrajectory::jet(&traj, 0.5);
+    c.step(&m, &r);
+    let o = NacGains::paper_rig().output;
+    let phi = Quanser2dof::scaled_regressor(&m.ql, &m.qld, &r.qdd);
+    let want = phi * theta + m.ql + o.kp * (r.q - m.ql) + o.kd * (r.qd - m.qld);
+    assert!((c.signals().qmd - want).amax() < 1e-12, "(43) with θ̂(0)");
+    assert!(c.theta() != theta, "θ̂ adapts");
+    c.reset();
+    assert_eq!(c.theta(), theta);
+}
