@@ -139,7 +139,7 @@ pub fn property2_certificate() -> Outcome {
         true,
     );
     o.holds &= cert.high_degree < 1e-12;
-    o.details = vec![format!("certified sup_q ‖c(q)‖_F ≤ {:.6}; DFT residue above degree 4: {:.1e}", cert.bound, cert.high_degree)];
+    o.details = vec![format!("certified sup_q ‖c(q)‖_F ≤ {:.7}; DFT residue above degree 4: {:.1e}", cert.bound, cert.high_degree)];
     o
 }
 
@@ -394,11 +394,11 @@ pub fn theorem1() -> Vec<Outcome> {
     let cases = |runs: &[Theorem1Run]| format!("rig, {} runs of {RUN_END} s, r = {r:.4}", runs.len());
     let diverged = |runs: &[Theorem1Run]| runs.iter().filter(|x| x.diverged_at.is_some()).count() as f64;
     let details = |runs: &[Theorem1Run]| runs.iter().map(Theorem1Run::detail).collect::<Vec<_>>();
-    let mut bounded = Outcome::new("Theorem 1, η(0) ∈ B_r (θ̂(0) = 0): no run diverges", cases(&inside), -diverged(&inside), true);
+    let mut bounded = Outcome::new("Theorem 1, η(0) ∈ B_r (θ̂(0) = 0): no run diverges", cases(&inside), 0.0 - diverged(&inside), true);
     bounded.details = details(&inside);
     let converges = inside.iter().map(|x| if x.diverged_at.is_some() { f64::NEG_INFINITY } else { x.initial - x.late }).fold(f64::INFINITY, f64::min);
     let converged = Outcome::new("Theorem 1: x → 0 from η(0) ∈ B_r (θ̂(0) = 0)", cases(&inside), converges, false);
-    let mut out_of_ball = Outcome::new("outside B_r (10r, 50r; no claim): runs stay bounded", cases(&outside), -diverged(&outside), false);
+    let mut out_of_ball = Outcome::new("outside B_r (10r, 50r; no claim): runs stay bounded", cases(&outside), 0.0 - diverged(&outside), false);
     out_of_ball.details = details(&outside);
     vec![bounded, converged, out_of_ball]
 }

@@ -86,6 +86,12 @@ fn printed_p33_and_q33_are_not_bounds() {
     let (v2, n2) = (z.v2(1.0, &x), e3.norm_squared());
     let (p33, q33) = (z.p_matrix()[(2, 2)], z.q_matrix(0.0)[(2, 2)]);
     println!("P33 printed {p33_printed:.4}, derived {p33:.4}; Q33 printed {q33_printed:.4}, derived {q33:.4}; V2 {v2:.4e}");
+    let stated = [(p33_printed, "6.7405"), (p33, "1.4043"), (k.component_mul(&b2).component_div(&b1).min(), "1.4043"), (q33_printed, "52.6601"), (q33, "17.5534")];
+    assert!(stated.iter().all(|(v, t)| rounds_to(*v, t)), "{stated:?}");
+    // With the paper's gains the printed P33 equals the true λmin{Kβ1⁻¹β2}.
+    let paper = Config::paper().gains.output;
+    let (pb1, pb2) = (paper.beta1.diagonal(), paper.beta2.diagonal());
+    assert!((k.min() * pb2.min() / pb1.min() - k.component_mul(&pb2).component_div(&pb1).min()).abs() < 1e-12);
     assert!(v2 < 0.5 * p33_printed * n2 && v2 >= 0.5 * p33 * n2 * (1.0 - 1e-12), "V2 {v2}");
     let (rate, numeric) = (z.v2_rate(1.0, &x), z.numeric_rate(1.0, &x, 1e-5));
     assert!((rate - numeric).abs() < 1e-6 * rate.abs(), "{rate} vs {numeric}");
