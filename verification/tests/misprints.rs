@@ -56,6 +56,12 @@ fn is_test_target(root: &Path, file: &str) -> bool {
         && std::fs::read_to_string(main).is_ok_and(|m| m.lines().any(|l| l.trim() == format!("mod {module};")))
 }
 
+/// Whether `cargo xtask verify --full` runs fjr-verification's ignored tests.
+fn xtask_runs_ignored(root: &Path) -> bool {
+    let xtask = std::fs::read_to_string(root.join("xtask/src/verify.rs")).expect("xtask/src/verify.rs");
+    xtask.contains("\"fjr-verification\"") && xtask.contains("\"--include-ignored\"")
+}
+
 /// Every entry of `MISPRINTS.md` names at least one test; each named test exists once
 /// in its file, is a `#[test]` in a test target, and is not `#[ignore]`d — except in
 /// `verification/`, whose ignored tests `cargo xtask verify --full` runs
@@ -75,7 +81,7 @@ fn misprints_entries_name_existing_tests() {
             let attributes = attributes_of(&source, name).unwrap_or_else(|| panic!("{file}: no single fn {name}"));
             assert!(attributes.iter().any(|a| a == "#[test]"), "{file}::{name} is not a #[test]: {attributes:?}");
             let ignored = attributes.iter().any(|a| a.starts_with("#[ignore"));
-            assert!(!ignored || file.starts_with("verification/"), "{file}::{name} is ignored and no `cargo xtask verify` runs it");
+            assert!(!ignored || (file.starts_with("verification/") && xtask_runs_ignored(&root)), "{file}::{name} is ignored and no `cargo xtask verify` runs it");
         }
     }
 }
@@ -94,6 +100,7 @@ fn attributes_are_read_from_the_lines_above_the_function() {
     assert!(!is_test_target(&root, "crates/controller/tests/runner/nonexistent.rs"));
     assert!(!is_test_target(&root, "verification/src/summary.rs"));
     assert!(is_test_target(&root, "verification/tests/misprints.rs"));
+    assert!(xtask_runs_ignored(&root));
 }
 
 #[test]
