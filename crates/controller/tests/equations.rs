@@ -449,8 +449,9 @@ fn ajtf_sample() -> (Measurement<2>, Jet<2>) {
 }
 
 /// The hand-picked sample moved along smooth paths for `k` samples of `period`, so
-/// that the filtered q̈l, τ̇sd, v̇τ become non-zero.
-fn ajtf_path(k: usize, period: f64) -> (Measurement<2>, Jet<2>) {
+/// that filtered derivatives (AJTF's q̈l, τ̇sd, v̇τ; ANN's q̈l, q⃛l) become non-zero;
+/// the samples of every multi-sample test here.
+fn sample_path(k: usize, period: f64) -> (Measurement<2>, Jet<2>) {
     let (m0, r0) = ajtf_sample();
     let t = k as f64 * period;
     let wave = |a: V2, w: f64| a * (w * t).sin();
@@ -483,7 +484,7 @@ fn ajtf_torque_is_eq_83_with_delta_mu() {
         let mut theta = beta;
         let (mut max_qdd, mut max_v_tau_d) = (0.0f64, 0.0f64);
         for k in 0..200 {
-            let (m, r) = ajtf_path(k, period);
+            let (m, r) = sample_path(k, period);
             let tau = c.step(&m, &r);
             let want = ajtf_filtered_torque(&g, &theta, &m, &r, &mut f);
             assert_eq!(want.s_norm <= eps2, in_layer, "branch of Δμ: ‖s‖ = {}", want.s_norm);
@@ -517,7 +518,7 @@ fn ajtf_robust_term_removes_power_from_the_torque_error() {
     let mut f = RigFilters::new(period);
     let mut theta = setup.beta;
     for k in 0..200 {
-        let (m, r) = ajtf_path(k, period);
+        let (m, r) = sample_path(k, period);
         let robust = double.step(&m, &r) - single.step(&m, &r);
         let want = ajtf_filtered_torque(&g, &theta, &m, &r, &mut f);
         theta = (theta + ajtf_rate(&g, &m, &r) * period).zip_zip_map(&lower, &upper, |x, l, b| x.clamp(l, b));
@@ -542,7 +543,7 @@ fn ajtf_analytic_torque_is_eq_83_with_chain_rule_derivatives() {
         let mut theta = setup.beta;
         let mut max_v_tau_d = 0.0f64;
         for k in 0..200 {
-            let (m, r) = ajtf_path(k, period);
+            let (m, r) = sample_path(k, period);
             let tau = c.step(&m, &r);
             let want = ajtf_analytic_torque(&g, &theta, &m, &r);
             assert!(rel_err(&tau, &want.tau) < 1e-10, "ρ = {rho}, sample {k}: {tau} vs {}", want.tau);
@@ -566,7 +567,7 @@ fn nac_analytic_qmd_derivatives_are_the_chain_rule_of_eq_43() {
     let mut c = Nac::<Quanser2dof, 2, 5, 7, 10, 13>::new(g, rig_setup(period, DerivativeSource::Analytic)).unwrap();
     let o = g.output;
     for k in 0..200 {
-        let (m, r) = ajtf_path(k, period);
+        let (m, r) = sample_path(k, period);
         let theta = c.theta();
         c.step(&m, &r);
         let sig = c.signals();
@@ -913,7 +914,7 @@ fn ann_against_the_law<const LY: usize>(g: AnnGains<2, LY>, source: DerivativeSo
     let mut deviation = [0.0f64; 4];
     let mut first = None;
     for k in 0..samples {
-        let (m, r) = ajtf_path(k, period);
+        let (m, r) = sample_path(k, period);
         let tau = c.step(&m, &r);
         assert!(c.fault().is_none(), "{source:?} sample {k}");
         let jet = derivatives.update(&m);
@@ -977,7 +978,7 @@ fn ann_paper_neurons_act_as_one() {
         let mut unscaled = Ann::<Quanser2dof, 2, 5, 1>::new(one(1.0), setup).unwrap();
         let mut apart = 0.0f64;
         for k in 0..500 {
-            let (m, r) = ajtf_path(k, period);
+            let (m, r) = sample_path(k, period);
             let (tau, tau1) = (ten.step(&m, &r), single.step(&m, &r));
             assert!(rel_err(&tau, &tau1) < 1e-12, "{source:?} sample {k}: {tau} vs {tau1}");
             apart = apart.max(rel_err(&tau, &unscaled.step(&m, &r)));
