@@ -986,3 +986,23 @@ fn ann_paper_neurons_act_as_one() {
         assert!(apart > 1e-6, "{source:?}: the networks' adaptation must matter here ({apart:e})");
     }
 }
+
+/// The fault discipline covers both ANN estimates: at a sample whose ψ̂ update (88)
+/// overflows (u_nn,k s_i T ≈ 1e315) while τm and the φ̂ update stay finite, the step
+/// latches `NonFiniteState` and commands zero torque, now and after; the name is
+/// "ANN".
+#[test]
+fn ann_faults_when_only_the_matrix_estimate_overflows() {
+    let mut c = Ann::<Quanser2dof, 2, 5, 3>::new(ann_gains(), rig_setup(1e-3, DerivativeSource::Analytic)).unwrap();
+    assert_eq!(c.name(), "ANN");
+    let m = meas(0.0, v2(0.1, -0.1), V2::zeros(), v2(0.1, -0.1), V2::zeros());
+    let r = Jet { q: m.ql, qd: V2::zeros(), qdd: V2::zeros(), qddd: v2(1e160, 1e160), qdddd: V2::zeros() };
+    assert_eq!(c.step(&m, &r), V2::zeros());
+    assert_eq!(c.fault(), Some(fjr_controller::Fault::NonFiniteState));
+    let (quiet, rest) = sample_path(0, 1e-3);
+    assert_eq!(c.step(&quiet, &rest), V2::zeros(), "latched");
+    // The same sample without the overflow (e⃛ of 1e100) is finite and no fault.
+    c.reset();
+    let tau = c.step(&m, &Jet { qddd: v2(1e100, 1e100), ..r });
+    assert!(c.fault().is_none() && tau.iter().all(|x| x.is_finite() && x.abs() > 1e90), "{tau}");
+}
