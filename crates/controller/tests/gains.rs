@@ -334,6 +334,27 @@ fn ann_not_hurwitz() {
     assert!(fjr_controller::ann::lyapunov_companion([1.0, 1.0, 1.0, 1.0], [1.0; 4]).is_none());
 }
 
+/// `companion_is_hurwitz` agrees with the companion matrix's eigenvalues (all real
+/// parts negative, by nalgebra's Schur decomposition) on a grid of positive k (each of
+/// k1 … k4 in {0.3, 1.7, 5, 40}: 256 quartics, both outcomes, the third Routh–Hurwitz
+/// condition deciding some) and refuses a zero coefficient (a root at 0) even where
+/// the other conditions hold.
+#[test]
+fn ann_hurwitz_test_matches_the_eigenvalues() {
+    let values = [0.3, 1.7, 5.0, 40.0];
+    let (mut hurwitz, mut only_third) = (0, 0);
+    for index in 0..256usize {
+        let k = [0, 1, 2, 3].map(|d| values[(index >> (2 * d)) & 3]);
+        let a = SMatrix::<f64, 4, 4>::from_fn(|row, col| if row == 3 { -k[col] } else if col == row + 1 { 1.0 } else { 0.0 });
+        let stable = a.complex_eigenvalues().iter().all(|z| z.re < 0.0);
+        assert_eq!(fjr_controller::ann::companion_is_hurwitz(k), stable, "k = {k:?}: eigenvalues {}", a.complex_eigenvalues());
+        hurwitz += usize::from(stable);
+        only_third += usize::from(!stable && k[3] * k[2] > k[1]);
+    }
+    assert!(hurwitz > 20 && only_third > 20, "{hurwitz} Hurwitz, {only_third} decided by the third condition");
+    assert!(!fjr_controller::ann::companion_is_hurwitz([0.0, 1.0, 3.0, 1.0]), "k1 = 0: a root at 0");
+}
+
 #[test]
 fn ann_not_diagonal() {
     reject_edits(AnnGains::paper_rig(), &ANN_K, &OFF_DIAGONAL, GainError::NotDiagonal, ann_check);
