@@ -1,17 +1,20 @@
-//! DC-BD (78)–(79) and AJTF (80)–(83) sample by sample against recomputations written
-//! out here from SPEC §3 and the paper's Sec. 5.1 (the rig's M, C, Fvl, J, Fvm, K in
-//! closed form from Table 1, the printed regressors Φτs and Φτ in the paper's column
-//! layout) — not through the controllers' own helpers or the generated model (only the
-//! SCARA gravity check takes g from the generated model, and the filtered AJTF's
-//! replica filters are the crate's tested `DerivativeFilter`).
+//! DC-BD (78)–(79), AJTF (80)–(83), ANN (84)–(88) and the NAC's analytic q̇md, q̈md
+//! (after (44)) sample by sample against recomputations written out here from the
+//! readings of `docs/equations.md` and the paper's Sec. 5.1 (the rig's M, C, Fvl, J,
+//! Fvm, K in closed form from Table 1, their time derivatives by hand for q⃛l and the
+//! ANN's f_y, the printed regressors Φτs and Φτ in the paper's column layout, the
+//! analytic derivative signals by forward-mode time jets) — not through the
+//! controllers' own helpers or the generated model (only the SCARA gravity check takes g from the generated model, the
+//! filtered AJTF's and ANN's replica filters are the crate's tested `DerivativeFilter`,
+//! and the ANN's P is the controller's, its Lyapunov residual checked here).
 
 use fjr_controller::{
-    Ajtf, AjtfGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
-    Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Setup,
+    Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
+    Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Nac, NacGains, Setup,
 };
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_robots::RigidDynamics;
-use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+use nalgebra::{Matrix2, Matrix4, SMatrix, SVector, Vector2, Vector4};
 use proptest::prelude::*;
 
 type V2 = Vector2<f64>;
@@ -60,14 +63,19 @@ fn rel_err<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f
 // ---------------------------------------------------------------------------------
 // DC-BD
 
-/// (78)–(79) as SPEC §3 reads them, with general matrix inverses (no use of the gains
-/// being diagonal), for the rig: ζ = qm − ql, ζ̇ given.
+/// (78)–(79) as `docs/equations.md` reads them, with general matrix inverses (no use
+/// of the gains being diagonal), for the rig: ζ = qm − ql, ζ̇ given.
 fn dcbd_law(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<2>, zeta_d: &V2) -> V2 {
+    dcbd_law_with_errors(g, m, r, zeta_d, (r.q - m.ql, r.qd - m.qld))
+}
+
+/// (78)–(79) with `(e, ed)` in the places of q̃l, q̃̇l: the read law with the tracking
+/// errors, the printed one (tildes lost, MISPRINTS "(79)") with (q̇l, q̇l).
+fn dcbd_law_with_errors(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<2>, zeta_d: &V2, (e, ed): (V2, V2)) -> V2 {
     let k = diag(TH[9], TH[10]);
     let j = diag(TH[3], TH[4]);
     let fvm = diag(TH[7], TH[8]);
     let fvl = diag(TH[5], TH[6]);
-    let (e, ed) = (r.q - m.ql, r.qd - m.qld);
     let k_kp = k + g.kp_zeta;
     let tau_d = rig_mass(&r.q) * (r.qdd + g.lambda * ed)
         + rig_coriolis(&r.q, &r.qd) * (r.qd + g.lambda * e)
@@ -117,6 +125,24 @@ fn dcbd_step_is_eqs_78_79() {
     c.reset();
     let tau3 = c.step(&m1, &r1);
     assert!(rel_err(&tau3, &want1) < 1e-12, "after reset: {tau3} vs {want1}");
+}
+
+/// (79) read with tildes: on the reference (ql = qld, q̇l = q̇ld) the Λ and Ks terms
+/// act on zero errors, so DC-BD's torque is the same for any Λ, Ks (the desired
+/// compensation reduces to the inverse dynamics). The printed (79) (Λq̇l, Ks(q̇l +
+/// Λq̇l)) keeps them: between the two gain sets it moves τm by more than 1e-2.
+#[test]
+fn dcbd_torque_on_the_reference_does_not_depend_on_lambda_or_ks() {
+    let g1 = dcbd_gains();
+    let g2 = DcbdGains { lambda: diag(4.0, 0.2), ks: diag(0.3, 12.0), ..g1 };
+    let r = jet(v2(0.31, -0.42), v2(0.8, -1.1), v2(-0.6, 2.3));
+    let m = meas(0.0, r.q, r.qd, v2(0.34, -0.38), v2(0.7, -1.2));
+    let step = |g| Dcbd::<Quanser2dof, 2, 5>::new(g, rig_setup(1e-3, DerivativeSource::Analytic)).unwrap().step(&m, &r);
+    let (tau1, tau2) = (step(g1), step(g2));
+    assert!(rel_err(&tau1, &tau2) < 1e-12, "Λ, Ks act on the reference: {tau1} vs {tau2}");
+    let printed = |g: &DcbdGains<2>| dcbd_law_with_errors(g, &m, &r, &V2::zeros(), (m.qld, m.qld));
+    assert!((printed(&g1) - printed(&g2)).amax() > 1e-2, "printed (79): {} vs {}", printed(&g1), printed(&g2));
+    assert!((tau1 - printed(&g1)).amax() > 1e-2, "the printed (79) is not what is implemented");
 }
 
 /// With gravity (the SCARA's prismatic joint): at a static equilibrium on a reference
@@ -209,7 +235,7 @@ fn ajtf_gains(lower: SVector<f64, 5>, upper: SVector<f64, 5>, rho: f64, eps2: f6
     }
 }
 
-/// vl, v̇l, rl of SPEC §3 (AJTF), from el = ql − qld.
+/// vl, v̇l, rl of docs/equations.md §3 (AJTF), from el = ql − qld.
 struct LinkErrors {
     vl: V2,
     vld: V2,
@@ -223,15 +249,95 @@ fn link_errors(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> LinkError
     LinkErrors { vl, vld, rl: m.qld - vl }
 }
 
+/// A scalar signal with its first two time derivatives: evaluating an expression on
+/// these applies the product and chain rules (forward-mode differentiation), an
+/// independent recomputation of the analytic derivative signals (the controllers use
+/// the generator's symbolic jets and hand-written chain rules).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TimeJet {
+    v: f64,
+    d: f64,
+    dd: f64,
+}
+
+impl core::ops::Add for TimeJet {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self { v: self.v + o.v, d: self.d + o.d, dd: self.dd + o.dd }
+    }
+}
+
+impl core::ops::Sub for TimeJet {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self { v: self.v - o.v, d: self.d - o.d, dd: self.dd - o.dd }
+    }
+}
+
+impl core::ops::Mul for TimeJet {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self { v: self.v * o.v, d: self.d * o.v + self.v * o.d, dd: self.dd * o.v + 2.0 * self.d * o.d + self.v * o.dd }
+    }
+}
+
+impl core::ops::Mul<f64> for TimeJet {
+    type Output = Self;
+    fn mul(self, c: f64) -> Self {
+        Self { v: self.v * c, d: self.d * c, dd: self.dd * c }
+    }
+}
+
+/// What the rig's regressor is evaluated on: numbers, or [`TimeJet`]s.
+trait Signal: Copy + core::ops::Add<Output = Self> + core::ops::Sub<Output = Self> + core::ops::Mul<Output = Self> + core::ops::Mul<f64, Output = Self> {
+    fn constant(x: f64) -> Self;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+}
+
+impl Signal for f64 {
+    fn constant(x: f64) -> Self {
+        x
+    }
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+}
+
+impl Signal for TimeJet {
+    fn constant(x: f64) -> Self {
+        Self { v: x, d: 0.0, dd: 0.0 }
+    }
+    fn sin(self) -> Self {
+        let (s, c) = (self.v.sin(), self.v.cos());
+        Self { v: s, d: c * self.d, dd: -s * self.d * self.d + c * self.dd }
+    }
+    fn cos(self) -> Self {
+        let (s, c) = (self.v.sin(), self.v.cos());
+        Self { v: c, d: -s * self.d, dd: -c * self.d * self.d - s * self.dd }
+    }
+}
+
+/// The jets (x, ẋ, ẍ) of the two components of a vector signal.
+fn jets(x: V2, xd: V2, xdd: V2) -> [TimeJet; 2] {
+    [0, 1].map(|i| TimeJet { v: x[i], d: xd[i], dd: xdd[i] })
+}
+
+/// The rig's Slotine–Li regressor Y(q, q̇, v, v̇) as printed in Sec. 5.1 (Φτs of
+/// (80); columns θ1, θ2, θ3, θ6, θ7), by rows.
+fn slotine_li<T: Signal>(q2: T, qd: [T; 2], v: [T; 2], vd: [T; 2]) -> [[T; 5]; 2] {
+    let (s2, c2, z) = (q2.sin(), q2.cos(), T::constant(0.0));
+    let y12 = c2 * vd[0] * 2.0 + c2 * vd[1] - s2 * v[1] * (qd[0] + qd[1]) - s2 * v[0] * qd[1];
+    [[vd[0], y12, vd[1], v[0], z], [z, s2 * qd[0] * v[0] + c2 * vd[0], vd[0] + vd[1], z, v[1]]]
+}
+
 /// Φτs(ql, q̇l, vl, v̇l) as printed in Sec. 5.1 (columns θ1, θ2, θ3, θ6, θ7).
 fn phi_tau_s(m: &Measurement<2>, le: &LinkErrors) -> SMatrix<f64, 2, 5> {
-    let (q, qd, v, vd) = (m.ql, m.qld, le.vl, le.vld);
-    let (s2, c2) = (q[1].sin(), q[1].cos());
-    let phi12 = 2.0 * c2 * vd[0] + c2 * vd[1] - s2 * v[1] * (qd[0] + qd[1]) - s2 * v[0] * qd[1];
-    SMatrix::from_row_slice(&[
-        vd[0], phi12, vd[1], v[0], 0.0, //
-        0.0, s2 * qd[0] * v[0] + c2 * vd[0], vd[0] + vd[1], 0.0, v[1],
-    ])
+    let y = slotine_li(m.ql[1], [m.qld[0], m.qld[1]], [le.vl[0], le.vl[1]], [le.vld[0], le.vld[1]]);
+    SMatrix::from_fn(|i, j| y[i][j])
 }
 
 /// The unprojected rate of (81): −Γ2 Φτsᵀ rl.
@@ -240,7 +346,7 @@ fn ajtf_rate(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> SVector<f64
     -SMatrix::<f64, 5, 5>::from_diagonal(&g.gamma2) * phi_tau_s(m, &le).transpose() * le.rl
 }
 
-/// The rig AJTF's derivative filters, rebuilt here from SPEC §3–§5: λ = 10 rad/s,
+/// The rig AJTF's derivative filters, rebuilt here from docs/equations.md §3–§5: λ = 10 rad/s,
 /// zero-order hold at T; q̈l = G1²(ql) (75), τ̇sd = G1(τsd), v̇τ = G1(vτ) (74).
 struct RigFilters {
     qdd: DerivativeFilter<2, 2>,
@@ -266,26 +372,22 @@ struct TorqueTerms {
     robust: V2,
     /// ‖s‖ = ‖Φτᵀ rτ‖.
     s_norm: f64,
-    /// The filtered q̈l (Φτ's first columns).
+    /// rτ = τ̇s − vτ.
+    r_tau: V2,
+    /// The q̈l of Φτ's first columns.
     qdd: V2,
-    /// The filtered v̇τ (Φτ's last columns).
+    /// The v̇τ of Φτ's last columns.
     v_tau_d: V2,
 }
 
-/// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`,
-/// written out in the paper's 10-column layout: θτ = [θ4 θ5 θ8 θ9 1 1 θ8/θ10 θ9/θ11
-/// θ4/θ10 θ5/θ11] and Φτ's rows [q̈l1 0 q̇l1 0 τs1 0 vτ1 0 v̇τ1 0],
-/// [0 q̈l2 0 q̇l2 0 τs2 0 vτ2 0 v̇τ2] (SPEC: q̈l in the first columns).
-fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>, f: &mut RigFilters) -> TorqueTerms {
+/// τm of (83) at a sample with Φτ's signals q̈l, vτ, v̇τ given, written out in the
+/// paper's 10-column layout: θτ = [θ4 θ5 θ8 θ9 1 1 θ8/θ10 θ9/θ11 θ4/θ10 θ5/θ11] and
+/// Φτ's rows [q̈l1 0 q̇l1 0 τs1 0 vτ1 0 v̇τ1 0], [0 q̈l2 0 q̇l2 0 τs2 0 vτ2 0 v̇τ2]
+/// (docs/equations.md §3: q̈l in the first columns).
+fn ajtf_torque(g: &AjtfGains<2, 5>, m: &Measurement<2>, (qdd, v_tau, v_tau_d): (V2, V2, V2)) -> TorqueTerms {
     let k = diag(TH[9], TH[10]);
-    let le = link_errors(g, m, r);
     let tau_s = k * (m.qm - m.ql);
-    let tau_s_d = k * (m.qmd - m.qld);
-    let tau_sd = phi_tau_s(m, &le) * theta - g.k_ld * le.rl;
-    let qdd = f.qdd.update(m.ql);
-    let v_tau = f.tau_sd.update(tau_sd) - g.lambda_tau * (tau_s - tau_sd);
-    let v_tau_d = f.v_tau.update(v_tau);
-    let r_tau = tau_s_d - v_tau;
+    let r_tau = k * (m.qmd - m.qld) - v_tau;
     let theta_tau = SVector::<f64, 10>::from([
         TH[3], TH[4], TH[7], TH[8], 1.0, 1.0, TH[7] / TH[9], TH[8] / TH[10], TH[3] / TH[9], TH[4] / TH[10],
     ]);
@@ -298,7 +400,46 @@ fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measur
     let s = phi.transpose() * r_tau;
     let delta_mu = if s.norm() > g.eps2 { -s * (g.rho / s.norm()) } else { -s * (g.rho / g.eps2) };
     let robust = phi * delta_mu;
-    TorqueTerms { tau: phi * theta_tau + robust - g.k_tau_d * r_tau, robust, s_norm: s.norm(), qdd, v_tau_d }
+    TorqueTerms { tau: phi * theta_tau + robust - g.k_tau_d * r_tau, robust, s_norm: s.norm(), r_tau, qdd, v_tau_d }
+}
+
+/// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`.
+fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>, f: &mut RigFilters) -> TorqueTerms {
+    let le = link_errors(g, m, r);
+    let tau_s = diag(TH[9], TH[10]) * (m.qm - m.ql);
+    let tau_sd = phi_tau_s(m, &le) * theta - g.k_ld * le.rl;
+    let qdd = f.qdd.update(m.ql);
+    let v_tau = f.tau_sd.update(tau_sd) - g.lambda_tau * (tau_s - tau_sd);
+    let v_tau_d = f.v_tau.update(v_tau);
+    ajtf_torque(g, m, (qdd, v_tau, v_tau_d))
+}
+
+/// τm of (80), (83) for the analytic AJTF with estimate θ̂ (no component held by
+/// (82)), by [`TimeJet`]s: q̈l, q⃛l of the rig by hand ([`rig_link_jet`]), the jets of
+/// el = ql − qld, vl = q̇ld − Λel, v̇l, rl = q̇l − vl, Y = Φτs on them, θ̂̇ = −Γ2 Yᵀ rl
+/// (whose derivative is θ̂̈), τsd = Y θ̂ − K_LD rl; then vτ = τ̇sd − Λτ(τs − τsd),
+/// v̇τ = τ̈sd − Λτ(τ̇s − τ̇sd).
+fn ajtf_analytic_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>) -> TorqueTerms {
+    let k = diag(TH[9], TH[10]);
+    let (qdd, qddd) = rig_link_jet(m);
+    let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
+    let qd = jets(m.qld, qdd, qddd);
+    let el = jets(m.ql - r.q, m.qld - r.qd, qdd - r.qdd);
+    let eld = jets(m.qld - r.qd, qdd - r.qdd, qddd - r.qddd);
+    let (ref_v, ref_vd) = (jets(r.qd, r.qdd, r.qddd), jets(r.qdd, r.qddd, r.qdddd));
+    let vl = [0, 1].map(|i| ref_v[i] - el[i] * g.lambda[(i, i)]);
+    let vld = [0, 1].map(|i| ref_vd[i] - eld[i] * g.lambda[(i, i)]);
+    let rl = [0, 1].map(|i| qd[i] - vl[i]);
+    let y = slotine_li(q2, qd, vl, vld);
+    let theta_jet: [TimeJet; 5] = core::array::from_fn(|c| {
+        let rate = (y[0][c] * rl[0] + y[1][c] * rl[1]) * -g.gamma2[c];
+        TimeJet { v: theta[c], d: rate.v, dd: rate.d }
+    });
+    let tau_sd = [0, 1].map(|i| (0..5).fold(rl[i] * -g.k_ld[(i, i)], |acc, c| acc + y[i][c] * theta_jet[c]));
+    let (tau_s, tau_s_d) = (k * (m.qm - m.ql), k * (m.qmd - m.qld));
+    let v_tau = V2::from_fn(|i, _| tau_sd[i].d - g.lambda_tau[(i, i)] * (tau_s[i] - tau_sd[i].v));
+    let v_tau_d = V2::from_fn(|i, _| tau_sd[i].dd - g.lambda_tau[(i, i)] * (tau_s_d[i] - tau_sd[i].d));
+    ajtf_torque(g, m, (qdd, v_tau, v_tau_d))
 }
 
 /// A hand-picked sample off the reference (every error and rate non-zero).
@@ -308,8 +449,9 @@ fn ajtf_sample() -> (Measurement<2>, Jet<2>) {
 }
 
 /// The hand-picked sample moved along smooth paths for `k` samples of `period`, so
-/// that the filtered q̈l, τ̇sd, v̇τ become non-zero.
-fn ajtf_path(k: usize, period: f64) -> (Measurement<2>, Jet<2>) {
+/// that filtered derivatives (AJTF's q̈l, τ̇sd, v̇τ; ANN's q̈l, q⃛l) become non-zero;
+/// the samples of every multi-sample test here.
+fn sample_path(k: usize, period: f64) -> (Measurement<2>, Jet<2>) {
     let (m0, r0) = ajtf_sample();
     let t = k as f64 * period;
     let wave = |a: V2, w: f64| a * (w * t).sin();
@@ -342,7 +484,7 @@ fn ajtf_torque_is_eq_83_with_delta_mu() {
         let mut theta = beta;
         let (mut max_qdd, mut max_v_tau_d) = (0.0f64, 0.0f64);
         for k in 0..200 {
-            let (m, r) = ajtf_path(k, period);
+            let (m, r) = sample_path(k, period);
             let tau = c.step(&m, &r);
             let want = ajtf_filtered_torque(&g, &theta, &m, &r, &mut f);
             assert_eq!(want.s_norm <= eps2, in_layer, "branch of Δμ: ‖s‖ = {}", want.s_norm);
@@ -356,6 +498,97 @@ fn ajtf_torque_is_eq_83_with_delta_mu() {
             max_v_tau_d = max_v_tau_d.max(want.v_tau_d.amax());
         }
         assert!(max_qdd > 1e-2 && max_v_tau_d > 1e-2, "the filtered columns are exercised");
+    }
+}
+
+/// (83)'s robust term as read, Φτ(θτ + Δμ), removes power from the torque error:
+/// the part of the filtered AJTF's τm that ρ scales (τm(2ρ) − τm(ρ), unit-vector
+/// branch, the estimates and filters do not depend on ρ) has rτᵀ(τm(2ρ) − τm(ρ)) =
+/// sᵀΔμ = −ρ‖s‖ (s = Φτᵀrτ, to 1e-9 relative) at every one of 200 samples; the printed
+/// sign Φτ(θτ − Δμ) would inject +ρ‖s‖ > 0.
+#[test]
+fn ajtf_robust_term_removes_power_from_the_torque_error() {
+    let period = 1e-3;
+    let setup = rig_setup(period, DerivativeSource::Filtered);
+    let (lower, upper) = (setup.beta * -10.0, setup.beta * 10.0);
+    let rho = 0.4;
+    let g = ajtf_gains(lower, upper, rho, 1e-6);
+    let mut single = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
+    let mut double = Ajtf::<Quanser2dof, 2, 5>::new(AjtfGains { rho: 2.0 * rho, ..g }, setup).unwrap();
+    let mut f = RigFilters::new(period);
+    let mut theta = setup.beta;
+    for k in 0..200 {
+        let (m, r) = sample_path(k, period);
+        let robust = double.step(&m, &r) - single.step(&m, &r);
+        let want = ajtf_filtered_torque(&g, &theta, &m, &r, &mut f);
+        theta = (theta + ajtf_rate(&g, &m, &r) * period).zip_zip_map(&lower, &upper, |x, l, b| x.clamp(l, b));
+        assert!(want.s_norm > g.eps2, "unit-vector branch at sample {k}");
+        let power = want.r_tau.dot(&robust);
+        assert!((power + rho * want.s_norm).abs() < 1e-9 * rho * want.s_norm, "sample {k}: rτᵀΦτΔμ = {power} vs −ρ‖s‖ = {}", -rho * want.s_norm);
+    }
+}
+
+/// The analytic AJTF (model-based q̈l, q⃛l; τ̇sd, τ̈sd, v̇τ by the chain rule) sample
+/// by sample over 200 samples, bounds wide enough that no component is held, both
+/// branches of Δμ: τm against [`ajtf_analytic_torque`] (time jets, not the generated
+/// regressor jet) to 1e-10, θ̂ against the Euler step of (81).
+#[test]
+fn ajtf_analytic_torque_is_eq_83_with_chain_rule_derivatives() {
+    let period = 1e-3;
+    let setup = rig_setup(period, DerivativeSource::Analytic);
+    let (lower, upper) = (setup.beta * -100.0, setup.beta * 100.0);
+    for (rho, eps2) in [(0.4, 1e-3), (4e4, 1e6)] {
+        let g = ajtf_gains(lower, upper, rho, eps2);
+        let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
+        let mut theta = setup.beta;
+        let mut max_v_tau_d = 0.0f64;
+        for k in 0..200 {
+            let (m, r) = sample_path(k, period);
+            let tau = c.step(&m, &r);
+            let want = ajtf_analytic_torque(&g, &theta, &m, &r);
+            assert!(rel_err(&tau, &want.tau) < 1e-10, "ρ = {rho}, sample {k}: {tau} vs {}", want.tau);
+            theta += ajtf_rate(&g, &m, &r) * period;
+            assert!((c.theta() - theta).amax() < 1e-13, "θ̂ at sample {k}: {} vs {theta}, bounds {lower} {upper}", c.theta());
+            max_v_tau_d = max_v_tau_d.max(want.v_tau_d.amax());
+        }
+        assert!(max_v_tau_d > 1e-2, "v̇τ is exercised: {max_v_tau_d}");
+    }
+}
+
+/// The NAC's analytic q̇md, q̈md (after (44)) sample by sample over 200 samples
+/// against (43) differentiated by [`TimeJet`]s — qmd = Φ(ql, q̇l, q̈ld) θ̂ + ql +
+/// Kp q̃l + Kd q̃̇l with the printed Φ (from Φτs), θ̂'s jet from θ̂̇ = ΓΦᵀ(γKq̃l +
+/// Kq̃̇l), and the rig's q̈l, q⃛l by hand — to 1e-10 relative (the finite-difference
+/// check in `runner/nac.rs` reaches 1e-2 for q̈md).
+#[test]
+fn nac_analytic_qmd_derivatives_are_the_chain_rule_of_eq_43() {
+    let period = 1e-3;
+    let g = NacGains::paper_rig();
+    let mut c = Nac::<Quanser2dof, 2, 5, 7, 10, 13>::new(g, rig_setup(period, DerivativeSource::Analytic)).unwrap();
+    let o = g.output;
+    for k in 0..200 {
+        let (m, r) = sample_path(k, period);
+        let theta = c.theta();
+        c.step(&m, &r);
+        let sig = c.signals();
+        let (qdd, qddd) = rig_link_jet(&m);
+        let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
+        let (ql, qd) = (jets(m.ql, m.qld, qdd), jets(m.qld, qdd, qddd));
+        let e = jets(r.q - m.ql, r.qd - m.qld, r.qdd - qdd);
+        let ed = jets(r.qd - m.qld, r.qdd - qdd, r.qddd - qddd);
+        let y = slotine_li(q2, qd, qd, jets(r.qdd, r.qddd, r.qdddd));
+        let z = TimeJet::constant(0.0);
+        let phi = [[y[0][0], y[0][1], y[0][2], y[0][3], z, z, z], [z, z, z, z, y[1][2], y[1][1], y[1][4]]];
+        let drive = [0, 1].map(|i| (e[i] * g.gamma + ed[i]) * g.k_theta[(i, i)]);
+        let theta_jet: [TimeJet; 7] = core::array::from_fn(|j| {
+            let rate = (phi[0][j] * drive[0] + phi[1][j] * drive[1]) * g.gamma_theta[j];
+            TimeJet { v: theta[j], d: rate.v, dd: rate.d }
+        });
+        let qmd = [0, 1].map(|i| (0..7).fold(ql[i] + e[i] * o.kp[(i, i)] + ed[i] * o.kd[(i, i)], |acc, j| acc + phi[i][j] * theta_jet[j]));
+        for (got, want, what) in [(sig.qmd, qmd.map(|x| x.v), "qmd"), (sig.qmd_d, qmd.map(|x| x.d), "q̇md"), (sig.qmd_dd, qmd.map(|x| x.dd), "q̈md")] {
+            let want = V2::from(want);
+            assert!(rel_err(&got, &want) < 1e-10, "sample {k}: {what} {got} vs {want}");
+        }
     }
 }
 
@@ -499,4 +732,277 @@ fn ajtf_analytic_held_component_drops_out_of_the_torque_derivatives() {
         assert!(rel_err(&t_held, &t_frozen) < 1e-9, "component {i}: {t_held} vs {t_frozen}");
         assert!((t_held - t_free).amax() > 1e-4, "component {i}: the projection must matter here");
     }
+}
+
+// ---------------------------------------------------------------------------------
+// ANN
+
+/// The bilinear form of the rig's Coriolis torque: C(q, q̇)q̇ = θ2 sin q2 · b(q̇, q̇)
+/// with b(v, a) = (−(v1 a2 + a1 v2 + v2 a2), v1 a1) (symmetric, so d/dt b(q̇, q̇) =
+/// 2 b(q̇, q̈)).
+fn coriolis_form(v: &V2, a: &V2) -> V2 {
+    v2(-(v[0] * a[1] + a[0] * v[1] + v[1] * a[1]), v[0] * a[0])
+}
+
+/// D with M(q) = M(0)|θ2=0 + θ2 cos q2 · D for the rig.
+fn mass_shape() -> Matrix2<f64> {
+    Matrix2::new(2.0, 1.0, 1.0, 0.0)
+}
+
+/// q̈l and q⃛l of the rig from (1), (2) by hand: M q̈ = K(qm − q) − h with h = C q̇ +
+/// Fvl q̇, and its time derivative M q⃛ = K(q̇m − q̇) − ḣ − Ṁ q̈ with Ṁ = −θ2 s2 q̇2 D,
+/// ḣ = θ2 (c2 q̇2 b(q̇, q̇) + 2 s2 b(q̇, q̈)) + Fvl q̈.
+fn rig_link_jet(m: &Measurement<2>) -> (V2, V2) {
+    let (k, fvl) = (diag(TH[9], TH[10]), diag(TH[5], TH[6]));
+    let (q, qd) = (m.ql, m.qld);
+    let (s2, c2) = (q[1].sin(), q[1].cos());
+    let minv = rig_mass(&q).try_inverse().unwrap();
+    let qdd = minv * (k * (m.qm - q) - rig_coriolis(&q, &qd) * qd - fvl * qd);
+    let m_dot = mass_shape() * (-TH[1] * s2 * qd[1]);
+    let h_dot = (coriolis_form(&qd, &qd) * (c2 * qd[1]) + coriolis_form(&qd, &qdd) * (2.0 * s2)) * TH[1] + fvl * qdd;
+    (qdd, minv * (k * (m.qmd - qd) - h_dot - m_dot * qdd))
+}
+
+/// f_y and M_y of y⁽⁴⁾ = f_y + M_y τm for the rig by hand, along the link jet
+/// (q, q̇, q̈, q⃛) = (ql, q̇l, `qdd`, `qddd`) with the rotor state of `m`: twice
+/// differentiating M q̈ + h = K(qm − q) and q̈m from (2),
+/// M q⁽⁴⁾ = K J⁻¹(τm − Fvm q̇m − K(qm − q)) − K q̈ − ḧ − M̈ q̈ − 2Ṁ q⃛, with
+/// M̈ = −θ2 (c2 q̇2² + s2 q̈2) D and ḧ = θ2 ((c2 q̈2 − s2 q̇2²) b(q̇, q̇) + 4 c2 q̇2 b(q̇, q̈)
+/// + 2 s2 (b(q̈, q̈) + b(q̇, q⃛))) + Fvl q⃛.
+fn rig_fourth_order(m: &Measurement<2>, qdd: &V2, qddd: &V2) -> (V2, Matrix2<f64>) {
+    let (k, j, fvm, fvl) = (diag(TH[9], TH[10]), diag(TH[3], TH[4]), diag(TH[7], TH[8]), diag(TH[5], TH[6]));
+    let (q, qd) = (m.ql, m.qld);
+    let (s2, c2) = (q[1].sin(), q[1].cos());
+    let minv = rig_mass(&q).try_inverse().unwrap();
+    let m_dot = mass_shape() * (-TH[1] * s2 * qd[1]);
+    let m_ddot = mass_shape() * (-TH[1] * (c2 * qd[1] * qd[1] + s2 * qdd[1]));
+    let h_ddot = (coriolis_form(&qd, &qd) * (c2 * qdd[1] - s2 * qd[1] * qd[1])
+        + coriolis_form(&qd, qdd) * (4.0 * c2 * qd[1])
+        + (coriolis_form(qdd, qdd) + coriolis_form(&qd, qddd)) * (2.0 * s2))
+        * TH[1]
+        + fvl * qddd;
+    let kj = k * j.try_inverse().unwrap();
+    let rhs = -kj * (fvm * m.qmd + k * (m.qm - q)) - k * qdd - h_ddot - m_ddot * qdd - m_dot * qddd * 2.0;
+    (minv * rhs, minv * kj)
+}
+
+/// The ANN estimates as (84)–(88) define them: `phi[i]` = φ̂_i, `psi[i][k]` = ψ̂_ik.
+#[derive(Clone, Copy)]
+struct AnnEstimates<const LY: usize> {
+    phi: [SVector<f64, LY>; 2],
+    psi: [[SVector<f64, LY>; 2]; 2],
+}
+
+/// Which of the printed laws to leave out or flip in [`AnnLaw`], to show that each
+/// one changes the torque by more than the comparison's tolerance.
+#[derive(Clone, Copy, PartialEq)]
+enum AnnVariant {
+    /// (84)–(88) as read.
+    AsRead,
+    /// (87) with the printed sign φ̂̇_i = +γ_i0 η s_i.
+    PhiSignFlipped,
+    /// (88) with the printed sign ψ̂̇_ik = +γ_ik ξ u_nn,k s_i.
+    PsiSignFlipped,
+    /// u_rb with the printed sign −δ s/‖s‖.
+    RobustSignFlipped,
+}
+
+/// One sample of the ANN as written out here from (84)–(88) with the readings of
+/// `MISPRINTS.md` ((85) labels swapped, (87)–(88) and u_rb signs for x̃ = y_d − y):
+/// e = qld − ql, x̃ = (e, ė, ë, e⃛) with q̈l, q⃛l = `qdd`, `qddd`;
+/// u_nn = M̂y⁻¹(qld⁽⁴⁾ + Σ K_o e⁽ᵒ⁾ − F̂y), F̂y_i = f_y,i + φ̂_iᵀη(x),
+/// M̂y_ik = M_y,ik + ψ̂_ikᵀξ(ql), a_j(z) = exp(−‖z − μ_j 1‖²/σ²);
+/// s_i = Σ_o P_i[3, o] x̃_o,i; τm = u_nn + δ s/‖s‖; then the Euler steps
+/// φ̂_i −= T γ_i0 η s_i and ψ̂_ik −= T γ_ik ξ u_nn,k s_i. `p` = the controller's
+/// per-joint Lyapunov blocks (their residual is checked by [`checked_lyapunov_blocks`]).
+struct AnnLaw<'a, const LY: usize> {
+    g: &'a AnnGains<2, LY>,
+    p: [Matrix4<f64>; 2],
+    period: f64,
+}
+
+impl<const LY: usize> AnnLaw<'_, LY> {
+    /// τm for the sample (`m`, `r`) with q̈l, q⃛l = `qdd`, `qddd`, advancing `est`.
+    fn step(&self, est: &mut AnnEstimates<LY>, m: &Measurement<2>, r: &Jet<2>, (qdd, qddd): (V2, V2), variant: AnnVariant) -> V2 {
+        let (g, p, period) = (self.g, &self.p, self.period);
+        let x = [r.q - m.ql, r.qd - m.qld, r.qdd - qdd, r.qddd - qddd];
+        let (f_y, m_y) = rig_fourth_order(m, &qdd, &qddd);
+        let state = [m.ql, m.qld, m.qm, m.qmd];
+        let basis = |z: &[V2]| {
+            SVector::<f64, LY>::from_fn(|jn, _| {
+                let c = g.centres[jn];
+                (-z.iter().map(|v| (v[0] - c).powi(2) + (v[1] - c).powi(2)).sum::<f64>() / g.width2).exp()
+            })
+        };
+        let (eta, xi) = (basis(&state), basis(&state[..1]));
+        let f_hat = f_y + v2(est.phi[0].dot(&eta), est.phi[1].dot(&eta));
+        let m_hat = m_y + Matrix2::from_fn(|i, k| est.psi[i][k].dot(&xi));
+        let v = r.qdddd + g.k[0] * x[0] + g.k[1] * x[1] + g.k[2] * x[2] + g.k[3] * x[3] - f_hat;
+        let u_nn = m_hat.try_inverse().unwrap() * v;
+        let s = V2::from_fn(|i, _| (0..4).map(|o| p[i][(3, o)] * x[o][i]).sum());
+        let sign = |flipped: AnnVariant| if variant == flipped { -1.0 } else { 1.0 };
+        let u_rb = s * (sign(AnnVariant::RobustSignFlipped) * g.delta / s.norm());
+        for i in 0..2 {
+            est.phi[i] -= eta * (sign(AnnVariant::PhiSignFlipped) * period * g.gamma_phi[i] * s[i]);
+            for k in 0..2 {
+                est.psi[i][k] -= xi * (sign(AnnVariant::PsiSignFlipped) * period * g.gamma_psi[(i, k)] * u_nn[k] * s[i]);
+            }
+        }
+        u_nn + u_rb
+    }
+}
+
+/// Hand-picked ANN gains, three neurons with distinct centres, every gain different
+/// per joint and γ_ik not symmetric (so a swapped index shows): A_T's poles at
+/// −2, −3, −4, −5 (joint 1) and −6 (fourfold, joint 2).
+fn ann_gains() -> AnnGains<2, 3> {
+    AnnGains {
+        k: [diag(120.0, 1296.0), diag(154.0, 864.0), diag(71.0, 216.0), diag(14.0, 24.0)],
+        q: [v2(10.0, 20.0), v2(1.0, 2.0), v2(0.5, 0.3), v2(0.1, 0.2)],
+        gamma_phi: v2(3.0, 7.0),
+        gamma_psi: Matrix2::new(0.02, 0.3, 0.07, 0.01),
+        centres: SVector::from([-0.5, 0.1, 0.8]),
+        width2: 2.0,
+        delta: 0.05,
+    }
+}
+
+/// The controller's P blocks after checking A_Tᵀ P_i + P_i A_T = −Q_i to 1e-9
+/// (relative to Q).
+fn checked_lyapunov_blocks<const LY: usize>(g: &AnnGains<2, LY>, c: &Ann<Quanser2dof, 2, 5, LY>) -> [Matrix4<f64>; 2] {
+    let p = c.lyapunov_blocks();
+    for (i, pi) in p.iter().enumerate() {
+        let a = Matrix4::from_fn(|row, col| if row == 3 { -g.k[col][(i, i)] } else if col == row + 1 { 1.0 } else { 0.0 });
+        let q = Matrix4::from_diagonal(&Vector4::from_fn(|o, _| g.q[o][i]));
+        let residual = (a.transpose() * pi + pi * a + q).amax() / q.amax();
+        assert!(residual < 1e-9, "joint {i}: Lyapunov residual {residual:e}");
+    }
+    p
+}
+
+/// The ANN's link jet for the sample: analytic from the model by hand (`filters` =
+/// `None`), or the rig's G1²(ql), G1³(ql) (λ = 10 rad/s, ZOH at T) advanced here.
+struct AnnDerivatives {
+    filters: Option<(DerivativeFilter<2, 2>, DerivativeFilter<2, 3>)>,
+}
+
+impl AnnDerivatives {
+    fn new(source: DerivativeSource, period: f64) -> Self {
+        let filtered = source == DerivativeSource::Filtered;
+        Self { filters: filtered.then(|| (rig_filter(period), rig_filter(period))) }
+    }
+
+    fn update(&mut self, m: &Measurement<2>) -> (V2, V2) {
+        match &mut self.filters {
+            None => rig_link_jet(m),
+            Some((qdd, qddd)) => (qdd.update(m.ql), qddd.update(m.ql)),
+        }
+    }
+}
+
+/// Runs `Ann::step` over `samples` samples of the smooth path against [`AnnLaw`]
+/// (as read) to `tol` relative, for gains `g` and derivative source `source`; returns
+/// per variant the largest deviation of that variant's torque from the controller's.
+fn ann_against_the_law<const LY: usize>(g: AnnGains<2, LY>, source: DerivativeSource, samples: usize, tol: f64) -> [f64; 4] {
+    let period = 1e-3;
+    let mut c = Ann::<Quanser2dof, 2, 5, LY>::new(g, rig_setup(period, source)).unwrap();
+    let law = AnnLaw { g: &g, p: checked_lyapunov_blocks(&g, &c), period };
+    let variants = [AnnVariant::AsRead, AnnVariant::PhiSignFlipped, AnnVariant::PsiSignFlipped, AnnVariant::RobustSignFlipped];
+    let zero = AnnEstimates { phi: [SVector::zeros(); 2], psi: [[SVector::zeros(); 2]; 2] };
+    let mut est = [zero; 4];
+    let mut derivatives = AnnDerivatives::new(source, period);
+    let mut deviation = [0.0f64; 4];
+    let mut first = None;
+    for k in 0..samples {
+        let (m, r) = sample_path(k, period);
+        let tau = c.step(&m, &r);
+        assert!(c.fault().is_none(), "{source:?} sample {k}");
+        let jet = derivatives.update(&m);
+        for (v, variant) in variants.into_iter().enumerate() {
+            let want = law.step(&mut est[v], &m, &r, jet, variant);
+            if variant == AnnVariant::AsRead {
+                assert!(rel_err(&tau, &want) < tol, "{source:?} sample {k}: {tau} vs {want}");
+            }
+            deviation[v] = deviation[v].max(rel_err(&tau, &want));
+        }
+        first.get_or_insert((m, r, tau));
+    }
+    // After reset the estimates are zero again (and the filters at rest).
+    let (m, r, tau) = first.expect("samples > 0");
+    c.reset();
+    assert!(rel_err(&c.step(&m, &r), &tau) < 1e-15, "{source:?}: reset restores the initial state");
+    deviation
+}
+
+/// `Ann::step` is (84)–(88) as read, sample by sample over 100 samples, for
+/// hand-picked gains (three distinct neurons, asymmetric γ_ik) and the paper's (ten
+/// identical neurons), with the model's q̈l, q⃛l and with the filtered ones — against
+/// [`AnnLaw`], whose f_y, M_y, q̈l, q⃛l are the rig's closed forms written out here.
+/// The printed sign of (87), of (88) or of u_rb, each alone, moves τm by more than
+/// 100× the tolerance (so the comparison sees each law).
+#[test]
+fn ann_step_is_eqs_84_88() {
+    for source in [DerivativeSource::Analytic, DerivativeSource::Filtered] {
+        let tol = 1e-10;
+        let [_, phi, psi, robust] = ann_against_the_law(ann_gains(), source, 100, tol);
+        println!("{source:?}: printed-sign deviations (87) {phi:.2e}, (88) {psi:.2e}, u_rb {robust:.2e}");
+        assert!(phi > 100.0 * tol && psi > 100.0 * tol && robust > 100.0 * tol, "{source:?}: (87) {phi:e}, (88) {psi:e}, u_rb {robust:e}");
+        let [_, phi, psi, robust] = ann_against_the_law(AnnGains::paper_rig(), source, 100, tol);
+        assert!(phi > 100.0 * tol && psi > 100.0 * tol && robust > 100.0 * tol, "paper gains {source:?}: (87) {phi:e}, (88) {psi:e}, u_rb {robust:e}");
+    }
+}
+
+/// Sec. 5.1's μ = 0: all L_y = 10 RBF neurons of each network are the same function,
+/// and with φ̂(0) = ψ̂(0) = 0 they receive the same updates, so the paper's ANN is
+/// exactly (to 1e-12, 500 samples, both derivative sources) the ANN with one neuron
+/// per network and ten times the adaptation gains γ_i0, γ_ik — one effective neuron.
+/// With the gains not scaled the one-neuron ANN differs (the comparison sees the
+/// networks).
+#[test]
+fn ann_paper_neurons_act_as_one() {
+    let period = 1e-3;
+    let paper = AnnGains::paper_rig();
+    let one = |scale: f64| AnnGains::<2, 1> {
+        k: paper.k,
+        q: paper.q,
+        gamma_phi: paper.gamma_phi * scale,
+        gamma_psi: paper.gamma_psi * scale,
+        centres: SVector::zeros(),
+        width2: paper.width2,
+        delta: paper.delta,
+    };
+    for source in [DerivativeSource::Analytic, DerivativeSource::Filtered] {
+        let setup = rig_setup(period, source);
+        let mut ten = Ann::<Quanser2dof, 2, 5, 10>::new(paper, setup).unwrap();
+        let mut single = Ann::<Quanser2dof, 2, 5, 1>::new(one(10.0), setup).unwrap();
+        let mut unscaled = Ann::<Quanser2dof, 2, 5, 1>::new(one(1.0), setup).unwrap();
+        let mut apart = 0.0f64;
+        for k in 0..500 {
+            let (m, r) = sample_path(k, period);
+            let (tau, tau1) = (ten.step(&m, &r), single.step(&m, &r));
+            assert!(rel_err(&tau, &tau1) < 1e-12, "{source:?} sample {k}: {tau} vs {tau1}");
+            apart = apart.max(rel_err(&tau, &unscaled.step(&m, &r)));
+        }
+        assert!(apart > 1e-6, "{source:?}: the networks' adaptation must matter here ({apart:e})");
+    }
+}
+
+/// The fault discipline covers both ANN estimates: at a sample whose ψ̂ update (88)
+/// overflows (u_nn,k s_i T ≈ 1e315) while τm and the φ̂ update stay finite, the step
+/// latches `NonFiniteState` and commands zero torque, now and after; the name is
+/// "ANN".
+#[test]
+fn ann_faults_when_only_the_matrix_estimate_overflows() {
+    let mut c = Ann::<Quanser2dof, 2, 5, 3>::new(ann_gains(), rig_setup(1e-3, DerivativeSource::Analytic)).unwrap();
+    assert_eq!(c.name(), "ANN");
+    let m = meas(0.0, v2(0.1, -0.1), V2::zeros(), v2(0.1, -0.1), V2::zeros());
+    let r = Jet { q: m.ql, qd: V2::zeros(), qdd: V2::zeros(), qddd: v2(1e160, 1e160), qdddd: V2::zeros() };
+    assert_eq!(c.step(&m, &r), V2::zeros());
+    assert_eq!(c.fault(), Some(fjr_controller::Fault::NonFiniteState));
+    let (quiet, rest) = sample_path(0, 1e-3);
+    assert_eq!(c.step(&quiet, &rest), V2::zeros(), "latched");
+    // The same sample without the overflow (e⃛ of 1e100) is finite and no fault.
+    c.reset();
+    let tau = c.step(&m, &Jet { qddd: v2(1e100, 1e100), ..r });
+    assert!(c.fault().is_none() && tau.iter().all(|x| x.is_finite() && x.abs() > 1e90), "{tau}");
 }
