@@ -48,7 +48,7 @@ pub struct SignalJet<const N: usize> {
 }
 
 /// Rigid link-side dynamics of an N-joint robot in its P base parameters β
-/// (SPEC §1–§2; Property 3 and Assumption 1 of the paper).
+/// (docs/equations.md §1–§2; Property 3 and Assumption 1 of the paper).
 ///
 /// `Y(q, q̇, v, a) β = M(q) a + C(q, q̇) v + Fvl v + g(q)`, with C the
 /// Christoffel-symbol matrix so that Ṁ − 2C is skew-symmetric.
@@ -114,7 +114,7 @@ pub trait RigidDynamics<const N: usize, const P: usize> {
     ) -> Jet<SMatrix<f64, N, P>>;
 }
 
-/// The paper's K⁻¹-scaled, row-split regressor Φ (eq (41), SPEC §2):
+/// The paper's K⁻¹-scaled, row-split regressor Φ (eq (41), docs/equations.md §2):
 /// Φ(q, q̇, a) θ = K⁻¹ Y(q, q̇, q̇, a) β, where column s of Φ carries base parameter
 /// `THETA_LAYOUT[s].0` in row `THETA_LAYOUT[s].1` only, so θ_s = β_b / k_row.
 pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
