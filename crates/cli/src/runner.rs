@@ -103,17 +103,31 @@ pub struct Searched<const N: usize> {
     pub tried: Vec<String>,
 }
 
+/// The largest RMS of q̃l over the window (rad or m, any joint) a bounded run may keep
+/// and still count as converged: farther than this from its reference it is not
+/// tracking it, though nothing grew past the divergence bound.
+pub const TRACKING_TOLERANCE: f64 = 0.5;
+
 impl<const N: usize> Outcome<N> {
-    /// Whether the run completed without divergence.
+    /// Whether the run completed without divergence and, where the run covers the RMS
+    /// window, tracks within [`TRACKING_TOLERANCE`].
     pub fn converged(&self) -> bool {
-        self.log.divergence.is_none()
+        self.log.divergence.is_none() && self.worst_rms().is_none_or(|r| r <= TRACKING_TOLERANCE)
     }
 
-    /// "diverged at t = … s (cause)" or "converged".
+    /// The largest per-joint RMS of q̃l over the window, if the run covers it.
+    fn worst_rms(&self) -> Option<f64> {
+        self.log.rms.map(|r| r.amax())
+    }
+
+    /// "diverged at t = … s (cause)", "bounded but not tracking (…)" or "converged".
     pub fn status(&self) -> String {
-        match &self.log.divergence {
-            None => "converged".into(),
-            Some(d) => format!("diverged at t = {:.3} s ({})", d.t, cause_text(&d.cause)),
+        match (&self.log.divergence, self.worst_rms()) {
+            (Some(d), _) => format!("diverged at t = {:.3} s ({})", d.t, cause_text(&d.cause)),
+            (None, Some(r)) if r > TRACKING_TOLERANCE => {
+                format!("bounded but not tracking (RMS of q̃l up to {r:.3} over the window, above {TRACKING_TOLERANCE})")
+            }
+            (None, _) => "converged".into(),
         }
     }
 }
@@ -354,5 +368,52 @@ impl<C: Controller<N>, const N: usize> Controller<N> for Recorder<'_, C, N> {
         self.inner.reset();
         self.count = 0;
         self.out.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Outcome, TRACKING_TOLERANCE};
+    use fjr_plant::{Divergence, DivergenceCause, RunLog};
+    use nalgebra::SVector;
+
+    fn outcome(rms: Option<[f64; 2]>, diverged: bool) -> Outcome<2> {
+        let divergence = diverged.then(|| Divergence { t: 6.5, cause: DivergenceCause::PositionBound { joint: 0, value: -1e3 } });
+        let log = RunLog {
+            controller: "DC-BD",
+            period: 1e-3,
+            samples: Vec::new(),
+            divergence,
+            rms_window: [20.0, 50.0],
+            rms: rms.map(SVector::from),
+        };
+        Outcome {
+            controller: "DC-BD",
+            slug: "dcbd".into(),
+            log,
+            derivatives: None,
+            gains: Vec::new(),
+            default_gains: true,
+            change: None,
+            probe_names: Vec::new(),
+            probe: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_bounded_run_far_from_its_reference_has_not_converged() {
+        // Measured on the rig: DC-BD with Kdζ × 2 stays inside the divergence bound but
+        // ends 1.04 / 15.7 rad (RMS) from the reference.
+        let wandering = outcome(Some([1.0448, 15.7044]), false);
+        assert!(!wandering.converged());
+        assert!(wandering.status().starts_with("bounded but not tracking"), "{}", wandering.status());
+        assert!(wandering.status().contains("15.704"), "{}", wandering.status());
+        let tracking = outcome(Some([0.1247, 0.0240]), false);
+        assert!(tracking.converged() && tracking.status() == "converged");
+        let at_the_tolerance = outcome(Some([TRACKING_TOLERANCE, 0.0]), false);
+        assert!(at_the_tolerance.converged());
+        // A run shorter than the window is judged by divergence alone.
+        assert!(outcome(None, false).converged());
+        assert!(!outcome(None, true).converged() && outcome(None, true).status().starts_with("diverged at t = 6.500 s"));
     }
 }
