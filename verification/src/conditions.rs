@@ -36,13 +36,14 @@ fn row(name: &str, left: f64, right: f64) -> ConditionRow {
     ConditionRow { name: name.to_string(), left, right, holds: left > right }
 }
 
-/// What the conditions depend on.
+/// What the conditions depend on, for a robot of N joints (the rig's 2 by default),
+/// S columns of Φ and L neurons.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Config {
+pub struct Config<const N: usize = 2, const S: usize = 7, const L: usize = 10> {
     /// The NAC gains (α, Δ, κ, γ, Kp0, Kp, Kd, α2, β1, β2).
-    pub gains: NacGains<2, 7, 10>,
+    pub gains: NacGains<N, S, L>,
     /// The plant's K (λmin{K}).
-    pub flexible: FlexibleParameters<2>,
+    pub flexible: FlexibleParameters<N>,
     /// λmin{M}, λmax{M}, kC1, ‖q̇ld‖.
     pub constants: Constants,
     /// ε̄, the bound of the network's approximation error (not given in the paper).
@@ -65,16 +66,16 @@ impl Config {
     }
 }
 
-fn min_diag(m: &SMatrix<f64, 2, 2>) -> f64 {
+fn min_diag<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
     m.diagonal().min()
 }
 
-fn max_diag(m: &SMatrix<f64, 2, 2>) -> f64 {
+fn max_diag<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
     m.diagonal().max()
 }
 
 /// σ1, σ2 of (61).
-pub fn sigmas(config: &Config) -> (f64, f64) {
+pub fn sigmas<const N: usize, const S: usize, const L: usize>(config: &Config<N, S, L>) -> (f64, f64) {
     let c = &config.constants;
     let (k, kd, kp) = (config.flexible.k.min(), min_diag(&config.gains.output.kd), min_diag(&config.gains.output.kp));
     let a = k * kd * c.mass_min;
@@ -83,7 +84,7 @@ pub fn sigmas(config: &Config) -> (f64, f64) {
 }
 
 /// The radius r of (67).
-pub fn radius(config: &Config) -> f64 {
+pub fn radius<const N: usize, const S: usize, const L: usize>(config: &Config<N, S, L>) -> f64 {
     let c = &config.constants;
     let g = config.gains.gamma;
     let (k, kd, kp) = (config.flexible.k.min(), min_diag(&config.gains.output.kd), min_diag(&config.gains.output.kp));
@@ -92,14 +93,14 @@ pub fn radius(config: &Config) -> f64 {
 }
 
 /// The right side of (68).
-pub fn gamma_bound(config: &Config) -> f64 {
+pub fn gamma_bound<const N: usize, const S: usize, const L: usize>(config: &Config<N, S, L>) -> f64 {
     let c = &config.constants;
     let (k, kd, kp) = (config.flexible.k.min(), min_diag(&config.gains.output.kd), min_diag(&config.gains.output.kp));
     (k * k * kd * kp - c.kc1 * k * kp * c.speed) / (c.mass_max * k * kp + c.kc1 * c.kc1 * c.speed * c.speed)
 }
 
 /// Every condition of (52)–(54), (61), (67)–(69) for `config`.
-pub fn evaluate(config: &Config) -> Vec<ConditionRow> {
+pub fn evaluate<const N: usize, const S: usize, const L: usize>(config: &Config<N, S, L>) -> Vec<ConditionRow> {
     let g = &config.gains;
     let c = &config.constants;
     let (a_min, a_max) = (min_diag(&g.alpha), max_diag(&g.alpha));

@@ -274,3 +274,49 @@ pub fn frobenius_certificate<R: RigidDynamics<N, P>, const N: usize, const P: us
     let shrink = 1.0 - 0.5 * (degree as f64 * core::f64::consts::PI / points as f64).powi(2);
     FrobeniusCertificate { bound: (max_grid / shrink).sqrt(), high_degree: high / largest }
 }
+
+/// The constants of Sec. 4.3 for any generated robot, by sampling: λmin{M}, λmax{M}
+/// and kC1 ([`coriolis_gain_at_any`], 4 restarts) at `samples` configurations spread
+/// over the joint `ranges` (a low-discrepancy Weyl sequence), and sup ‖q̇ld‖ of
+/// `reference` on [0, t_end]. Sampled, not certified: the λ's are the extremes seen,
+/// kC1 a lower bound on its supremum (see [`SampledConstants::frobenius`]).
+pub fn sampled_constants<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+    beta: &SVector<f64, P>,
+    ranges: &[(f64, f64); N],
+    reference: &impl ReferenceTrajectory<N>,
+    t_end: f64,
+    samples: usize,
+) -> SampledConstants {
+    let mut mass_min = f64::INFINITY;
+    let (mut mass_max, mut kc1, mut frobenius) = (0.0f64, 0.0f64, 0.0f64);
+    for s in 0..samples {
+        let q = SVector::<f64, N>::from_fn(|i, _| {
+            // Increments: the fractional parts of √(prime).
+            let step = [2.0f64, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0][i % 10].sqrt().fract();
+            let (lo, hi) = ranges[i];
+            lo + (hi - lo) * (s as f64 * step + 0.5).fract()
+        });
+        let (lo, hi) = mass_eigenvalues::<R, N, P>(beta, &q);
+        mass_min = mass_min.min(lo);
+        mass_max = mass_max.max(hi);
+        kc1 = kc1.max(coriolis_gain_at_any::<R, N, P>(beta, &q, 4, s as u64));
+        frobenius = frobenius.max(christoffel_bounds::<R, N, P>(beta, &q).0);
+    }
+    SampledConstants {
+        constants: crate::rig::Constants { speed: reference_speed(reference, t_end).value, mass_max, mass_min, kc1 },
+        frobenius,
+        samples,
+    }
+}
+
+/// [`sampled_constants`]' result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampledConstants {
+    /// λ's, kC1 and ‖q̇ld‖ as used by the conditions.
+    pub constants: crate::rig::Constants,
+    /// The largest ‖c(q)‖_F at the same configurations: an upper bound on the gain at
+    /// each of them (so kC1 ≤ it there), not over every q.
+    pub frobenius: f64,
+    /// How many configurations were evaluated.
+    pub samples: usize,
+}

@@ -68,3 +68,22 @@ fn condition_54_fails_for_large_ideal_weights() {
     assert!(!find(&rows, "(54) derived: λmin").holds);
     assert!(!find(&rows, "(54) derived: √").holds);
 }
+
+/// The sampled constants any robot gets agree with the rig's swept and refined ones:
+/// the same λ's to 1 % and kC1 from below (a lower bound) within 2 %.
+#[test]
+fn sampled_constants_agree_with_the_rigs_swept_ones() {
+    use fjr_verification::constants::sampled_constants;
+    use fjr_verification::rig::{beta, trajectory, Rig, JOINT_LIMIT, RUN_END};
+    let swept = rig_constants();
+    let ranges = [(-JOINT_LIMIT, JOINT_LIMIT); 2];
+    let sampled = sampled_constants::<Rig, 2, 5>(&beta(), &ranges, &trajectory(), RUN_END, 256);
+    let c = sampled.constants;
+    println!("sampled {c:?}, Frobenius {:.6}; swept {swept:?}", sampled.frobenius);
+    assert!((c.mass_min / swept.mass_min - 1.0).abs() < 0.01, "λmin {} vs {}", c.mass_min, swept.mass_min);
+    assert!((c.mass_max / swept.mass_max - 1.0).abs() < 0.01, "λmax {} vs {}", c.mass_max, swept.mass_max);
+    assert!(c.kc1 <= swept.kc1 * (1.0 + 1e-9) && c.kc1 > 0.98 * swept.kc1, "kC1 {} vs {}", c.kc1, swept.kc1);
+    assert!(sampled.frobenius >= c.kc1, "the Frobenius bound holds at the samples");
+    assert_eq!(c.speed, swept.speed, "the same reference, the same sweep");
+    assert_eq!(sampled.samples, 256);
+}

@@ -2,22 +2,25 @@
 //! the constants they use, for the NAC gains of a configuration (the paper's by
 //! default), as a table: condition, left side, right side, holds or not.
 //!
-//! The conditions are evaluated twice: with the constants printed in Sec. 5.1 and with
-//! the constants recomputed for the rig (`fjr-verification`).
+//! On the rig (the default) the conditions are evaluated twice: with the constants
+//! printed in Sec. 5.1 and with the constants recomputed for the rig
+//! (`fjr-verification`). On any other robot (`--robot NAME`) once, with its constants
+//! sampled over its joint ranges and its default reference, for its NAC gains (the
+//! configuration's or the defaults, see `controllers`).
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
-use fjr_controller::FlexibleParameters;
-use fjr_robots::generated::Quanser2dof;
-use fjr_robots::RigidDynamics;
+use fjr_controller::{DesignModel, FlexibleParameters};
+use fjr_robots::generated::{Quanser2dof, ROBOTS};
+use fjr_robots::{RigidDynamics, ScaledRegressor};
 use fjr_verification::conditions::{self, ConditionRow};
-use fjr_verification::constants::rig_constants;
+use fjr_verification::constants::{rig_constants, sampled_constants};
 use fjr_verification::rig::Constants;
 
 use crate::controllers::{Kind, NacKind, RobotContext};
-use crate::settings;
+use crate::{settings, simulate};
 
 /// Arguments of `fjr conditions`.
 #[derive(Args)]
@@ -25,7 +28,13 @@ pub struct ConditionsArgs {
     /// TOML configuration (as for `fjr experiment`; its `[nac]` gains are used).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// A generated robot; default the paper's rig `quanser_2dof`.
+    #[arg(long)]
+    robot: Option<String>,
 }
+
+/// Configurations the constants of a robot other than the rig are sampled at.
+const SAMPLES: usize = 512;
 
 /// Runs `fjr conditions`.
 pub fn run(args: &ConditionsArgs) -> Result<()> {
@@ -33,6 +42,17 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
         Some(path) => settings::load(path)?,
         None => settings::Config::default(),
     };
+    if let Some(robot) = args.robot.as_deref().filter(|r| *r != "quanser_2dof") {
+        macro_rules! dispatch {
+            ($module:ident, $ty:ident, $n:tt, $p:tt, $s:tt) => {
+                if robot == stringify!($module) {
+                    return robot_conditions::<fjr_robots::generated::$ty, $n, $p, $s, { 6 * $n + 1 }>(&config);
+                }
+            };
+        }
+        fjr_robots::for_each_robot!(dispatch);
+        bail!("unknown robot \"{robot}\": the generated robots are {}", ROBOTS.join(", "));
+    }
     let context = RobotContext {
         rig: true,
         beta: Quanser2dof::nominal_base_parameters(),
@@ -48,6 +68,36 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
         print_table(&conditions::evaluate(&setting));
         println!();
     }
+    Ok(())
+}
+
+/// The conditions for robot `R` with its sampled constants.
+fn robot_conditions<R, const N: usize, const P: usize, const S: usize, const X: usize>(config: &settings::Config) -> Result<()>
+where
+    R: ScaledRegressor<N, P, S>,
+{
+    let model = simulate::description(R::NAME)?;
+    let flexible = simulate::flexible::<R, N, P, S>(config, &model)?;
+    let beta = R::nominal_base_parameters();
+    let design = Some(DesignModel { link_inertia: simulate::largest_link_inertia::<R, N, P>(&model, &beta), flexible });
+    let context = RobotContext { rig: false, beta, flexible, design };
+    let gains = <NacKind<X> as Kind<R, N, P, S>>::gains(config, &context)?;
+    let reference = simulate::trajectory::<N>(&model, false)?;
+    let duration = config.duration.unwrap_or(50.0);
+    let sampled = sampled_constants::<R, N, P>(&beta, &simulate::joint_ranges::<N>(&model), &reference, duration, SAMPLES);
+    let c = sampled.constants;
+    println!(
+        "Constants of {} (sampled at {} configurations over the joint ranges; the default reference over [0, {duration}] s):",
+        R::NAME,
+        sampled.samples
+    );
+    println!(
+        "  ‖q̇ld‖ ≤ {:.6}, λmax{{M}} = {:.6}, λmin{{M}} = {:.6} (extremes seen), kC1 = {:.6} (sampled: a lower bound on the supremum; ‖c(q)‖_F at the same samples ≤ {:.6})",
+        c.speed, c.mass_max, c.mass_min, c.kc1, sampled.frobenius
+    );
+    println!("  ε̄ = ‖W‖_F = 0 in (54): the most favourable values (neither is known for this robot).");
+    let setting = conditions::Config { gains, flexible, constants: c, epsilon: 0.0, ideal_weight_norm: 0.0 };
+    print_table(&conditions::evaluate(&setting));
     Ok(())
 }
 

@@ -95,7 +95,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 }
 
 /// Where robot descriptions are looked for: `./robots`, then the workspace's.
-fn description(robot: &str) -> Result<RobotModel> {
+pub(crate) fn description(robot: &str) -> Result<RobotModel> {
     let file = format!("{robot}.toml");
     let candidates = [Path::new("robots").join(&file), Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(&file)];
     let path = candidates
@@ -106,7 +106,7 @@ fn description(robot: &str) -> Result<RobotModel> {
 }
 
 /// K, J, Fvm: from the configuration, else from the description.
-fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
+pub(crate) fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
     config: &Config,
     model: &RobotModel,
 ) -> Result<FlexibleParameters<N>> {
@@ -122,14 +122,20 @@ fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S
     }
 }
 
-/// M̄ᵢ = max Mᵢᵢ(q) over 512 configurations spread over the joint ranges (a
-/// low-discrepancy Weyl sequence; ±π for a joint without limits): what the
-/// model-derived default gains are designed from.
-fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(model: &RobotModel, beta: &SVector<f64, P>) -> SVector<f64, N> {
+/// Each coordinate's range: its limits, or ±π for a joint without limits.
+pub(crate) fn joint_ranges<const N: usize>(model: &RobotModel) -> [(f64, f64); N] {
     let ranges: Vec<(f64, f64)> = model
         .coordinate_joints()
         .map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper)))
         .collect();
+    core::array::from_fn(|i| ranges[i])
+}
+
+/// M̄ᵢ = max Mᵢᵢ(q) over 512 configurations spread over the joint ranges (a
+/// low-discrepancy Weyl sequence; ±π for a joint without limits): what the
+/// model-derived default gains are designed from.
+pub(crate) fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(model: &RobotModel, beta: &SVector<f64, P>) -> SVector<f64, N> {
+    let ranges = joint_ranges::<N>(model);
     let mut largest = SVector::<f64, N>::zeros();
     for s in 0..512u32 {
         let q = SVector::<f64, N>::from_fn(|i, _| {
@@ -145,7 +151,7 @@ fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
 
 /// The default reference: the paper's on the rig, its form scaled to the joint limits
 /// elsewhere.
-fn trajectory<const N: usize>(model: &RobotModel, rig: bool) -> Result<PaperTrajectory<N>> {
+pub(crate) fn trajectory<const N: usize>(model: &RobotModel, rig: bool) -> Result<PaperTrajectory<N>> {
     if model.dof() != N {
         bail!("robot {}: the description has {} coordinates, the generated robot {N}", model.name, model.dof());
     }

@@ -37,3 +37,32 @@ fn a_failing_condition_says_no() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("gama"));
 }
+
+/// `--robot`: any generated robot's constants, sampled over its joint ranges, and its
+/// conditions for its NAC gains; the rig is the same as without `--robot`.
+#[test]
+fn any_robot_gets_its_sampled_constants_and_conditions() {
+    let arms = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/arms");
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_fjr")).arg("conditions").args(args).output().expect("fjr runs");
+    let scara = run(&["--robot", "scara_rrpr", "--config", arms.join("scara_rrpr.toml").to_str().unwrap()]);
+    assert!(scara.status.success(), "{}", String::from_utf8_lossy(&scara.stderr));
+    let text = String::from_utf8_lossy(&scara.stdout);
+    assert!(text.contains("Constants of scara_rrpr (sampled at 512 configurations"), "{text}");
+    let number_after = |key: &str| -> f64 {
+        let rest = &text[text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len()..];
+        rest.split(|c: char| !(c.is_ascii_digit() || c == '.')).find(|s| !s.is_empty()).unwrap().parse().unwrap()
+    };
+    let (min, max) = (number_after("λmin{M} = "), number_after("λmax{M} = "));
+    assert!(0.0 < min && min < max, "{min} {max}");
+    // The sampled kC1 never exceeds the Frobenius bound at the same samples.
+    assert!(number_after("kC1 = ") <= number_after("at the same samples ≤ "), "{text}");
+    assert_eq!(text.lines().filter(|l| l.starts_with("| (")).count(), 11, "{text}");
+
+    let rig = run(&["--robot", "quanser_2dof"]);
+    assert_eq!(rig.stdout, run(&[]).stdout, "the rig by name is the default");
+    let unknown = run(&["--robot", "nope"]);
+    assert!(!unknown.status.success() && String::from_utf8_lossy(&unknown.stderr).contains("unknown robot \"nope\""));
+    let rigid = run(&["--robot", "ur5"]);
+    let message = String::from_utf8_lossy(&rigid.stderr);
+    assert!(!rigid.status.success() && message.contains("ur5") && message.contains("[flexible]"), "{message}");
+}
