@@ -290,12 +290,7 @@ pub fn sampled_constants<R: RigidDynamics<N, P>, const N: usize, const P: usize>
     let mut mass_min = f64::INFINITY;
     let (mut mass_max, mut kc1, mut frobenius) = (0.0f64, 0.0f64, 0.0f64);
     for s in 0..samples {
-        let q = SVector::<f64, N>::from_fn(|i, _| {
-            // Increments: the fractional parts of √(prime).
-            let step = [2.0f64, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0][i % 10].sqrt().fract();
-            let (lo, hi) = ranges[i];
-            lo + (hi - lo) * (s as f64 * step + 0.5).fract()
-        });
+        let q = fjr_controller::design::spread_configuration(s, ranges);
         let (lo, hi) = mass_eigenvalues::<R, N, P>(beta, &q);
         mass_min = mass_min.min(lo);
         mass_max = mass_max.max(hi);

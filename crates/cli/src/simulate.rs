@@ -136,17 +136,9 @@ pub(crate) fn joint_ranges<const N: usize>(model: &RobotModel) -> [(f64, f64); N
 /// model-derived default gains are designed from.
 pub(crate) fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(model: &RobotModel, beta: &SVector<f64, P>) -> SVector<f64, N> {
     let ranges = joint_ranges::<N>(model);
-    let mut largest = SVector::<f64, N>::zeros();
-    for s in 0..512u32 {
-        let q = SVector::<f64, N>::from_fn(|i, _| {
-            // Weyl sequence with the fractional parts of √(prime) as increments.
-            let step = [2.0f64, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0][i % 10].sqrt().fract();
-            let (lo, hi) = ranges[i];
-            lo + (hi - lo) * (f64::from(s) * step + 0.5).fract()
-        });
-        largest = largest.sup(&R::mass_matrix(beta, &q).diagonal());
-    }
-    largest
+    (0..512).fold(SVector::zeros(), |largest, s| {
+        largest.sup(&R::mass_matrix(beta, &fjr_controller::design::spread_configuration(s, &ranges)).diagonal())
+    })
 }
 
 /// The default reference: the paper's on the rig, its form scaled to the joint limits

@@ -31,6 +31,20 @@ pub const ANN_POLE_MAX: f64 = 100.0;
 /// of ζ lags).
 pub const DEFLECTION_DAMPING: f64 = 1.5;
 
+/// Configuration number `index` of a low-discrepancy (Weyl) sequence spread over the
+/// joint `ranges`: coordinate i steps by the fractional part of √(i-th prime) (16
+/// primes, repeating beyond 16 joints), so consecutive indices cover the box evenly. Where the design and the
+/// conditions sample M over a robot's joint ranges.
+pub fn spread_configuration<const N: usize>(index: usize, ranges: &[(f64, f64); N]) -> SVector<f64, N> {
+    const PRIMES: [f64; 16] = [2.0, 3.0, 5.0, 7.0, 11.0, 13.0, 17.0, 19.0, 23.0, 29.0, 31.0, 37.0, 41.0, 43.0, 47.0, 53.0];
+    SVector::from_fn(|i, _| {
+        let step = libm::sqrt(PRIMES[i % PRIMES.len()]);
+        let (lo, hi) = ranges[i];
+        let x = index as f64 * (step - libm::floor(step)) + 0.5;
+        lo + (hi - lo) * (x - libm::floor(x))
+    })
+}
+
 /// What the design needs of a robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DesignModel<const N: usize> {
