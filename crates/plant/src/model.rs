@@ -293,13 +293,11 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
     /// √(max K/J + max K · λ̄), and the damping rates max (Fvm + Fcm/v_s)/J and
     /// (max Fvl + Fcl/v_s + `contact_damping`) · λ̄, with `contact_stiffness` added to
     /// the link springs; λ̄ = trace(M⁻¹) ≥ λmax(M⁻¹) (the tanh of Coulomb friction is
-    /// the viscous slope Fc/v_s near rest). The configuration-dependent terms of
-    /// M⁻¹(C q̇ + g) are not included: they are slow next to the joint springs on every
-    /// robot this simulates. `None` when M is not positive definite at `x`.
-    pub fn fastest_rate(&self, x: &PlantState<N>, contact_stiffness: f64, contact_damping: f64) -> Option<f64> {
+    /// the viscous slope Fc/v_s near rest; λ̄ from [`Self::inverse_mass_bound`]). The
+    /// configuration-dependent terms of M⁻¹(C q̇ + g) are not included: they are slow
+    /// next to the joint springs on every robot this simulates.
+    pub fn fastest_rate(&self, inverse_mass_bound: f64, contact_stiffness: f64, contact_damping: f64) -> f64 {
         let (beta, f) = (&self.params.beta, &self.params.flexible);
-        let factor = Ldlt::new(&R::mass_matrix(beta, &x.ql))?;
-        let inverse_mass_bound = factor.solve(&SMatrix::<f64, N, N>::identity()).trace();
         let max = |v: SVector<f64, N>| v.iter().copied().fold(0.0, f64::max);
         let (slope_link, slope_rotor) = match &self.coulomb {
             Some(c) => (c.link / c.velocity_scale, c.rotor / c.velocity_scale),
@@ -311,7 +309,14 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
             .sqrt();
         let rotor_damping = max((f.fvm + slope_rotor).component_mul(&self.inverse_rotor_inertia));
         let link_damping = (max(viscous_link + slope_link) + contact_damping) * inverse_mass_bound;
-        Some(spring.max(rotor_damping).max(link_damping))
+        spring.max(rotor_damping).max(link_damping)
+    }
+
+    /// λ̄ = trace(M(ql)⁻¹) ≥ λmax(M⁻¹) at the links' positions `ql`; `None` when M is
+    /// not positive definite there.
+    pub fn inverse_mass_bound(&self, ql: &SVector<f64, N>) -> Option<f64> {
+        let factor = Ldlt::new(&R::mass_matrix(&self.params.beta, ql))?;
+        Some(factor.solve(&SMatrix::<f64, N, N>::identity()).trace())
     }
 
     /// ½q̇lᵀM q̇l + ½q̇mᵀJ q̇m + ½(ql − qm)ᵀK(ql − qm): the total energy of (1)–(2)

@@ -31,7 +31,8 @@ pub enum Integrator {
     /// Classical RK4 with, in each period, the fewest equal steps h such that
     /// h · λ̄ ≤ `h_lambda`, λ̄ the plant's fastest rate at the period's start
     /// ([`crate::FlexibleJointModel::fastest_rate`], with the hard stops' stiffness
-    /// when a link may reach one within the period): one step on the smooth rig, more
+    /// when a link may reach one within the period; its bound on λmax(M⁻¹) refreshed
+    /// every [`MASS_BOUND_REFRESH`] periods): one step on the smooth rig, more
     /// where Coulomb friction's steep tanh or a stop contact needs them.
     Rk4Auto {
         /// The largest h·λ̄ (RK4 is stable to 2.78; accurate well below 1).
@@ -48,6 +49,9 @@ pub enum Integrator {
 
 /// The most steps [`Integrator::Rk4Auto`] takes in one period.
 pub const MAX_AUTO_SUBSTEPS: usize = 1000;
+/// [`Integrator::Rk4Auto`] refreshes its bound on λmax(M⁻¹) every this many periods
+/// (M changes by a few per cent at most in 10 ms of motion; the h·λ̄ margin covers it).
+pub const MASS_BOUND_REFRESH: u64 = 10;
 
 impl Default for Integrator {
     /// RK4 with h · λ̄ ≤ 1 (see [`Integrator::Rk4Auto`]): on the rig one step per 1 ms
@@ -87,6 +91,8 @@ pub struct Simulator<R, const N: usize, const P: usize> {
     state: PlantState<N>,
     steps: u64,
     reading: SensorReading<N>,
+    /// λ̄ = trace(M⁻¹) for [`Integrator::Rk4Auto`] and the step it was computed at.
+    mass_bound: Option<(u64, f64)>,
 }
 
 impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> {
@@ -122,7 +128,18 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         let mut sensors = Sensors::new(fx.quantization.as_ref(), fx.noise.as_ref(), fx.sensing, period)?;
         let switches = stops.map_or([false; N], |s| s.switches(&initial.ql));
         let reading = sensors.read(0.0, &initial, switches);
-        Ok(Self { model, integrator: config.integrator, period, saturation, stops, sensors, state: initial, steps: 0, reading })
+        Ok(Self {
+            model,
+            integrator: config.integrator,
+            period,
+            saturation,
+            stops,
+            sensors,
+            state: initial,
+            steps: 0,
+            reading,
+            mass_bound: None,
+        })
     }
 
     /// The current time k·T \[s\].
@@ -163,15 +180,26 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         }
     }
 
-    /// The RK4 steps [`Integrator::Rk4Auto`] takes from the current state: ⌈T λ̄ / h_lambda⌉,
-    /// at least 1 and at most [`MAX_AUTO_SUBSTEPS`]. `None` when M is not positive definite.
+    /// The RK4 steps [`Integrator::Rk4Auto`] takes from the current state with M's
+    /// bound taken now: ⌈T λ̄ / h_lambda⌉, at least 1 and at most [`MAX_AUTO_SUBSTEPS`].
+    /// `None` when M is not positive definite.
     pub fn auto_substeps(&self, h_lambda: f64) -> Option<usize> {
+        Some(self.substeps_for(h_lambda, self.model.inverse_mass_bound(&self.state.ql)?))
+    }
+
+    /// ⌈T λ̄ / h_lambda⌉ with λmax(M⁻¹) ≤ `inverse_mass_bound` and the stops' contact
+    /// terms from the current state.
+    fn substeps_for(&self, h_lambda: f64, inverse_mass_bound: f64) -> usize {
         let s = &self.state;
         let reach = s.qld.abs() * self.period;
         let (stiffness, damping) = self.stops.map_or((0.0, 0.0), |st| st.contact(&s.ql, &reach));
-        let rate = self.model.fastest_rate(s, stiffness, damping)?;
+        let rate = self.model.fastest_rate(inverse_mass_bound, stiffness, damping);
         let steps = (self.period * rate / h_lambda).ceil();
-        Some(if steps.is_finite() { (steps as usize).clamp(1, MAX_AUTO_SUBSTEPS) } else { MAX_AUTO_SUBSTEPS })
+        if steps.is_finite() {
+            (steps as usize).clamp(1, MAX_AUTO_SUBSTEPS)
+        } else {
+            MAX_AUTO_SUBSTEPS
+        }
     }
 
     /// Advances one period with the command `tau` held, takes the next reading, and
@@ -200,11 +228,18 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         let result = match self.integrator {
             Integrator::Rk4 { substeps } => Ok(integrate_fixed(&mut rhs, t0, x0, t1, substeps)),
             Integrator::Rk4Auto { h_lambda } => {
-                let substeps = self.auto_substeps(h_lambda).ok_or_else(|| PlantError::MassMatrixNotPositiveDefinite {
-                    t: t0,
-                    ql: self.state.ql.iter().copied().collect(),
-                })?;
-                Ok(integrate_fixed(&mut rhs, t0, x0, t1, substeps))
+                let fresh = self.mass_bound.filter(|&(at, _)| self.steps - at < MASS_BOUND_REFRESH);
+                let bound = match fresh {
+                    Some((_, bound)) => bound,
+                    None => {
+                        let bound = model.inverse_mass_bound(&self.state.ql).ok_or_else(|| {
+                            PlantError::MassMatrixNotPositiveDefinite { t: t0, ql: self.state.ql.iter().copied().collect() }
+                        })?;
+                        self.mass_bound = Some((self.steps, bound));
+                        bound
+                    }
+                };
+                Ok(integrate_fixed(&mut rhs, t0, x0, t1, self.substeps_for(h_lambda, bound)))
             }
             Integrator::Dopri5 { rtol, atol } => {
                 let opts = Dopri5Options { rtol, atol, ..Dopri5Options::default() };
