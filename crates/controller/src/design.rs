@@ -58,7 +58,7 @@ impl<const N: usize> DesignModel<N> {
     /// ωⱼ per joint (rad/s).
     pub fn resonance(&self) -> SVector<f64, N> {
         let f = &self.flexible;
-        SVector::from_fn(|i, _| (f.k[i] * (1.0 / f.j[i] + 1.0 / self.link_inertia[i])).sqrt())
+        SVector::from_fn(|i, _| libm::sqrt(f.k[i] * (1.0 / f.j[i] + 1.0 / self.link_inertia[i])))
     }
 
     /// ω_c = ωⱼ / 5 per joint (rad/s).
@@ -73,7 +73,7 @@ impl<const N: usize> DesignModel<N> {
         let f = &self.flexible;
         let wc = self.link_bandwidth();
         let kp_zeta = f.k;
-        let kd_zeta = SVector::from_fn(|i, _| 2.0 * DEFLECTION_DAMPING * ((f.k[i] + kp_zeta[i]) * f.j[i]).sqrt());
+        let kd_zeta = SVector::from_fn(|i, _| 2.0 * DEFLECTION_DAMPING * libm::sqrt((f.k[i] + kp_zeta[i]) * f.j[i]));
         DcbdGains {
             lambda: SMatrix::from_diagonal(&wc),
             kp_zeta: SMatrix::from_diagonal(&kp_zeta),
@@ -110,7 +110,7 @@ impl<const N: usize> DesignModel<N> {
     /// Q, the γ's, μ, σ² and δ as on the rig (γ_ik = 0.01 on the diagonal, 0.05 off).
     pub fn ann<const LY: usize>(&self) -> AnnGains<N, LY> {
         let wa = self.resonance().map(|w| (ANN_POLE_FACTOR * w).min(ANN_POLE_MAX));
-        let pole = |k: f64, power: i32| SMatrix::from_diagonal(&wa.map(|w| k * w.powi(power)));
+        let pole = |k: f64, power: i32| SMatrix::from_diagonal(&wa.map(|w| k * libm::pow(w, f64::from(power))));
         AnnGains {
             k: [pole(1.0, 4), pole(4.0, 3), pole(6.0, 2), pole(4.0, 1)],
             q: [SVector::repeat(1000.0), SVector::repeat(10.0), SVector::repeat(10.0), SVector::repeat(10.0)],
