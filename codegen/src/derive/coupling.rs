@@ -56,13 +56,19 @@ impl Coupling {
             .collect()
     }
 
-    /// Jᵀ A J of a joints × joints matrix.
+    /// Jᵀ A J of a symmetric joints × joints matrix (M), symmetric by construction:
+    /// each entry above the diagonal is one expression, used for its mirror too.
     pub(super) fn matrix(&self, g: &mut Graph, a: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
-        let columns: Vec<Vec<Expr>> = a.iter().map(|row| self.forces(g, row)).collect();
-        let transposed: Vec<Vec<Expr>> =
-            (0..self.coordinates).map(|j| columns.iter().map(|row| row[j]).collect()).collect();
-        // Rows of (A J)ᵀ = Jᵀ Aᵀ; A symmetric in use, but carry it exactly: (Jᵀ (A J)).
-        let reduced: Vec<Vec<Expr>> = transposed.iter().map(|column| self.forces(g, column)).collect();
-        (0..self.coordinates).map(|i| reduced.iter().map(|column| column[i]).collect()).collect()
+        // Row i of A J, then column c of Jᵀ (A J).
+        let a_j: Vec<Vec<Expr>> = a.iter().map(|row| self.forces(g, row)).collect();
+        let columns: Vec<Vec<Expr>> = (0..self.coordinates)
+            .map(|c| {
+                let column: Vec<Expr> = a_j.iter().map(|row| row[c]).collect();
+                self.forces(g, &column)
+            })
+            .collect();
+        (0..self.coordinates)
+            .map(|i| (0..self.coordinates).map(|c| columns[c.max(i)][c.min(i)]).collect())
+            .collect()
     }
 }

@@ -44,9 +44,11 @@ impl Coupling {
         self.jacobian.transpose() * tau
     }
 
-    /// Jᵀ A J for a joint-space matrix A (M, ∂M/∂x, C).
+    /// Jᵀ A J for a symmetric joint-space matrix A (M, ∂M/∂x), exactly symmetric:
+    /// the upper triangle mirrored (the two triangles' products round differently).
     pub(crate) fn matrix(&self, a: &DMatrix<f64>) -> DMatrix<f64> {
-        self.jacobian.transpose() * a * &self.jacobian
+        let product = self.jacobian.transpose() * a * &self.jacobian;
+        DMatrix::from_fn(product.nrows(), product.ncols(), |i, j| product[(i.min(j), i.max(j))])
     }
 
     /// Jᵀ Y for a matrix with one row per joint (the regressor).
