@@ -42,15 +42,8 @@ impl Graph {
         self.derive(exprs, |g, leaf| match leaf {
             Node::Var(v) => g.constant(if v == wrt { 1.0 } else { 0.0 }),
             Node::Sin(i) | Node::Cos(i) if wrt == Var::q(g.angle(i).coordinate) => {
-                let k = g.constant(g.angle(i).multiplier);
-                let d = match leaf {
-                    Node::Sin(_) => g.cos_q(i),
-                    _ => {
-                        let s = g.sin_q(i);
-                        g.neg(s)
-                    }
-                };
-                g.mul(k, d)
+                let (k, slope) = (g.constant(g.angle(i).multiplier), g.atom_slope(leaf));
+                g.mul(k, slope)
             }
             _ => g.constant(0.0),
         })

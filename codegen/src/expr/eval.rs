@@ -137,7 +137,7 @@ impl Evaluator {
 /// θ = k q_c + o at `bindings`.
 fn angle_value(angle: JointAngle, bindings: &Bindings) -> Result<f64, EvalError> {
     let q = Var::q(angle.coordinate);
-    angle.at(|_| bindings.get(q)).ok_or(EvalError::Unbound(q))
+    bindings.get(q).map(|x| angle.at(x)).ok_or(EvalError::Unbound(q))
 }
 
 impl Graph {

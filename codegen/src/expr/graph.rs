@@ -127,9 +127,9 @@ impl JointAngle {
         JointAngle { coordinate: i, multiplier: 1.0, offset: 0.0 }
     }
 
-    /// The angle at coordinate values given by `q`.
-    pub fn at(self, q: impl Fn(u16) -> Option<f64>) -> Option<f64> {
-        q(self.coordinate).map(|x| self.multiplier * x + self.offset)
+    /// θ when the coordinate it follows is `q`.
+    pub fn at(self, q: f64) -> f64 {
+        self.multiplier * q + self.offset
     }
 }
 
@@ -264,6 +264,19 @@ impl Graph {
         let angle = self.angle(i);
         let (k, qd) = (self.constant(angle.multiplier), self.qd(angle.coordinate));
         self.mul(k, qd)
+    }
+
+    /// d atom / dθ for an atom of joint angle i: cos θ_i for sin θ_i, −sin θ_i for
+    /// cos θ_i (the chain rule's inner step shared by d/dt and ∂/∂q).
+    pub(crate) fn atom_slope(&mut self, atom: Node) -> Expr {
+        match atom {
+            Node::Sin(i) => self.cos_q(i),
+            Node::Cos(i) => {
+                let s = self.sin_q(i);
+                self.neg(s)
+            }
+            _ => unreachable!("only sin and cos atoms have a slope"),
+        }
     }
 
     /// sin θ_i.

@@ -26,14 +26,9 @@ impl Graph {
                 Some(dv) => g.var(dv),
                 None => g.constant(0.0),
             },
-            Node::Sin(i) => {
-                let (c, qd) = (g.cos_q(i), g.angle_rate(i));
-                g.mul(c, qd)
-            }
-            Node::Cos(i) => {
-                let (s, qd) = (g.sin_q(i), g.angle_rate(i));
-                let p = g.mul(s, qd);
-                g.neg(p)
+            atom @ (Node::Sin(i) | Node::Cos(i)) => {
+                let (slope, rate) = (g.atom_slope(atom), g.angle_rate(i));
+                g.mul(slope, rate)
             }
             _ => g.constant(0.0),
         })

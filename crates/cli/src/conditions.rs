@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::Args;
-use fjr_controller::{DesignModel, FlexibleParameters};
+use fjr_controller::FlexibleParameters;
 use fjr_robots::generated::{Quanser2dof, ROBOTS};
 use fjr_robots::{RigidDynamics, ScaledRegressor};
 use fjr_verification::conditions::{self, ConditionRow};
@@ -77,10 +77,8 @@ where
     R: ScaledRegressor<N, P, S>,
 {
     let model = simulate::description(R::NAME)?;
-    let flexible = simulate::flexible::<R, N, P, S>(config, &model)?;
-    let beta = R::nominal_base_parameters();
-    let design = Some(DesignModel { link_inertia: simulate::largest_link_inertia::<R, N, P>(&model, &beta), flexible });
-    let context = RobotContext { rig: false, beta, flexible, design };
+    let context = simulate::context::<R, N, P, S>(config, &model, false)?;
+    let (beta, flexible) = (context.beta, context.flexible);
     let gains = <NacKind<X> as Kind<R, N, P, S>>::gains(config, &context)?;
     let reference = simulate::trajectory::<N>(&model, false)?;
     let duration = config.duration.unwrap_or(50.0);

@@ -106,7 +106,7 @@ pub(crate) fn description(robot: &str) -> Result<RobotModel> {
 }
 
 /// K, J, Fvm: from the configuration, else from the description.
-pub(crate) fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
+fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
     config: &Config,
     model: &RobotModel,
 ) -> Result<FlexibleParameters<N>> {
@@ -122,6 +122,19 @@ pub(crate) fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usi
     }
 }
 
+/// What `R`'s controllers default from: its nominal β, K, J, Fvm (configuration, else
+/// description) and, off the rig, the model the default gains are designed from.
+pub(crate) fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
+    config: &Config,
+    model: &RobotModel,
+    rig: bool,
+) -> Result<RobotContext<N, P>> {
+    let flexible = flexible::<R, N, P, S>(config, model)?;
+    let beta = R::nominal_base_parameters();
+    let design = (!rig).then(|| DesignModel { link_inertia: largest_link_inertia::<R, N, P>(model, &beta), flexible });
+    Ok(RobotContext { rig, beta, flexible, design })
+}
+
 /// Each coordinate's range: its limits, or ±π for a joint without limits.
 pub(crate) fn joint_ranges<const N: usize>(model: &RobotModel) -> [(f64, f64); N] {
     let ranges: Vec<(f64, f64)> = model
@@ -134,7 +147,7 @@ pub(crate) fn joint_ranges<const N: usize>(model: &RobotModel) -> [(f64, f64); N
 /// M̄ᵢ = max Mᵢᵢ(q) over 512 configurations spread over the joint ranges (a
 /// low-discrepancy Weyl sequence; ±π for a joint without limits): what the
 /// model-derived default gains are designed from.
-pub(crate) fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(model: &RobotModel, beta: &SVector<f64, P>) -> SVector<f64, N> {
+fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(model: &RobotModel, beta: &SVector<f64, P>) -> SVector<f64, N> {
     let ranges = joint_ranges::<N>(model);
     (0..512).fold(SVector::zeros(), |largest, s| {
         largest.sup(&R::mass_matrix(beta, &fjr_controller::design::spread_configuration(s, &ranges)).diagonal())
@@ -174,10 +187,7 @@ where
 {
     let model = description(R::NAME)?;
     let rig = R::NAME == "quanser_2dof";
-    let flexible = flexible::<R, N, P, S>(config, &model)?;
-    let beta = R::nominal_base_parameters();
-    let design = (!rig).then(|| DesignModel { link_inertia: largest_link_inertia::<R, N, P>(&model, &beta), flexible });
-    let nominal = RobotContext { rig, beta, flexible, design };
+    let nominal = context::<R, N, P, S>(config, &model, rig)?;
     let env = Env::from_config(config, nominal, trajectory(&model, rig)?, SensingMode::Ideal, DerivativePolicy::Configured)?;
     let progress = progress_bar(samples_per_run(&env));
     let outcome = match name {
