@@ -317,24 +317,29 @@ where
         // only the filters' state is copied, in the filtered case).
         let (qmd, theta_d, qmd_d, qmd_dd, source) = match &st.source {
             QmdSource::Analytic => {
-                // One generated jet gives Φ, Φ̇, Φ̈: Φ is its value (the trait's
-                // definition of the jet), so Φ is not evaluated a second time.
+                // One generated jet (Y, Ẏ, Ÿ) at v = q̇ gives Φ, Φ̇, Φ̈ as its row split; Φ is
+                // never formed (R::split_mul, R::split_tr_mul walk its layout).
                 let lj: JointJet<N> = self.model.link_jet(m)?;
                 let (edd, eddd) = (r.qdd - lj.qdd, r.qddd - lj.qddd);
+                let v = SignalJet { value: lj.qd, d1: lj.qdd, d2: lj.qddd };
                 let a = SignalJet { value: r.qdd, d1: r.qddd, d2: r.qdddd };
-                let pj = R::scaled_regressor_jet(&lj, &a);
-                let phi = &pj.value;
-                let theta_d = g.gamma_theta.component_mul(&phi.tr_mul(&adapt));
+                let yj = R::regressor_jet(&lj, &v, &a);
+                let theta_d = g.gamma_theta.component_mul(&R::split_tr_mul(&yj.value, &adapt));
                 let theta_dd = g.gamma_theta.component_mul(
-                    &(pj.d1.tr_mul(&adapt) + phi.tr_mul(&d.k_theta.component_mul(&(ed * g.gamma + edd)))),
+                    &(R::split_tr_mul(&yj.d1, &adapt)
+                        + R::split_tr_mul(&yj.value, &d.k_theta.component_mul(&(ed * g.gamma + edd)))),
                 );
                 (
-                    phi * st.theta + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed),
+                    R::split_mul(&yj.value, &st.theta) + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed),
                     theta_d,
-                    phi * theta_d + pj.d1 * st.theta + m.qld + d.kp.component_mul(&ed) + d.kd.component_mul(&edd),
-                    phi * theta_dd
-                        + pj.d1 * theta_d * 2.0
-                        + pj.d2 * st.theta
+                    R::split_mul(&yj.value, &theta_d)
+                        + R::split_mul(&yj.d1, &st.theta)
+                        + m.qld
+                        + d.kp.component_mul(&ed)
+                        + d.kd.component_mul(&edd),
+                    R::split_mul(&yj.value, &theta_dd)
+                        + R::split_mul(&yj.d1, &theta_d) * 2.0
+                        + R::split_mul(&yj.d2, &st.theta)
                         + lj.qdd
                         + d.kp.component_mul(&edd)
                         + d.kd.component_mul(&eddd),
@@ -342,9 +347,9 @@ where
                 )
             }
             QmdSource::Filtered(f) => {
-                let phi = R::scaled_regressor(&m.ql, &m.qld, &r.qdd);
-                let theta_d = g.gamma_theta.component_mul(&phi.tr_mul(&adapt));
-                let qmd = phi * st.theta + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed);
+                let y = R::regressor(&m.ql, &m.qld, &m.qld, &r.qdd);
+                let theta_d = g.gamma_theta.component_mul(&R::split_tr_mul(&y, &adapt));
+                let qmd = R::split_mul(&y, &st.theta) + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed);
                 let mut f = *f;
                 let (qmd_d, qmd_dd) = f.update(qmd);
                 (qmd, theta_d, qmd_d, qmd_dd, QmdSource::Filtered(f))

@@ -138,22 +138,6 @@ pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
     ) -> SMatrix<f64, N, S> {
         Self::split_rows(&Self::regressor(q, qd, qd, a))
     }
-    /// (Φ, Φ̇, Φ̈) along a joint trajectory with a's jet (needed for q̇md, q̈md after eq (44)):
-    /// the rows of the generated (Y, Ẏ, Ÿ) with v = q̇ (so v̇ = q̈, v̈ = q⃛), split by
-    /// [`ScaledRegressor::THETA_LAYOUT`].
-    fn scaled_regressor_jet(q: &JointJet<N>, a: &SignalJet<N>) -> Jet<SMatrix<f64, N, S>> {
-        let v = SignalJet { value: q.qd, d1: q.qdd, d2: q.qddd };
-        let y = Self::regressor_jet(q, &v, a);
-        // One pass over the layout filling all three (Φ is mostly zeros: each column
-        // has one entry), built in place.
-        let mut phi = Jet { value: SMatrix::zeros(), d1: SMatrix::zeros(), d2: SMatrix::zeros() };
-        for (s, &(b, row)) in Self::THETA_LAYOUT.iter().enumerate() {
-            phi.value[(row, s)] = y.value[(row, b)];
-            phi.d1[(row, s)] = y.d1[(row, b)];
-            phi.d2[(row, s)] = y.d2[(row, b)];
-        }
-        phi
-    }
     /// Φ's layout applied to a regressor-shaped matrix: column s holds row
     /// `THETA_LAYOUT[s].1` of column `THETA_LAYOUT[s].0`, zeros elsewhere.
     fn split_rows(y: &SMatrix<f64, N, P>) -> SMatrix<f64, N, S> {
@@ -162,5 +146,24 @@ pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
             phi[(row, s)] = y[(row, b)];
         }
         phi
+    }
+    /// Φ θ for the Φ split from the regressor-shaped `y` (`split_rows(y) θ`), without
+    /// forming Φ: each of its columns has one entry, so this is S products, not N·S.
+    /// With `y` a term of the (Y, Ẏ, Ÿ) jet at v = q̇ this is a term of Φθ's jet,
+    /// as q̇md and q̈md after eq (44) need.
+    fn split_mul(y: &SMatrix<f64, N, P>, theta: &SVector<f64, S>) -> JointVector<N> {
+        let mut out = JointVector::zeros();
+        for (s, &(b, row)) in Self::THETA_LAYOUT.iter().enumerate() {
+            out[row] += y[(row, b)] * theta[s];
+        }
+        out
+    }
+    /// Φᵀ x for the Φ split from `y` (`split_rows(y)ᵀ x`), without forming Φ: entry s
+    /// is y[(row, b)] x[row] for (b, row) = `THETA_LAYOUT[s]` (as in the adaptation law (44)).
+    fn split_tr_mul(y: &SMatrix<f64, N, P>, x: &JointVector<N>) -> SVector<f64, S> {
+        SVector::from_fn(|s, _| {
+            let (b, row) = Self::THETA_LAYOUT[s];
+            y[(row, b)] * x[row]
+        })
     }
 }

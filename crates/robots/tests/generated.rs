@@ -8,7 +8,7 @@ use fjr_codegen::emit_robot::module_name;
 use fjr_codegen::numeric::NumericDynamics;
 use fjr_description::RobotModel;
 use fjr_robots::{JointJet, JointVector, ScaledRegressor, SignalJet};
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 
 /// The description whose generated module is `module`.
 fn description(module: &str) -> RobotModel {
@@ -125,7 +125,14 @@ where
     let beta = R::nominal_base_parameters();
     check_jet("M", |t| R::mass_matrix_jet(&beta, &joint_jet::<N>(t)));
     check_jet("Y", |t| R::regressor_jet(&joint_jet::<N>(t), &signal_jet::<N>(t, 0.3), &signal_jet::<N>(t, 0.7)));
-    check_jet("Φ", |t| R::scaled_regressor_jet(&joint_jet::<N>(t), &signal_jet::<N>(t, 0.7)));
+    // Φ's jet is the row split of Y's at v = q̇: the products that walk the layout
+    // equal those with the formed Φ.
+    let jq = joint_jet::<N>(0.7);
+    let y = R::regressor_jet(&jq, &signal_jet::<N>(0.7, 0.3), &signal_jet::<N>(0.7, 0.7)).d1;
+    let theta = SVector::<f64, S>::from_fn(|s, _| 1.0 + 0.37 * s as f64);
+    let x = SVector::<f64, N>::from_fn(|i, _| 0.5 - 0.29 * i as f64);
+    assert_close("Φ θ", &R::split_mul(&y, &theta), &rows(&(R::split_rows(&y) * theta)), 1e-14);
+    assert_close("Φᵀ x", &R::split_tr_mul(&y, &x), &rows(&(R::split_rows(&y).transpose() * x)), 1e-14);
     // The jets' values are the plain functions.
     let jq = joint_jet::<N>(0.3);
     let m = R::mass_matrix_jet(&beta, &jq).value;
