@@ -65,6 +65,10 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
     fn adjust(gains: &Self::Gains, factor: f64) -> Self::Gains;
     /// Name and value of every gain, for the report.
     fn describe(gains: &Self::Gains) -> Vec<(&'static str, String)>;
+    /// Every gain under its configuration key (e.g. `nac.output.kp`) as the
+    /// configuration gives it (a matrix gain's diagonal, a full matrix row by row):
+    /// written back into a configuration, [`Kind::gains`] returns the same gains.
+    fn settings(gains: &Self::Gains) -> Vec<(&'static str, toml::Value)>;
     /// The controller from validated gains.
     fn build(gains: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl>;
     /// Names of the internal signals [`Kind::probe`] logs (none by default).
@@ -129,6 +133,44 @@ fn list(v: impl IntoIterator<Item = f64>) -> String {
     format!("[{}]", items.join(", "))
 }
 
+/// The configuration key of output gain `k` (`kp0`, …) of `prefix` (`mb` or `nac`).
+fn output_key(prefix: &str, k: &str) -> &'static str {
+    match (prefix, k) {
+        ("mb", "kp0") => "mb.output.kp0",
+        ("mb", "kp") => "mb.output.kp",
+        ("mb", "kd") => "mb.output.kd",
+        ("mb", "alpha1") => "mb.output.alpha1",
+        ("mb", "alpha2") => "mb.output.alpha2",
+        ("mb", "beta1") => "mb.output.beta1",
+        ("mb", "beta2") => "mb.output.beta2",
+        (_, "kp0") => "nac.output.kp0",
+        (_, "kp") => "nac.output.kp",
+        (_, "kd") => "nac.output.kd",
+        (_, "alpha1") => "nac.output.alpha1",
+        (_, "alpha2") => "nac.output.alpha2",
+        (_, "beta1") => "nac.output.beta1",
+        _ => "nac.output.beta2",
+    }
+}
+
+/// A number as a configuration value.
+fn number(x: f64) -> toml::Value {
+    toml::Value::Float(x)
+}
+
+/// A list of numbers as a configuration value.
+fn numbers(v: impl IntoIterator<Item = f64>) -> toml::Value {
+    toml::Value::Array(v.into_iter().map(number).collect())
+}
+
+/// The output gains of `prefix` (`mb` or `nac`) under their configuration keys.
+fn output_settings<const N: usize>(prefix: &str, g: &OutputGains<N>) -> Vec<(&'static str, toml::Value)> {
+    [("kp0", &g.kp0), ("kp", &g.kp), ("kd", &g.kd), ("alpha1", &g.alpha1), ("alpha2", &g.alpha2), ("beta1", &g.beta1), ("beta2", &g.beta2)]
+        .into_iter()
+        .map(|(k, m)| (output_key(prefix, k), numbers(d(m))))
+        .collect()
+}
+
 /// The output gains: configured, or the paper's (rig), or the generic defaults.
 fn output_gains<const N: usize, const P: usize>(
     prefix: &'static str,
@@ -137,24 +179,7 @@ fn output_gains<const N: usize, const P: usize>(
 ) -> Result<OutputGains<N>> {
     let p = MbGains::paper_rig();
     let rig = ctx.rig;
-    let key = |k: &'static str| -> &'static str {
-        match (prefix, k) {
-            ("mb", "kp0") => "mb.output.kp0",
-            ("mb", "kp") => "mb.output.kp",
-            ("mb", "kd") => "mb.output.kd",
-            ("mb", "alpha1") => "mb.output.alpha1",
-            ("mb", "alpha2") => "mb.output.alpha2",
-            ("mb", "beta1") => "mb.output.beta1",
-            ("mb", "beta2") => "mb.output.beta2",
-            (_, "kp0") => "nac.output.kp0",
-            (_, "kp") => "nac.output.kp",
-            (_, "kd") => "nac.output.kd",
-            (_, "alpha1") => "nac.output.alpha1",
-            (_, "alpha2") => "nac.output.alpha2",
-            (_, "beta1") => "nac.output.beta1",
-            _ => "nac.output.beta2",
-        }
-    };
+    let key = |k| output_key(prefix, k);
     let or = |rig_values: Vec<f64>, generic: Option<SVector<f64, N>>| paper(rig, &rig_values).or(generic);
     Ok(OutputGains {
         kp0: diag(key("kp0"), &c.kp0, or(d(&p.kp0), Some(ctx.flexible.j * 200.0)))?,
@@ -206,6 +231,9 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn describe(g: &Self::Gains) -> Vec<(&'static str, String)> {
         describe_output(g)
+    }
+    fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
+        output_settings("mb", g)
     }
     fn build(g: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl> {
         built("MB", Mb::new(*g, setup))
@@ -266,6 +294,26 @@ where
         ]);
         v
     }
+    fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
+        let distribution = match g.weights.distribution {
+            WeightDistribution::Uniform => "uniform",
+            WeightDistribution::Normal => "normal",
+        };
+        let mut v = output_settings("nac", &g.output);
+        v.extend([
+            ("nac.alpha", numbers(d(&g.alpha))),
+            ("nac.delta", numbers(d(&g.delta))),
+            ("nac.kappa", number(g.kappa)),
+            ("nac.n", numbers(g.n.iter().copied())),
+            ("nac.gamma_theta", numbers(g.gamma_theta.iter().copied())),
+            ("nac.gamma", number(g.gamma)),
+            ("nac.k_theta", numbers(d(&g.k_theta))),
+            ("nac.v_scale", number(g.weights.scale)),
+            ("nac.v_distribution", toml::Value::String(distribution.into())),
+            ("seed", toml::Value::Integer(i64::try_from(g.weights.seed).unwrap_or(i64::MAX))),
+        ]);
+        v
+    }
     fn build(g: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl> {
         built("NAC", Nac::new(*g, setup))
     }
@@ -322,6 +370,14 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
             ("Ks", list(d(&g.ks))),
         ]
     }
+    fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
+        vec![
+            ("dcbd.lambda", numbers(d(&g.lambda))),
+            ("dcbd.kp_zeta", numbers(d(&g.kp_zeta))),
+            ("dcbd.kd_zeta", numbers(d(&g.kd_zeta))),
+            ("dcbd.ks", numbers(d(&g.ks))),
+        ]
+    }
     fn build(g: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl> {
         built("DC-BD", Dcbd::new(*g, setup))
     }
@@ -375,6 +431,19 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
             ("b", list(g.upper.iter().copied())),
             ("rho", format!("{}", g.rho)),
             ("eps2", format!("{}", g.eps2)),
+        ]
+    }
+    fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
+        vec![
+            ("ajtf.k_ld", numbers(d(&g.k_ld))),
+            ("ajtf.k_tau_d", numbers(d(&g.k_tau_d))),
+            ("ajtf.lambda", numbers(d(&g.lambda))),
+            ("ajtf.lambda_tau", numbers(d(&g.lambda_tau))),
+            ("ajtf.gamma2", numbers(g.gamma2.iter().copied())),
+            ("ajtf.lower", numbers(g.lower.iter().copied())),
+            ("ajtf.upper", numbers(g.upper.iter().copied())),
+            ("ajtf.rho", number(g.rho)),
+            ("ajtf.eps2", number(g.eps2)),
         ]
     }
     fn build(g: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl> {
@@ -444,6 +513,20 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
             ("mu", list(g.centres.iter().copied())),
             ("sigma^2", format!("{}", g.width2)),
             ("delta", format!("{}", g.delta)),
+        ]
+    }
+    fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
+        vec![
+            ("ann.k1", numbers(d(&g.k[0]))),
+            ("ann.k2", numbers(d(&g.k[1]))),
+            ("ann.k3", numbers(d(&g.k[2]))),
+            ("ann.k4", numbers(d(&g.k[3]))),
+            ("ann.q", toml::Value::Array(g.q.iter().map(|q| numbers(q.iter().copied())).collect())),
+            ("ann.gamma_phi", numbers(g.gamma_phi.iter().copied())),
+            ("ann.gamma_psi", numbers(g.gamma_psi.transpose().iter().copied())),
+            ("ann.centres", numbers(g.centres.iter().copied())),
+            ("ann.width2", number(g.width2)),
+            ("ann.delta", number(g.delta)),
         ]
     }
     fn build(g: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl> {

@@ -12,6 +12,7 @@ mod rig_adapter;
 mod runner;
 mod settings;
 mod simulate;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -34,6 +35,9 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// One closed-loop run of one controller on any generated robot.
     Simulate(simulate::SimulateArgs),
+    /// Where a controller converges: runs over one or two configuration keys and Monte
+    /// Carlo draws, in parallel, into a CSV, a summary and maps (docs/sweep.md).
+    Sweep(sweep::SweepArgs),
     /// The NAC's gain conditions (52)–(54), (61), (68), (69) and their constants.
     Conditions(conditions::ConditionsArgs),
     /// One controller on a real-time backend (sim, udp://HOST:PORT, quanser://TYPE/ID),
@@ -52,6 +56,7 @@ fn main() -> ExitCode {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Experiment(args) => experiment::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Conditions(args) => conditions::run(&args),
         Command::Run(args) => deploy::run(&args),
         Command::BringUp(args) => deploy::bring_up(&args),

@@ -28,7 +28,7 @@ pub struct Figure {
 }
 
 /// Registers the embedded font as plotters' "sans-serif" (once per process).
-fn fonts() {
+pub(crate) fn fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The embedded font is a valid TTF; a failure would only lose the text.
@@ -37,7 +37,7 @@ fn fonts() {
 }
 
 /// A plotters error as an anyhow error.
-fn plot_error<E: std::fmt::Display>(e: E) -> anyhow::Error {
+pub(crate) fn plot_error<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing a figure: {e}")
 }
 

@@ -280,15 +280,27 @@ where
     Ok(searched)
 }
 
-/// One run of kind `K` with `gains` and `derivatives`.
-fn run_once<K, R, const N: usize, const P: usize, const S: usize>(
+/// Checks, without running it, that kind `K` can run with `config` under `env`: its
+/// gains, its controller and the simulated plant are accepted (what
+/// [`run_configured`] would otherwise reject mid-way through a sweep).
+pub fn check_configured<K, R, const N: usize, const P: usize, const S: usize>(config: &Config, env: &Env<N, P>) -> Result<()>
+where
+    K: Kind<R, N, P, S>,
+    R: RigidDynamics<N, P>,
+{
+    let gains = K::gains(config, &env.nominal)?;
+    controller::<K, R, N, P, S>(&gains, derivatives_for::<K, R, N, P, S>(config, env), env.filter, env)?;
+    plant::<R, N, P>(env)?;
+    Ok(())
+}
+
+/// The controller of kind `K` with `gains`, `derivatives` and `filter`, for `env`'s model.
+fn controller<K, R, const N: usize, const P: usize, const S: usize>(
     gains: &K::Gains,
     derivatives: Option<Derivatives>,
     filter: FilterSettings,
-    change: Option<String>,
     env: &Env<N, P>,
-    progress: &ProgressBar,
-) -> Result<Outcome<N>>
+) -> Result<K::Ctl>
 where
     K: Kind<R, N, P, S>,
     R: RigidDynamics<N, P>,
@@ -304,7 +316,29 @@ where
         derivatives: source,
         filter,
     };
-    let controller = K::build(gains, setup)?;
+    K::build(gains, setup)
+}
+
+/// The simulated plant of `env`, at rest at q = 0.
+fn plant<R: RigidDynamics<N, P>, const N: usize, const P: usize>(env: &Env<N, P>) -> Result<Simulator<R, N, P>> {
+    let model = FlexibleJointModel::<R, N, P>::new(env.plant);
+    Ok(Simulator::new(model, PlantState::at_rest(SVector::zeros()), &env.simulator)?)
+}
+
+/// One run of kind `K` with `gains` and `derivatives`.
+fn run_once<K, R, const N: usize, const P: usize, const S: usize>(
+    gains: &K::Gains,
+    derivatives: Option<Derivatives>,
+    filter: FilterSettings,
+    change: Option<String>,
+    env: &Env<N, P>,
+    progress: &ProgressBar,
+) -> Result<Outcome<N>>
+where
+    K: Kind<R, N, P, S>,
+    R: RigidDynamics<N, P>,
+{
+    let controller = controller::<K, R, N, P, S>(gains, derivatives, filter, env)?;
     let mut recorder = Recorder::<K::Ctl, N> {
         inner: controller,
         probe: K::probe,
@@ -313,8 +347,7 @@ where
         out: Vec::new(),
         progress,
     };
-    let model = FlexibleJointModel::<R, N, P>::new(env.plant);
-    let mut plant = Simulator::new(model, PlantState::at_rest(SVector::zeros()), &env.simulator)?;
+    let mut plant = plant::<R, N, P>(env)?;
     let log = run_closed_loop(&mut plant, &mut recorder, &env.trajectory, env.duration, &env.run)?;
     // Settle the bar for this run's full length, also when it stopped early.
     progress.inc(samples_per_run(env).saturating_sub((recorder.count / 100 * 100) as u64));

@@ -52,7 +52,7 @@ pub struct SimulateArgs {
 
 /// The controllers by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Name {
+pub(crate) enum Name {
     Mb,
     Nac,
     Dcbd,
@@ -61,7 +61,8 @@ enum Name {
 }
 
 impl Name {
-    fn parse(s: &str) -> Result<Self> {
+    /// The controller named `s` (case-insensitive, `-` and `_` ignored).
+    pub(crate) fn parse(s: &str) -> Result<Self> {
         Ok(match s.to_ascii_lowercase().replace(['-', '_'], "").as_str() {
             "mb" => Self::Mb,
             "nac" => Self::Nac,
