@@ -111,7 +111,8 @@ pub fn csv<const N: usize, const P: usize>(plan: &Plan<N, P>, results: &[Option<
         row.extend(plan.axes.iter().zip(&run.cell).map(|(a, &i)| field(&a.values[i].label)));
         if let (true, Some(d)) = (mc, run.draw) {
             let draw = &plan.draws[d];
-            row.extend([d.to_string(), opt(draw.parameter_error_seed.map(|x| x as f64)), opt(draw.v_seed.map(|x| x as f64))]);
+            let seed = |s: Option<u64>| s.map_or(String::new(), |s| s.to_string());
+            row.extend([d.to_string(), seed(draw.parameter_error_seed), seed(draw.v_seed)]);
         }
         row.extend([r.verdict.label().to_string(), opt(r.divergence_t)]);
         row.extend((0..N).map(|j| opt(r.rms.as_ref().map(|v| v[j]))));
@@ -146,7 +147,9 @@ pub struct About<'a> {
 
 /// A short number: 3 significant digits, or scientific below 1e-3.
 pub fn short(x: f64) -> String {
-    if x == 0.0 || (1e-3..1e4).contains(&x.abs()) {
+    if x == 0.0 {
+        "0".into()
+    } else if (1e-3..1e4).contains(&x.abs()) {
         let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
         let s = format!("{x:.digits$}");
         if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
@@ -317,6 +320,7 @@ mod tests {
         assert_eq!(short(0.004612), "0.00461");
         assert_eq!(short(23.456), "23.5");
         assert_eq!(short(1.5e-5), "1.50e-5");
+        assert_eq!(short(0.0), "0");
     }
 
     #[test]

@@ -152,7 +152,7 @@ where
     if spec.axis.len() > 2 || (spec.axis.is_empty() && spec.monte_carlo.is_none()) {
         bail!("[sweep]: give one or two [[sweep.axis]] (or none with [sweep.monte_carlo]), got {}", spec.axis.len());
     }
-    let axes = spec.axis.iter().map(|a| Axis::new(a, &effective)).collect::<Result<Vec<_>>>()?;
+    let axes = spec.axis.iter().map(|a| Axis::new(a, &effective, N)).collect::<Result<Vec<_>>>()?;
     if let [a, b] = &axes[..] {
         if a.key == b.key {
             bail!("[sweep]: both axes are over `{}`", a.key.text);

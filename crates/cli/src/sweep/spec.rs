@@ -223,11 +223,13 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// The axis of `table` over the effective configuration `effective`; errors name
-    /// the key: no values, a range that is not one, a factor of a value that is not
-    /// there.
-    pub fn new(table: &AxisTable, effective: &Table) -> Result<Self> {
+    /// The axis of `table` over the effective configuration `effective` of a robot with
+    /// `joints` joints; errors name the key: no values, a range that is not one, an
+    /// index past its list, a factor of a value that is not there.
+    pub fn new(table: &AxisTable, effective: &Table, joints: usize) -> Result<Self> {
         let key = KeyPath::parse(&table.key)?;
+        // The path must be addressable (an index within its list) whatever the mode.
+        key.set(&mut effective.clone(), Value::Float(0.0), joints)?;
         let name = &table.key;
         let base = key.get(effective).cloned();
         let values = match (&table.values, table.from, table.to, table.steps) {
@@ -310,9 +312,10 @@ fn listed(name: &str, x: &Value, mode: Mode) -> Result<AxisValue> {
     if number.is_some_and(|n| !n.is_finite()) {
         bail!("sweep axis `{name}`: values must be finite, got {x}");
     }
-    let label = match x {
-        Value::String(s) => s.clone(),
-        other => other.to_string(),
+    let label = match (x, number) {
+        (_, Some(n)) => format!("{n}"),
+        (Value::String(s), _) => s.clone(),
+        (other, _) => other.to_string(),
     };
     Ok(AxisValue { label, number, value: x.clone() })
 }
@@ -467,28 +470,28 @@ mod tests {
     #[test]
     fn a_scale_axis_multiplies_the_configured_value_and_needs_one() {
         let effective = table("[dcbd]\nkp_zeta = [2.0, 4.0]\n");
-        let a = Axis::new(&axis("key = 'dcbd.kp_zeta'\nmode = 'scale'\nfrom = 0.5\nto = 2.0\nsteps = 3\nscale = 'log'\n"), &effective).unwrap();
+        let a = Axis::new(&axis("key = 'dcbd.kp_zeta'\nmode = 'scale'\nfrom = 0.5\nto = 2.0\nsteps = 3\nscale = 'log'\n"), &effective, 2).unwrap();
         let mut t = effective.clone();
         a.apply(0, &mut t, 2).unwrap();
         assert_eq!(t["dcbd"]["kp_zeta"], Value::Array(vec![Value::Float(1.0), Value::Float(2.0)]));
         assert_eq!(a.base_position(), Some(1.0));
-        let e = Axis::new(&axis("key = 'dcbd.kd_zeta'\nmode = 'scale'\nfrom = 0.5\nto = 2.0\nsteps = 3\n"), &effective).unwrap_err().to_string();
+        let e = Axis::new(&axis("key = 'dcbd.kd_zeta'\nmode = 'scale'\nfrom = 0.5\nto = 2.0\nsteps = 3\n"), &effective, 2).unwrap_err().to_string();
         assert!(e.contains("`dcbd.kd_zeta`") && e.contains("no number"), "{e}");
-        let e = Axis::new(&axis("key = 'dcbd.kp_zeta'\nvalues = []\n"), &effective).unwrap_err().to_string();
+        let e = Axis::new(&axis("key = 'dcbd.kp_zeta'\nvalues = []\n"), &effective, 2).unwrap_err().to_string();
         assert!(e.contains("`dcbd.kp_zeta`") && e.contains("empty"), "{e}");
     }
 
     #[test]
     fn the_configurations_own_setting_is_found_on_the_axis() {
         let effective = table("seed = 1\n[filter]\nlambda = 10.0\ndiscretization = 'zoh'\n");
-        let lambda = Axis::new(&axis("key = 'filter.lambda'\nfrom = 5.0\nto = 20.0\nsteps = 3\nscale = 'log'\n"), &effective).unwrap();
+        let lambda = Axis::new(&axis("key = 'filter.lambda'\nfrom = 5.0\nto = 20.0\nsteps = 3\nscale = 'log'\n"), &effective, 2).unwrap();
         assert!((lambda.base_position().unwrap() - 1.0).abs() < 1e-12);
-        let outside = Axis::new(&axis("key = 'filter.lambda'\nfrom = 30.0\nto = 70.0\nsteps = 3\n"), &effective).unwrap();
+        let outside = Axis::new(&axis("key = 'filter.lambda'\nfrom = 30.0\nto = 70.0\nsteps = 3\n"), &effective, 2).unwrap();
         assert_eq!(outside.base_position(), None);
-        let listed = Axis::new(&axis("key = 'filter.discretization'\nvalues = ['tustin', 'zoh']\n"), &effective).unwrap();
+        let listed = Axis::new(&axis("key = 'filter.discretization'\nvalues = ['tustin', 'zoh']\n"), &effective, 2).unwrap();
         assert_eq!(listed.base_position(), Some(1.0));
         // A seed stays an integer.
-        let seeds = Axis::new(&axis("key = 'seed'\nfrom = 1.0\nto = 5.0\nsteps = 5\n"), &effective).unwrap();
+        let seeds = Axis::new(&axis("key = 'seed'\nfrom = 1.0\nto = 5.0\nsteps = 5\n"), &effective, 2).unwrap();
         let mut t = effective.clone();
         seeds.apply(2, &mut t, 2).unwrap();
         assert_eq!(t["seed"], Value::Integer(3));
