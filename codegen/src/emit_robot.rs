@@ -86,51 +86,41 @@ fn body(graph: &Graph, stores: &[Store], names: &Arguments, name: &'static str) 
     let outputs: Vec<Expr> = live.iter().map(|s| s.value).collect();
     let program = graph.schedule(&outputs);
     let operations = program.operation_count();
-    let mut atoms: Vec<Node> = graph
+    // sin θ_i and cos θ_i of every joint angle used, all from one call of the robots
+    // crate's `trig::sincos`, which computes them side by side (SIMD lanes).
+    // θ_i is q_i, or k·q_c + o for a joint that mimics coordinate c.
+    let mut joints: Vec<u16> = graph
         .reachable(&outputs)
         .into_iter()
-        .map(|e| graph.node(e))
-        .filter(|node| matches!(node, Node::Sin(_) | Node::Cos(_)))
+        .filter_map(|e| match graph.node(e) {
+            Node::Sin(i) | Node::Cos(i) => Some(i),
+            _ => None,
+        })
         .collect();
-    atoms.sort_by_key(|node| match *node {
-        Node::Sin(i) => (i, 0),
-        Node::Cos(i) => (i, 1),
-        _ => unreachable!("only atoms are kept"),
-    });
-    // One libm::sincos where both sin θ_i and cos θ_i are used: one argument reduction.
-    // θ_i is q_i, or k·q_c + o for a joint that mimics coordinate c.
-    let trig = atoms.chunk_by(|a, b| atom_joint(*a) == atom_joint(*b)).map(|pair| {
-        let joint = atom_joint(pair[0]);
+    joints.sort_unstable();
+    joints.dedup();
+    let angles = joints.iter().map(|&joint| {
         let angle = graph.angle(joint);
         let coordinate = names.var(Var::q(angle.coordinate));
         let (k, o) = (emit::constant(angle.multiplier), emit::constant(angle.offset));
-        let q = match (angle.multiplier, angle.offset) {
+        match (angle.multiplier, angle.offset) {
             (1.0, 0.0) => coordinate,
             (_, 0.0) => quote!(#k * #coordinate),
             _ => quote!(#k * #coordinate + #o),
-        };
-        let (sin, cos) = (names.sin(joint), names.cos(joint));
-        match pair {
-            [Node::Sin(_), Node::Cos(_)] => quote!(let (#sin, #cos) = libm::sincos(#q);),
-            [Node::Sin(_)] => quote!(let #sin = libm::sin(#q);),
-            [Node::Cos(_)] => quote!(let #cos = libm::cos(#q);),
-            _ => unreachable!("atoms are sorted and unique per joint and kind"),
         }
     });
+    let (sines, cosines): (Vec<_>, Vec<_>) = joints.iter().map(|&j| (names.sin(j), names.cos(j))).unzip();
+    let trig = if joints.is_empty() {
+        quote!()
+    } else {
+        quote!(let ([#(#sines),*], [#(#cosines),*]) = crate::trig::sincos([#(#angles),*]);)
+    };
     let (statements, values, temporaries) = emit::slotted(&program, names);
     let assignments = live.iter().zip(values).flat_map(|(store, value)| {
         store.places.iter().map(move |p| quote!(#p = #value;)).collect::<Vec<_>>()
     });
-    let tokens = quote!(#(#trig)* #statements #(#assignments)*);
+    let tokens = quote!(#trig #statements #(#assignments)*);
     (tokens, FunctionStats { name, operations, temporaries })
-}
-
-/// The joint of a sin/cos atom.
-fn atom_joint(node: Node) -> u16 {
-    match node {
-        Node::Sin(i) | Node::Cos(i) => i,
-        _ => unreachable!("only atoms are kept"),
-    }
 }
 
 fn index2(i: usize, j: usize) -> TokenStream {

@@ -1,8 +1,8 @@
 //! Emission of a [`Program`] as `no_std` Rust: `let` statements over `f64`.
 //!
 //! The caller decides how symbols and the sin/cos atoms are spelled through
-//! [`Naming`] (e.g. `q[0]`, `qd[1]`, `p[3]`, and `s0`/`c0` which it computes once
-//! with `libm::sin`/`libm::cos`), and where each output goes. The emitted code uses
+//! [`Naming`] (e.g. `q[0]`, `qd[1]`, `p[3]`, and `s0`/`c0` which it computes once,
+//! for robots with the robots crate's `trig::sincos`), and where each output goes. The emitted code uses
 //! arithmetic only. Constants are literals that round-trip exactly.
 
 use proc_macro2::{Literal, TokenStream};

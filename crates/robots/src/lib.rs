@@ -8,6 +8,7 @@
 #![no_std]
 
 pub mod traits;
+pub mod trig;
 
 pub use traits::*;
 pub mod generated;

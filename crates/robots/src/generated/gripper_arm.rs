@@ -129,10 +129,12 @@ impl RigidDynamics<4, 33> for GripperArm {
     }
     fn mass_matrix(beta: &ParameterVector<33>, q: &JointVector<4>) -> JointMatrix<4> {
         let mut out = JointMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            (-1.0) * q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 25];
         t[0] = c4 * beta[22] - s4 * beta[23];
         t[1] = s4 * beta[22] + c4 * beta[23];
@@ -216,10 +218,12 @@ impl RigidDynamics<4, 33> for GripperArm {
         qd: &JointVector<4>,
     ) -> JointMatrix<4> {
         let mut out = JointMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            (-1.0) * q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 102];
         t[0] = qd[0] * s1;
         t[1] = qd[0] * c1;
@@ -560,10 +564,12 @@ impl RigidDynamics<4, 33> for GripperArm {
     }
     fn gravity(beta: &ParameterVector<33>, q: &JointVector<4>) -> JointVector<4> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            (-1.0) * q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 6];
         t[0] = s2 * beta[9];
         t[1] = c2 * beta[9];
@@ -586,10 +592,12 @@ impl RigidDynamics<4, 33> for GripperArm {
         qdd: &JointVector<4>,
     ) -> JointVector<4> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            (-1.0) * q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 53];
         t[0] = qd[0] * s1;
         t[1] = qd[0] * c1;
@@ -719,10 +727,12 @@ impl RigidDynamics<4, 33> for GripperArm {
         qd: &JointVector<4>,
     ) -> JointVector<4> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            (-1.0) * q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 49];
         t[0] = qd[0] * s1;
         t[1] = qd[0] * c1;
@@ -853,10 +863,12 @@ impl RigidDynamics<4, 33> for GripperArm {
         qd: &JointVector<4>,
     ) -> (JointMatrix<4>, JointVector<4>) {
         let (mut mass, mut bias) = (JointMatrix::zeros(), JointVector::zeros());
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            (-1.0) * q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 64];
         t[0] = qd[0] * s1;
         t[1] = qd[0] * c1;
@@ -1067,10 +1079,12 @@ impl RigidDynamics<4, 33> for GripperArm {
         a: &JointVector<4>,
     ) -> SMatrix<f64, 4, 33> {
         let mut out = SMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            (-1.0) * q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 81];
         t[0] = qd[0] * s1;
         t[1] = qd[0] * c1;
@@ -1446,10 +1460,12 @@ impl RigidDynamics<4, 33> for GripperArm {
             JointMatrix::zeros(),
             JointMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
-        let (s2, c2) = libm::sincos(jq.q[2]);
-        let (s3, c3) = libm::sincos(jq.q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * jq.q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            jq.q[1],
+            jq.q[2],
+            jq.q[3],
+            (-1.0) * jq.q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 135];
         t[0] = c4 * beta[22] - s4 * beta[23];
         t[1] = s4 * beta[22] + c4 * beta[23];
@@ -1806,10 +1822,12 @@ impl RigidDynamics<4, 33> for GripperArm {
             SMatrix::zeros(),
             SMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
-        let (s2, c2) = libm::sincos(jq.q[2]);
-        let (s3, c3) = libm::sincos(jq.q[3]);
-        let (s4, c4) = libm::sincos((-1.0) * jq.q[3] + 0.05);
+        let ([s1, s2, s3, s4], [c1, c2, c3, c4]) = crate::trig::sincos([
+            jq.q[1],
+            jq.q[2],
+            jq.q[3],
+            (-1.0) * jq.q[3] + 0.05,
+        ]);
         let mut t = [0.0f64; 533];
         t[0] = jq.qd[0] * s1;
         t[1] = jq.qd[0] * c1;

@@ -34,7 +34,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
     }
     fn mass_matrix(beta: &ParameterVector<5>, q: &JointVector<2>) -> JointMatrix<2> {
         let mut out = JointMatrix::zeros();
-        let c1 = libm::cos(q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([q[1]]);
         let mut t = [0.0f64; 2];
         t[0] = c1 * beta[1];
         t[1] = beta[2] + t[0];
@@ -51,7 +51,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
         qd: &JointVector<2>,
     ) -> JointMatrix<2> {
         let mut out = JointMatrix::zeros();
-        let s1 = libm::sin(q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([q[1]]);
         let mut t = [0.0f64; 3];
         t[0] = qd[0] * s1 * beta[1];
         t[1] = -(s1 * (qd[0] + qd[1]) * beta[1]);
@@ -72,7 +72,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
         qdd: &JointVector<2>,
     ) -> JointVector<2> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([q[1]]);
         let mut t = [0.0f64; 3];
         t[0] = qd[0] + qd[1];
         t[1] = qdd[0] + qdd[1];
@@ -93,7 +93,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
         qd: &JointVector<2>,
     ) -> JointVector<2> {
         let mut out = JointVector::zeros();
-        let s1 = libm::sin(q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([q[1]]);
         let mut t = [0.0f64; 2];
         t[0] = qd[0] + qd[1];
         t[1] = qd[0] * qd[0] * s1 * beta[1];
@@ -117,7 +117,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
         qd: &JointVector<2>,
     ) -> (JointMatrix<2>, JointVector<2>) {
         let (mut mass, mut bias) = (JointMatrix::zeros(), JointVector::zeros());
-        let (s1, c1) = libm::sincos(q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([q[1]]);
         let mut t = [0.0f64; 4];
         t[0] = qd[0] + qd[1];
         t[1] = c1 * beta[1];
@@ -141,7 +141,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
         a: &JointVector<2>,
     ) -> SMatrix<f64, 2, 5> {
         let mut out = SMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([q[1]]);
         let mut t = [0.0f64; 4];
         t[0] = 0.343 * qd[0] * v[0] * s1 + 0.343 * a[0] * c1;
         t[1] = a[0] + a[1];
@@ -167,7 +167,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
             JointMatrix::zeros(),
             JointMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([jq.q[1]]);
         let mut t = [0.0f64; 6];
         t[0] = c1 * beta[1];
         t[1] = beta[2] + t[0];
@@ -200,7 +200,7 @@ impl RigidDynamics<2, 5> for Quanser2dof {
             SMatrix::zeros(),
             SMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
+        let ([s1], [c1]) = crate::trig::sincos([jq.q[1]]);
         let mut t = [0.0f64; 22];
         t[0] = jq.qd[0] * jv.value[0];
         t[1] = 0.343 * s1 * t[0] + 0.343 * ja.value[0] * c1;

@@ -61,8 +61,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
     }
     fn mass_matrix(beta: &ParameterVector<12>, q: &JointVector<4>) -> JointMatrix<4> {
         let mut out = JointMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s3, c3) = libm::sincos(q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([q[1], q[3]]);
         let mut t = [0.0f64; 8];
         t[0] = c3 * beta[5];
         t[1] = s3 * beta[6];
@@ -96,8 +95,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         qd: &JointVector<4>,
     ) -> JointMatrix<4> {
         let mut out = JointMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s3, c3) = libm::sincos(q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([q[1], q[3]]);
         let mut t = [0.0f64; 12];
         t[0] = qd[0] + qd[1];
         t[1] = qd[3] - t[0];
@@ -147,8 +145,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         qdd: &JointVector<4>,
     ) -> JointVector<4> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s3, c3) = libm::sincos(q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([q[1], q[3]]);
         let mut t = [0.0f64; 10];
         t[0] = qd[0] + qd[1];
         t[1] = qd[3] - t[0];
@@ -184,8 +181,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         qd: &JointVector<4>,
     ) -> JointVector<4> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s3, c3) = libm::sincos(q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([q[1], q[3]]);
         let mut t = [0.0f64; 8];
         t[0] = qd[0] + qd[1];
         t[1] = qd[3] - t[0];
@@ -227,8 +223,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         qd: &JointVector<4>,
     ) -> (JointMatrix<4>, JointVector<4>) {
         let (mut mass, mut bias) = (JointMatrix::zeros(), JointVector::zeros());
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s3, c3) = libm::sincos(q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([q[1], q[3]]);
         let mut t = [0.0f64; 13];
         t[0] = qd[0] + qd[1];
         t[1] = qd[3] - t[0];
@@ -286,8 +281,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         a: &JointVector<4>,
     ) -> SMatrix<f64, 4, 12> {
         let mut out = SMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s3, c3) = libm::sincos(q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([q[1], q[3]]);
         let mut t = [0.0f64; 18];
         t[0] = qd[0] * v[0];
         t[1] = 0.35 * a[0] * s1 - 0.35 * c1 * t[0];
@@ -353,8 +347,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
             JointMatrix::zeros(),
             JointMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
-        let (s3, c3) = libm::sincos(jq.q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([jq.q[1], jq.q[3]]);
         let mut t = [0.0f64; 26];
         t[0] = c3 * beta[5];
         t[1] = s3 * beta[6];
@@ -450,8 +443,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
             SMatrix::zeros(),
             SMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
-        let (s3, c3) = libm::sincos(jq.q[3]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([jq.q[1], jq.q[3]]);
         let mut t = [0.0f64; 70];
         t[0] = jq.qd[0] * jv.value[0];
         t[1] = 0.35 * ja.value[0] * s1 - 0.35 * c1 * t[0];

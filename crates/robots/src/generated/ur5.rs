@@ -158,11 +158,13 @@ impl RigidDynamics<6, 42> for Ur5 {
     }
     fn mass_matrix(beta: &ParameterVector<42>, q: &JointVector<6>) -> JointMatrix<6> {
         let mut out = JointMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos(q[4]);
-        let (s5, c5) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let mut t = [0.0f64; 31];
         t[0] = c5 * beta[29] + s5 * beta[30];
         t[1] = c5 * beta[30] - s5 * beta[29];
@@ -321,11 +323,13 @@ impl RigidDynamics<6, 42> for Ur5 {
         qd: &JointVector<6>,
     ) -> JointMatrix<6> {
         let mut out = JointMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos(q[4]);
-        let (s5, c5) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let mut t = [0.0f64; 125];
         t[0] = qd[0] * c1;
         t[1] = qd[0] * s1;
@@ -831,11 +835,13 @@ impl RigidDynamics<6, 42> for Ur5 {
     }
     fn gravity(beta: &ParameterVector<42>, q: &JointVector<6>) -> JointVector<6> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos(q[4]);
-        let (s5, c5) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let mut t = [0.0f64; 10];
         t[0] = 9.81 * s1 * s2 - 9.81 * c1 * c2;
         t[1] = -(9.81 * c1 * s2 + 9.81 * s1 * c2);
@@ -866,11 +872,13 @@ impl RigidDynamics<6, 42> for Ur5 {
         qdd: &JointVector<6>,
     ) -> JointVector<6> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos(q[4]);
-        let (s5, c5) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let mut t = [0.0f64; 72];
         t[0] = qd[0] * c1;
         t[1] = qd[0] * s1;
@@ -1032,11 +1040,13 @@ impl RigidDynamics<6, 42> for Ur5 {
         qd: &JointVector<6>,
     ) -> JointVector<6> {
         let mut out = JointVector::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos(q[4]);
-        let (s5, c5) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let mut t = [0.0f64; 66];
         t[0] = qd[0] * c1;
         t[1] = qd[0] * s1;
@@ -1202,11 +1212,13 @@ impl RigidDynamics<6, 42> for Ur5 {
         qd: &JointVector<6>,
     ) -> (JointMatrix<6>, JointVector<6>) {
         let (mut mass, mut bias) = (JointMatrix::zeros(), JointVector::zeros());
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos(q[4]);
-        let (s5, c5) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let mut t = [0.0f64; 86];
         t[0] = qd[0] * c1;
         t[1] = qd[0] * s1;
@@ -1525,11 +1537,13 @@ impl RigidDynamics<6, 42> for Ur5 {
         a: &JointVector<6>,
     ) -> SMatrix<f64, 6, 42> {
         let mut out = SMatrix::zeros();
-        let (s1, c1) = libm::sincos(q[1]);
-        let (s2, c2) = libm::sincos(q[2]);
-        let (s3, c3) = libm::sincos(q[3]);
-        let (s4, c4) = libm::sincos(q[4]);
-        let (s5, c5) = libm::sincos(q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+        ]);
         let mut t = [0.0f64; 110];
         t[0] = qd[0] * v[0];
         t[1] = qd[0] * c1;
@@ -2121,11 +2135,13 @@ impl RigidDynamics<6, 42> for Ur5 {
             JointMatrix::zeros(),
             JointMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
-        let (s2, c2) = libm::sincos(jq.q[2]);
-        let (s3, c3) = libm::sincos(jq.q[3]);
-        let (s4, c4) = libm::sincos(jq.q[4]);
-        let (s5, c5) = libm::sincos(jq.q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            jq.q[1],
+            jq.q[2],
+            jq.q[3],
+            jq.q[4],
+            jq.q[5],
+        ]);
         let mut t = [0.0f64; 223];
         t[0] = c5 * beta[29] + s5 * beta[30];
         t[1] = c5 * beta[30] - s5 * beta[29];
@@ -2832,11 +2848,13 @@ impl RigidDynamics<6, 42> for Ur5 {
             SMatrix::zeros(),
             SMatrix::zeros(),
         );
-        let (s1, c1) = libm::sincos(jq.q[1]);
-        let (s2, c2) = libm::sincos(jq.q[2]);
-        let (s3, c3) = libm::sincos(jq.q[3]);
-        let (s4, c4) = libm::sincos(jq.q[4]);
-        let (s5, c5) = libm::sincos(jq.q[5]);
+        let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = crate::trig::sincos([
+            jq.q[1],
+            jq.q[2],
+            jq.q[3],
+            jq.q[4],
+            jq.q[5],
+        ]);
         let mut t = [0.0f64; 842];
         t[0] = jq.qd[0] * jv.value[0];
         t[1] = jq.qd[0] * c1;
