@@ -60,7 +60,7 @@ fn each_point_runs_as_fjr_simulate_runs_its_configuration() {
     }
     let summary = std::fs::read_to_string(sweep_dir.join("summary.md")).unwrap();
     assert!(summary.contains("converged 1, bounded but not tracking 0, diverged 1 (of 2)"), "{summary}");
-    assert!(summary.contains("at the configuration's own setting (`filter.lambda` = 10): div 6.53 s"), "{summary}");
+    assert!(summary.contains("at the configuration's own setting (`filter.lambda` = 10): div 6.534 s"), "{summary}");
     assert!(std::fs::read(sweep_dir.join("map.png")).unwrap().starts_with(b"\x89PNG"));
 }
 
@@ -165,4 +165,35 @@ fn ctrl_c_keeps_the_runs_that_finished() {
     assert!(finished > 0 && finished < 4000, "{finished} rows");
     let summary = std::fs::read_to_string(out.join("sweep/long/summary.md")).unwrap();
     assert!(summary.contains(&format!("Interrupted (Ctrl-C): {finished} of 4000 runs finished")), "{summary}");
+}
+
+/// Every sweep configuration the repository ships (`configs/nac-diagnosis/`,
+/// `configs/sweeps/`) plans and checks with `--check`, as the command in its header
+/// comment runs it: a renamed setting, a key of another controller or a comment naming
+/// the wrong controller turns this red.
+#[test]
+fn every_shipped_sweep_configuration_checks_as_its_header_runs_it() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut checked = 0;
+    for dir in ["configs/nac-diagnosis", "configs/sweeps"] {
+        for entry in std::fs::read_dir(root.join(dir)).unwrap() {
+            let path = entry.unwrap().path();
+            let body = std::fs::read_to_string(&path).unwrap_or_default();
+            if path.extension().is_none_or(|e| e != "toml") || !body.contains("[[sweep.axis]]") && !body.contains("[sweep") {
+                continue;
+            }
+            let command = body
+                .lines()
+                .find_map(|l| l.strip_prefix("# fjr sweep "))
+                .unwrap_or_else(|| panic!("{}: no `# fjr sweep …` command in its header", path.display()));
+            let words: Vec<&str> = command.split_whitespace().collect();
+            let after = |flag: &str| words.iter().position(|w| *w == flag).map(|i| words[i + 1]).unwrap_or_else(|| panic!("{}: no {flag}", path.display()));
+            assert_eq!(root.join(after("--config")).canonicalize().unwrap(), path.canonicalize().unwrap(), "{}: its command names another file", path.display());
+            let out = fjr(&["sweep", "--robot", after("--robot"), "--controller", after("--controller"), "--config", path.to_str().unwrap(), "--check"]);
+            assert!(out.status.success(), "{}: {}", path.display(), text(&out.stderr));
+            assert!(text(&out.stdout).contains("every point checked"), "{}", text(&out.stdout));
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 7, "the shipped sweep configurations");
 }

@@ -193,12 +193,14 @@ pub fn line_plot(path: &Path, x: &Axis, cells: &[CellStats], joints: usize, mc: 
             .label(if mc { format!("joint {} (median, 10–90 % band)", j + 1) } else { format!("joint {}", j + 1) })
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
-    let diverged: Vec<(f64, f64)> = (0..n).filter(|&i| cells[i].diverged > 0 && !mc).map(|i| (i as f64, lo * 1.3)).collect();
-    chart
-        .draw_series(diverged.iter().map(|&p| Cross::new(p, 6, BLACK.stroke_width(2))))
-        .map_err(plot_error)?
-        .label("diverged")
-        .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
+    if !mc {
+        let diverged: Vec<(f64, f64)> = (0..n).filter(|&i| cells[i].diverged > 0).map(|i| (i as f64, lo * 1.3)).collect();
+        chart
+            .draw_series(diverged.iter().map(|&p| Cross::new(p, 6, BLACK.stroke_width(2))))
+            .map_err(plot_error)?
+            .label("diverged")
+            .legend(|(x, y)| Cross::new((x + 10, y), 5, BLACK.stroke_width(2)));
+    }
     if let Some(b) = x.base_position() {
         chart
             .draw_series(std::iter::once(PathElement::new(vec![(b, lo), (b, hi)], RED.stroke_width(2))))

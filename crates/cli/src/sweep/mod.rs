@@ -46,6 +46,10 @@ pub struct SweepArgs {
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Plan and check every point (its configuration, controller and plant), print
+    /// the number of runs, and stop without running any.
+    #[arg(long)]
+    check: bool,
 }
 
 /// Runs `fjr sweep`.
@@ -91,6 +95,10 @@ where
 {
     let file = args.config.display();
     let plan = run::plan::<K, R, N, P, S>(spec, base).with_context(|| format!("{file}"))?;
+    if args.check {
+        println!("{file}: {} runs of {} on {}, every point checked", plan.runs.len(), K::NAME, R::NAME);
+        return Ok(());
+    }
     let threads = if args.threads == 0 { rayon::current_num_threads() } else { args.threads };
     eprintln!("sweep: {} runs of {} on {} ({} threads)", plan.runs.len(), K::NAME, R::NAME, threads);
     let progress = progress_bar(run::total_samples(&plan));

@@ -168,7 +168,7 @@ fn cell_text(c: &CellStats, mc: bool) -> String {
         return format!("{}/{}", c.converged, c.finished);
     }
     match c.verdict() {
-        Some(Verdict::Diverged) => format!("div {:.2} s", c.earliest_divergence.unwrap_or(f64::NAN)),
+        Some(Verdict::Diverged) => format!("div {:.3} s", c.earliest_divergence.unwrap_or(f64::NAN)),
         Some(Verdict::Bounded) => "bounded".into(),
         _ => (0..c.rms.len()).filter_map(|j| c.quantile(j, 0.5)).map(short).collect::<Vec<_>>().join(" / "),
     }
@@ -210,9 +210,10 @@ pub fn summary<const N: usize, const P: usize>(plan: &Plan<N, P>, results: &[Opt
             (None, Some(b)) => format!("the configuration's own setting ({b}) is not on the axis"),
             (None, None) => "the configuration does not set it".into(),
         };
-        let spacing = match a.spacing {
-            Spacing::Linear => "linear",
-            Spacing::Log => "log",
+        let spacing = match (a.listed, a.spacing) {
+            (true, _) => "listed",
+            (_, Spacing::Linear) => "linear",
+            (_, Spacing::Log) => "log",
         };
         let _ = writeln!(s, "- `{}`: {} values, {first} … {last} ({spacing}); {own}", a.title(), a.values.len());
     }

@@ -42,6 +42,8 @@ pub struct AxisTable {
     pub mode: Mode,
     /// The values themselves (numbers, strings or tables), instead of a range.
     pub values: Option<Vec<Value>>,
+    /// A label per value of `values`, for the CSV, the summary and the maps.
+    pub labels: Option<Vec<String>>,
 }
 
 /// How the values of a range are spaced.
@@ -215,6 +217,8 @@ pub struct Axis {
     pub mode: Mode,
     /// The spacing of its values (a listed axis is drawn evenly).
     pub spacing: Spacing,
+    /// Whether its values were listed (`values`) rather than a range.
+    pub listed: bool,
     /// The values in order.
     pub values: Vec<AxisValue>,
     /// The key's value in the configuration without the sweep (scale mode: the value
@@ -232,12 +236,22 @@ impl Axis {
         key.set(&mut effective.clone(), Value::Float(0.0), joints)?;
         let name = &table.key;
         let base = key.get(effective).cloned();
+        if table.labels.is_some() && table.values.is_none() {
+            bail!("sweep axis `{name}`: `labels` go with `values`");
+        }
         let values = match (&table.values, table.from, table.to, table.steps) {
             (Some(v), None, None, None) => {
                 if v.is_empty() {
                     bail!("sweep axis `{name}`: `values` is empty");
                 }
-                v.iter().map(|x| listed(name, x, table.mode)).collect::<Result<Vec<_>>>()?
+                let mut values = v.iter().map(|x| listed(name, x, table.mode)).collect::<Result<Vec<_>>>()?;
+                if let Some(labels) = &table.labels {
+                    if labels.len() != values.len() {
+                        bail!("sweep axis `{name}`: {} labels for {} values", labels.len(), values.len());
+                    }
+                    values.iter_mut().zip(labels).for_each(|(v, l)| v.label = l.clone());
+                }
+                values
             }
             (None, Some(from), Some(to), Some(steps)) => range(name, from, to, steps, table.scale)?
                 .into_iter()
@@ -252,7 +266,7 @@ impl Axis {
                  (give it in the configuration, or use mode = \"absolute\")"
             );
         }
-        Ok(Self { key, mode: table.mode, spacing: table.scale, values, base })
+        Ok(Self { key, mode: table.mode, spacing: table.scale, listed: table.values.is_some(), values, base })
     }
 
     /// Writes value `i` of the axis into `table`.
@@ -479,6 +493,8 @@ mod tests {
         assert!(e.contains("`dcbd.kd_zeta`") && e.contains("no number"), "{e}");
         let e = Axis::new(&axis("key = 'dcbd.kp_zeta'\nvalues = []\n"), &effective, 2).unwrap_err().to_string();
         assert!(e.contains("`dcbd.kp_zeta`") && e.contains("empty"), "{e}");
+        let e = Axis::new(&axis("key = 'dcbd.kp_zeta'\nvalues = [1.0, 2.0]\nlabels = ['a']\n"), &effective, 2).unwrap_err().to_string();
+        assert!(e.contains("`dcbd.kp_zeta`") && e.contains("1 labels for 2 values"), "{e}");
     }
 
     #[test]
