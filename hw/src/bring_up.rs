@@ -1,5 +1,7 @@
 //! Bring-up: what a careful engineer checks on a new rig, by hand, before the first
-//! trajectory — run on any [`Daq`] and written down as a pass/fail [`BringUpReport`].
+//! trajectory — run on any [`Daq`] and written down as a pass/fail [`BringUpReport`];
+//! [`ReportFile`] is that report on disk, naming the rig it was made for, which `fjr
+//! run` requires before it drives a rig.
 //!
 //! In order (each check's detail says what was measured):
 //!
@@ -16,16 +18,47 @@
 //!    encoder scale (counts, quadrature, ratios) that disagrees with the calibration —
 //!    and no other motor's speed may change by more than 30 % of the pulsed one's
 //!    (wiring).
-//! 3. **Limit switches**: none pressed, and never both ends of one joint, in every
-//!    sample so far.
-//! 4. **Watchdog**: a small command, then no call for [`BringUpConfig::stall`]
+//! 3. **Limit switches at rest**: none pressed, and never both ends of one joint, in
+//!    every sample so far.
+//! 4. **Per joint and end, the limit switch** ([`LimitCheck`]), the last joint first,
+//!    the positive end first: the joint is driven slowly towards the switch — a
+//!    velocity loop on its motor at [`LimitCheck::speed`], its torque bounded by
+//!    [`LimitCheck::torque_fraction`] of the joint's limit, the other joints held where
+//!    they are by the same bound — until that switch trips. It fails, naming the joint
+//!    and the end, and bring-up stops there, if the switch has not tripped after
+//!    [`LimitCheck::max_travel`] or the time that takes at the speed (plus margin), if
+//!    the joint stalls ([`LimitCheck::stall`]: a hard stop before the switch, or a
+//!    switch that never trips), or if another switch trips (the wrong joint's or end's:
+//!    wiring). Once tripped the output is cut (0 V, as `fjr run`'s safety layer does on
+//!    that sample — checked), the joint must stop within [`LimitCheck::max_overtravel`]
+//!    past the trip point while [`LimitCheck::stop_within`] passes, and the rig's own
+//!    answer to the next command is recorded (the rig emulator latches `LIMIT_SWITCH`
+//!    and refuses it). Then the backend is deactivated and re-activated (a UDP rig's
+//!    limit latch clears on activation; it still cuts torque towards a pressed switch)
+//!    and the joint backs off, under the same bounds, until the switch releases and
+//!    [`LimitCheck::back_off`] beyond. After both ends the joint returns to where it
+//!    started. Nothing is driven if an earlier check failed (a wrong sign, scale or
+//!    wiring would turn the velocity loop around), nor on a backend that reads no
+//!    switches ([`Daq::reads_limit_switches`]): these checks then fail.
+//! 5. **Watchdog**: a small command, then no call for [`BringUpConfig::stall`]
 //!    (longer than any backend's watchdog, shorter than the quanser task's buffer):
 //!    the next read or write must fail with a hardware fault — the board's (or the rig
 //!    emulator's) watchdog tripped and cut the outputs. Last, since a tripped watchdog
 //!    may stay latched.
 //!
 //! It does not check the torque's magnitude against a model (the rig's inertia is not
-//! in the calibration), nor drive a joint onto its switches.
+//! in the calibration).
+//!
+//! # On a real rig
+//!
+//! Only the limit-switch check moves a joint far: at most [`LimitCheck::max_travel`]
+//! per approach, at [`LimitCheck::speed`] (0.25 rad/s by default), with at most
+//! [`LimitCheck::torque_fraction`] (10 %) of the joint's torque limit, each approach
+//! time-limited; a stall against a hard stop ends it within [`LimitCheck::stall`]. Keep
+//! the workspace clear over the joints' whole range and a hand on the emergency stop.
+
+mod limit_switches;
+mod report_file;
 
 use core::fmt;
 use std::string::{String, ToString};
@@ -33,6 +66,10 @@ use std::thread::sleep;
 use std::time::Duration;
 use std::vec::Vec;
 
+use serde::{Deserialize, Serialize};
+
+pub use self::limit_switches::LimitCheck;
+pub use self::report_file::{Refusal, ReportFile, RigIdentity};
 use crate::calibration::RigCalibration;
 use crate::daq::{Daq, DaqError, RawCommand, RawSample};
 use crate::lifecycle::LifecycleState;
@@ -52,13 +89,15 @@ pub struct BringUpConfig {
     pub min_motion: f64,
     /// The range the link's motion over the motor's (both at the link side) must fall in.
     pub link_to_motor: (f64, f64),
+    /// The limit-switch check.
+    pub limits: LimitCheck,
     /// How long the watchdog check stops calling the backend (wall time).
     pub stall: Duration,
 }
 
 impl Default for BringUpConfig {
     /// 10 % of the torque limit for 100 ms, 1 s settling, 2 counts still, 5 mrad of
-    /// motion, link/motor within 0.7–1.4, a 50 ms stall.
+    /// motion, link/motor within 0.7–1.4, [`LimitCheck::default`], a 50 ms stall.
     fn default() -> Self {
         Self {
             torque_fraction: 0.1,
@@ -67,13 +106,15 @@ impl Default for BringUpConfig {
             still_counts: 2,
             min_motion: 5e-3,
             link_to_motor: (0.7, 1.4),
+            limits: LimitCheck::default(),
             stall: Duration::from_millis(50),
         }
     }
 }
 
 /// One check's outcome.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CheckResult {
     /// What was checked, e.g. `pulse joint 1`.
     pub name: String,
@@ -101,6 +142,11 @@ impl BringUpReport {
         self.checks.iter().find(|c| c.name == name)
     }
 
+    /// The checks that failed.
+    pub fn failed(&self) -> impl Iterator<Item = &CheckResult> {
+        self.checks.iter().filter(|c| !c.passed)
+    }
+
     fn push(&mut self, name: impl Into<String>, passed: bool, detail: String) {
         self.checks.push(CheckResult {
             name: name.into(),
@@ -121,6 +167,7 @@ impl fmt::Display for BringUpReport {
 
 /// Runs bring-up on `daq` (configured and activated here, left inactive); a backend
 /// error ends it with a failed check saying where, with the backend's own words.
+/// Invalid [`LimitCheck`] bounds fail before anything moves.
 pub fn bring_up<D: Daq<N> + ?Sized, const N: usize>(daq: &mut D, calibration: &RigCalibration<N>, config: &BringUpConfig) -> BringUpReport {
     let mut run = Run {
         daq,
@@ -129,7 +176,12 @@ pub fn bring_up<D: Daq<N> + ?Sized, const N: usize>(daq: &mut D, calibration: &R
         samples: Vec::new(),
         report: BringUpReport::default(),
     };
-    if let Err((during, e)) = run.checks() {
+    if let Err(why) = config.limits.validate() {
+        run.report.push("configuration", false, why);
+        return run.report;
+    }
+    // `End::Stopped`: the failed check is in the report already.
+    if let Err(End::Fault(during, e)) = run.checks() {
         let detail = run.daq.fault_detail().map(|d| d.to_string());
         run.report.push(during, false, std::format!("{e}{}", detail.map(|d| std::format!(": {d}")).unwrap_or_default()));
     }
@@ -148,7 +200,15 @@ struct Run<'a, D: ?Sized, const N: usize> {
     report: BringUpReport,
 }
 
-type Step<T> = Result<T, (String, DaqError)>;
+/// Why the checks ended early.
+enum End {
+    /// A backend call failed during the named check.
+    Fault(String, DaqError),
+    /// A check failed (and is in the report) in a way that makes going on unsafe.
+    Stopped,
+}
+
+type Step<T> = Result<T, End>;
 
 /// The window velocities are measured over.
 const WINDOW: Duration = Duration::from_millis(20);
@@ -156,8 +216,8 @@ const WINDOW: Duration = Duration::from_millis(20);
 /// pulse is taken to have reached the wrong joint.
 const CROSS: f64 = 0.3;
 
-fn during(name: &str) -> impl Fn(DaqError) -> (String, DaqError) + '_ {
-    move |e| (name.to_string(), e)
+fn during(name: &str) -> impl Fn(DaqError) -> End + '_ {
+    move |e| End::Fault(name.to_string(), e)
 }
 
 impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
@@ -170,7 +230,7 @@ impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
             self.daq.write(&RawCommand { volts }).map_err(during(name))?;
             let sample = self.daq.read().map_err(during(name))?;
             held.push(sample);
-            if Duration::from_micros(sample.timestamp_us.saturating_sub(first.timestamp_us)) >= duration {
+            if elapsed(&first, &sample) >= duration {
                 break;
             }
         }
@@ -189,7 +249,20 @@ impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
         for joint in (0..N).rev() {
             self.pulse(joint)?;
         }
-        self.limit_switches();
+        self.limit_switches_at_rest();
+        let failed: Vec<String> = self.report.failed().map(|c| c.name.clone()).collect();
+        if failed.is_empty() {
+            for joint in (0..N).rev() {
+                self.limit_switch(joint)?;
+            }
+        } else {
+            // A wrong sign, scale or wiring would turn the velocity loop around.
+            self.report.push(
+                "limit switches",
+                false,
+                std::format!("no joint driven towards its switches: the checks before failed ({})", failed.join(", ")),
+            );
+        }
         self.watchdog()
     }
 
@@ -216,18 +289,26 @@ impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
         [self.calibration.link_angle(&s.link_counts), self.calibration.motor_angle(&s.motor_counts)]
     }
 
-    /// Mean link and motor velocities over the samples of the last [`WINDOW`], rad/s.
-    fn velocity(&self, samples: &[RawSample<N>]) -> [[f64; N]; 2] {
-        let (Some(last), Some(first)) = (samples.last(), samples.first()) else {
+    /// Mean link and motor velocities over the samples of the last `window`, rad/s.
+    fn velocity_over<'s>(&self, samples: impl DoubleEndedIterator<Item = &'s RawSample<N>> + Clone, window: Duration) -> [[f64; N]; 2] {
+        let Some(last) = samples.clone().next_back() else {
             return [[0.0; N]; 2];
         };
-        let from = samples
-            .iter()
-            .find(|s| last.timestamp_us.saturating_sub(s.timestamp_us) <= WINDOW.as_micros() as u64)
-            .unwrap_or(first);
-        let dt = last.timestamp_us.saturating_sub(from.timestamp_us) as f64 * 1e-6;
+        let mut from = last;
+        for s in samples.rev() {
+            if elapsed(s, last) > window {
+                break;
+            }
+            from = s;
+        }
+        let dt = elapsed(from, last).as_secs_f64();
         let (a, b) = (self.angles(last), self.angles(from));
         core::array::from_fn(|k| core::array::from_fn(|j| if dt > 0.0 { (a[k][j] - b[k][j]) / dt } else { 0.0 }))
+    }
+
+    /// Mean link and motor velocities over the samples of the last [`WINDOW`], rad/s.
+    fn velocity(&self, samples: &[RawSample<N>]) -> [[f64; N]; 2] {
+        self.velocity_over(samples.iter(), WINDOW)
     }
 
     /// The pulse on `joint`. Measured against the joints' drift before it (a serial
@@ -247,7 +328,7 @@ impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
         };
         let (v0, v1) = (self.velocity(&quiet), self.velocity(&pushed));
         let (p0, p1) = (self.angles(start), self.angles(end));
-        let elapsed = end.timestamp_us.saturating_sub(start.timestamp_us) as f64 * 1e-6;
+        let elapsed = elapsed(start, end).as_secs_f64();
         let dv: [[f64; N]; 2] = core::array::from_fn(|k| core::array::from_fn(|j| v1[k][j] - v0[k][j]));
         let moved: [[f64; N]; 2] = core::array::from_fn(|k| core::array::from_fn(|j| p1[k][j] - p0[k][j] - v0[k][j] * elapsed));
         let ([dv_link, dv_motor], [link, motor]) = (dv, moved);
@@ -282,11 +363,11 @@ impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
         Ok(())
     }
 
-    fn limit_switches(&mut self) {
+    fn limit_switches_at_rest(&mut self) {
         let pressed = (0..N).filter(|&j| self.samples.iter().any(|s| s.limits[j].any())).collect::<Vec<_>>();
         let both = (0..N).filter(|&j| self.samples.iter().any(|s| s.limits[j].negative() && s.limits[j].positive())).collect::<Vec<_>>();
         self.report.push(
-            "limit switches",
+            "limit switches at rest",
             pressed.is_empty() && both.is_empty(),
             std::format!(
                 "over {} samples: pressed on joints {pressed:?}, both ends (a wiring fault) on {both:?}",
@@ -316,4 +397,9 @@ impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
         self.report.push("watchdog", passed, detail);
         Ok(())
     }
+}
+
+/// Board time from `a` to `b`.
+fn elapsed<const N: usize>(a: &RawSample<N>, b: &RawSample<N>) -> Duration {
+    Duration::from_micros(b.timestamp_us.saturating_sub(a.timestamp_us))
 }

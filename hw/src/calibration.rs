@@ -154,6 +154,40 @@ impl<const N: usize> RigCalibration<N> {
     pub fn volts_to_torque(&self, volts: &[f32; N]) -> [f64; N] {
         per_joint(|j| f64::from(volts[j]) * self.nm_per_volt[j])
     }
+
+    /// A 64-bit fingerprint of every parameter (FNV-1a over the joint count and each
+    /// value's bits, in [`RigParams`] order): equal for the same calibration whatever
+    /// the rig file's layout or comments, different when any value changes. A bring-up
+    /// report carries it, so that `fjr run` can tell it was made for this calibration.
+    pub fn fingerprint(&self) -> u64 {
+        let p = &self.params;
+        let mut hash = Fnv1a::new();
+        hash.u64(N as u64);
+        hash.u64(u64::from(p.counts_per_rev));
+        hash.u64(u64::from(p.quadrature));
+        for list in [&p.link_encoder_ratio, &p.motor_gear_ratio, &p.torque_constant, &p.amplifier_gain] {
+            list.iter().for_each(|v| hash.u64(v.to_bits()));
+        }
+        hash.u64(p.max_volts.to_bits());
+        p.torque_limit.iter().for_each(|v| hash.u64(v.to_bits()));
+        hash.0
+    }
+}
+
+/// FNV-1a, 64 bits (Fowler–Noll–Vo: offset basis 0xcbf29ce484222325, prime
+/// 0x100000001b3), over little-endian words.
+struct Fnv1a(u64);
+
+impl Fnv1a {
+    const fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+
+    fn u64(&mut self, word: u64) {
+        for byte in word.to_le_bytes() {
+            self.0 = (self.0 ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
 }
 
 fn per_joint<const N: usize, T>(f: impl FnMut(usize) -> T) -> [T; N] {
@@ -219,6 +253,35 @@ pub(crate) mod tests {
         let v = c.torque_to_volts(&[1.0, 0.0]);
         assert!((f64::from(v[0]) - 1.0 / 3.015).abs() < 1e-6);
         assert!(c.torque_to_volts(&[f64::NAN, 0.0])[0].is_nan());
+    }
+
+    #[test]
+    fn the_fingerprint_changes_with_any_value_and_only_with_one() {
+        let base = cal().fingerprint();
+        assert_eq!(base, cal().fingerprint());
+        let mut hash = Fnv1a::new();
+        hash.u64(0);
+        assert_eq!(Fnv1a::new().0, 0xcbf2_9ce4_8422_2325);
+        assert_ne!(hash.0, Fnv1a::new().0);
+        let changes: [fn(&mut RigParams<2>); 8] = [
+            |p| p.counts_per_rev = 1024,
+            |p| p.quadrature = 2,
+            |p| p.link_encoder_ratio[1] = 6.5,
+            |p| p.motor_gear_ratio[0] = 101.0,
+            |p| p.torque_constant[1] = 0.0236,
+            |p| p.amplifier_gain[0] = 0.49,
+            |p| p.max_volts = 9.0,
+            |p| p.torque_limit[1] = 1.4,
+        ];
+        for (k, change) in changes.iter().enumerate() {
+            let mut p = quanser();
+            change(&mut p);
+            assert_ne!(RigCalibration::new(p).unwrap().fingerprint(), base, "change {k}");
+        }
+        let swapped = RigParams { torque_constant: [0.0235, 0.0603], torque_limit: [1.5, 1.5], ..quanser() };
+        let unswapped = RigParams { torque_limit: [1.5, 1.5], ..quanser() };
+        let [a, b] = [swapped, unswapped].map(|p| RigCalibration::new(p).unwrap().fingerprint());
+        assert_ne!(a, b, "the joints' order matters");
     }
 
     #[test]

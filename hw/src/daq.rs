@@ -214,6 +214,14 @@ pub trait Daq<const N: usize> {
         false
     }
 
+    /// Whether [`RawSample::limits`] come from real switches. `false` for a backend
+    /// that reports none pressed because it does not read them (the `quanser` backend
+    /// without digital inputs for the switches): bring-up then refuses to drive a
+    /// joint towards a switch nobody watches. `true` by default.
+    fn reads_limit_switches(&self) -> bool {
+        true
+    }
+
     /// What the last failure was, in the backend's own words, when its [`DaqError`]
     /// (small and `Copy`, a bare code) does not say it: e.g. the `quanser` backend's
     /// HIL error with Quanser's text. `None` by default.
@@ -247,6 +255,9 @@ impl<D: Daq<N> + ?Sized, const N: usize> Daq<N> for &mut D {
     }
     fn paces_loop(&self) -> bool {
         (**self).paces_loop()
+    }
+    fn reads_limit_switches(&self) -> bool {
+        (**self).reads_limit_switches()
     }
     fn fault_detail(&self) -> Option<&dyn fmt::Display> {
         (**self).fault_detail()

@@ -22,6 +22,17 @@ pub enum DaqUrl {
     },
 }
 
+impl fmt::Display for DaqUrl {
+    /// The argument that names it: `sim`, `udp://127.0.0.1:9000`, `quanser://q8_usb/0`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Sim => f.write_str("sim"),
+            Self::Udp(addr) => write!(f, "udp://{addr}"),
+            Self::Quanser { card_type, card_id } => write!(f, "quanser://{card_type}/{card_id}"),
+        }
+    }
+}
+
 /// Why a `--daq` argument was refused.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DaqUrlError {
@@ -93,6 +104,13 @@ mod tests {
                 card_id: "0".into()
             })
         );
+    }
+
+    #[test]
+    fn prints_as_it_parses() {
+        for url in ["sim", "udp://127.0.0.1:9000", "udp://[::1]:9000", "quanser://q8_usb/0"] {
+            assert_eq!(url.parse::<DaqUrl>().unwrap().to_string(), url);
+        }
     }
 
     #[test]

@@ -15,17 +15,22 @@
 //! - **Watchdog.** While `active`, if no valid command has arrived for
 //!   [`EmulatorConfig::timeout`], the output is zeroed, `WATCHDOG` is latched and the
 //!   state drops to `inactive`.
-//! - **Limit switches** are reported in every sensor frame; one pressed zeroes the
-//!   output, latches `LIMIT_SWITCH` and, if active, drops to `inactive`.
+//! - **Limit switches** are reported in every sensor frame. A switch closing zeroes
+//!   the output, latches `LIMIT_SWITCH` and, if active, drops to `inactive`. While a
+//!   switch is pressed, the output of its joint towards it is held at 0 V whatever the
+//!   command (a directional limit, as a drive's limit inputs give), so the joint can
+//!   only be driven off the switch.
 //!
-//! Latched faults clear only with a new `Configure`.
+//! Latched faults clear with a new `Configure`; a `LIMIT_SWITCH` latch alone also
+//! clears with `Activate` (so a controller can back a joint off its switch: bring-up
+//! does), which any other latched fault refuses.
 
 use core::sync::atomic::{AtomicBool, Ordering};
 use std::io;
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 use std::time::{Duration, Instant};
 
-use crate::daq::{RawCommand, RawSample};
+use crate::daq::{LimitSwitches, RawCommand, RawSample};
 use crate::lifecycle::{LifecycleState, Transition};
 use crate::pacer::Pacer;
 use crate::protocol::{decode, encode, Frame, Message, Reply, RigFaults, SensorFrame};
@@ -94,6 +99,8 @@ struct Session<const N: usize> {
     output: RawCommand<N>,
     ack_seq: u32,
     last_command_at: Instant,
+    /// The switches in the last sample: a switch latches when it closes.
+    pressed: [LimitSwitches; N],
 }
 
 /// A bound emulator, ready to [`run`](Emulator::run).
@@ -107,6 +114,21 @@ pub struct Emulator<R, const N: usize> {
     tx_seq: u32,
     report: EmulatorReport,
     buf: [u8; MAX_DATAGRAM],
+}
+
+/// `output` with each joint's volts towards a pressed switch held at 0 (positive
+/// volts drive a joint positive: the calibration's torque per volt is positive).
+fn directional<const N: usize>(output: &RawCommand<N>, pressed: &[LimitSwitches; N]) -> RawCommand<N> {
+    RawCommand {
+        volts: core::array::from_fn(|j| {
+            let v = output.volts[j];
+            if (pressed[j].positive() && v > 0.0) || (pressed[j].negative() && v < 0.0) {
+                0.0
+            } else {
+                v
+            }
+        }),
+    }
 }
 
 /// Binds `addr` and serves `rig` until `stop` is set; see [`Emulator`].
@@ -182,12 +204,14 @@ impl<R: SimulatedRig<N>, const N: usize> Emulator<R, N> {
             self.report.watchdog_silence = Some(silence);
         }
         if s.started {
-            self.rig.step(&s.output, self.config.period.as_secs_f64());
+            self.rig.step(&directional(&s.output, &s.pressed), self.config.period.as_secs_f64());
             s.board_us = s.board_us.saturating_add(period_us);
         }
         s.started = true;
         let sample = self.rig.sample();
-        if sample.limits.iter().any(|l| l.any()) {
+        let closed = sample.limits.iter().zip(&s.pressed).any(|(now, before)| now.bits() & !before.bits() != 0);
+        s.pressed = sample.limits;
+        if closed {
             if !s.faults.contains(RigFaults::LIMIT_SWITCH) {
                 self.report.limit_trips += 1;
             }
@@ -269,6 +293,7 @@ impl<R: SimulatedRig<N>, const N: usize> Emulator<R, N> {
             output: RawCommand::ZERO,
             ack_seq: 0,
             last_command_at: now,
+            pressed: [LimitSwitches::NONE; N],
         });
     }
 
@@ -284,8 +309,13 @@ impl<R: SimulatedRig<N>, const N: usize> Emulator<R, N> {
         let Some(to) = s.state.after(t) else {
             return false;
         };
-        if t == Transition::Activate && s.faults != RigFaults::NONE {
-            return false;
+        if t == Transition::Activate {
+            // A limit-switch latch alone clears here: the directional limit keeps the
+            // joint from being driven further onto a switch still pressed.
+            if s.faults.without(RigFaults::LIMIT_SWITCH) != RigFaults::NONE {
+                return false;
+            }
+            s.faults = RigFaults::NONE;
         }
         s.state = to;
         s.output = RawCommand::ZERO;

@@ -123,6 +123,10 @@ impl<D: Daq<N>, const N: usize> Daq<N> for Safe<D, N> {
         self.inner.paces_loop()
     }
 
+    fn reads_limit_switches(&self) -> bool {
+        self.inner.reads_limit_switches()
+    }
+
     fn fault_detail(&self) -> Option<&dyn core::fmt::Display> {
         self.inner.fault_detail()
     }

@@ -37,12 +37,13 @@
 //! - `hil_watchdog_reload` of a watchdog that is not running (lenient: 1).
 
 use std::collections::VecDeque;
+use std::ffi::c_char;
 use std::time::{Duration, Instant};
 
 use fjr_hw::quanser::abi::{
     DIGITAL_STATE_HIGH, DIGITAL_STATE_LOW, DIGITAL_STATE_NO_CHANGE, DIGITAL_STATE_TRISTATE, HARDWARE_CLOCK_0,
-    Q8_USB_ANALOG_OUTPUTS, Q8_USB_ANALOG_RANGE, Q8_USB_DIGITAL_OUTPUTS, Q8_USB_ENCODERS, Q8_USB_NORMAL_MAX_HZ,
-    UPDATE_RATE_FAST, UPDATE_RATE_NORMAL,
+    Q8_USB_ANALOG_OUTPUTS, Q8_USB_ANALOG_RANGE, Q8_USB_DIGITAL_INPUTS, Q8_USB_DIGITAL_OUTPUTS, Q8_USB_ENCODERS,
+    Q8_USB_NORMAL_MAX_HZ, UPDATE_RATE_FAST, UPDATE_RATE_NORMAL,
 };
 use fjr_hw::quanser::errors::*;
 use fjr_hw::testing::{TwoMassParams, TwoMassRig};
@@ -54,6 +55,7 @@ pub type HilResult<T> = Result<T, i32>;
 const ENCODERS: usize = Q8_USB_ENCODERS as usize;
 const ANALOG: usize = Q8_USB_ANALOG_OUTPUTS as usize;
 const DIGITAL: usize = Q8_USB_DIGITAL_OUTPUTS as usize;
+const DIGITAL_IN: usize = Q8_USB_DIGITAL_INPUTS as usize;
 /// Joints of the simulated rig.
 const JOINTS: usize = 2;
 
@@ -62,6 +64,11 @@ pub const CARD_TYPE: &str = "q8_usb";
 /// The environment variable read when a board is first opened: `0` turns strict
 /// mode off for it.
 pub const STRICT_ENV: &str = "FJR_SIM_HIL_STRICT";
+/// The environment variable read when a board is first opened: `CALLS:MS` makes its
+/// `CALLS`-th `hil_write_analog` block for `MS` ms after writing (a stalled USB
+/// transfer, or a host that stopped scheduling the loop), for tests of the watchdog
+/// through a whole program.
+pub const STALL_ENV: &str = "FJR_SIM_HIL_STALL";
 
 /// A board's state as the control API reports it (`fjr_sim_hil_status`).
 #[repr(C)]
@@ -106,6 +113,9 @@ pub struct SimStatus {
     pub strict_violations: u32,
     /// The rig's exact link angles, rad.
     pub link_angle: [f64; JOINTS],
+    /// Bit `l` set: digital input `l` reads 1 now (the limit switches: joint *j*'s
+    /// negative end on input 2*j*, its positive end on 2*j* + 1, 1 = pressed).
+    pub digital_inputs: u32,
 }
 
 /// The board's watchdog.
@@ -124,12 +134,14 @@ struct Watchdog {
 struct Task {
     card: u64,
     channels: Vec<u32>,
+    /// Digital inputs read with the encoders (`hil_task_create_reader`).
+    lines: Vec<u32>,
     capacity: usize,
     period: Duration,
     /// Set by `hil_task_start`.
     started: Option<Instant>,
     latched: u64,
-    fifo: VecDeque<[i32; ENCODERS]>,
+    fifo: VecDeque<([i32; ENCODERS], [bool; DIGITAL_IN])>,
     overflowed: bool,
     overflow_reported: bool,
     stopped: bool,
@@ -170,11 +182,21 @@ pub struct Board {
     overflows: u32,
     violations: u32,
     last_buffer: u32,
+    /// Digital inputs whose wire is cut: they read 0.
+    disconnected: u32,
+    /// `hil_write_analog` calls left before the stall, and the stall ([`STALL_ENV`]).
+    stall: Option<(u64, Duration)>,
 }
 
 /// `Err(code)` if `channel` is not below `count`.
 fn channel(channel: u32, count: usize, code: i32) -> HilResult<usize> {
     usize::try_from(channel).ok().filter(|&c| c < count).ok_or(code)
+}
+
+/// `CALLS:MS` (see [`STALL_ENV`]).
+pub fn parse_stall(text: &str) -> Option<(u64, Duration)> {
+    let (calls, ms) = text.trim().split_once(':')?;
+    Some((calls.parse().ok().filter(|&c| c > 0)?, Duration::from_millis(ms.parse().ok()?)))
 }
 
 impl Board {
@@ -205,7 +227,21 @@ impl Board {
             overflows: 0,
             violations: 0,
             last_buffer: 0,
+            disconnected: 0,
+            stall: None,
         })
+    }
+
+    /// Arms the stall of [`STALL_ENV`]: the `calls`-th write blocks for `duration`.
+    pub fn set_stall(&mut self, stall: Option<(u64, Duration)>) {
+        self.stall = stall;
+    }
+
+    /// Cuts (or reconnects) digital input `line`'s wire: it reads 0 while cut.
+    pub fn set_disconnected(&mut self, line: u32, cut: bool) -> HilResult<()> {
+        let bit = 1u32 << channel(line, DIGITAL_IN, QERR_INVALID_DIGITAL_INPUT_CHANNEL)?;
+        self.disconnected = if cut { self.disconnected | bit } else { self.disconnected & !bit };
+        Ok(())
     }
 
     /// Sets strict mode.
@@ -268,14 +304,14 @@ impl Board {
                 let period = self.tasks[index].1.period.as_secs_f64();
                 self.rig.step(&RawCommand { volts }, period);
             }
-            let counts = self.counts();
+            let sample = (self.counts(), self.digital_inputs());
             let task = &mut self.tasks[index].1;
             if task.fifo.len() >= task.capacity {
                 task.overflowed = true;
                 self.overflows += 1;
                 break;
             }
-            task.fifo.push_back(counts);
+            task.fifo.push_back(sample);
             task.latched += 1;
         }
         self.poll_watchdog(now);
@@ -306,6 +342,21 @@ impl Board {
         let s = self.rig.sample();
         let raw = [s.link_counts[0], s.link_counts[1], s.motor_counts[0], s.motor_counts[1], 0, 0, 0, 0];
         core::array::from_fn(|c| (i64::from(raw[c]) + self.offsets[c]) as i32)
+    }
+
+    /// Every digital input now: the rig's limit switches on inputs 0–3 (joint *j*'s
+    /// negative end on 2*j*, positive on 2*j* + 1; 1 = pressed), 0 elsewhere and on a
+    /// cut wire.
+    fn digital_inputs(&self) -> [bool; DIGITAL_IN] {
+        let limits = self.rig.sample().limits;
+        core::array::from_fn(|line| {
+            let pressed = match (line / 2, line % 2) {
+                (j, 0) if j < JOINTS => limits[j].negative(),
+                (j, _) if j < JOINTS => limits[j].positive(),
+                _ => false,
+            };
+            pressed && self.disconnected & (1 << line) == 0
+        })
     }
 
     /// `hil_set_card_specific_options`: `update_rate=normal|fast`; other well-formed
@@ -350,6 +401,13 @@ impl Board {
             self.offsets[c] += i64::from(value) - i64::from(now[c]);
         }
         Ok(())
+    }
+
+    /// How long this write blocks after writing: the armed stall when its call comes.
+    pub fn write_stall(&mut self) -> Option<Duration> {
+        let (left, stall) = self.stall.as_mut()?;
+        *left -= 1;
+        (*left == 0).then_some(*stall).inspect(|_| self.stall = None)
     }
 
     /// `hil_write_analog`: each value clipped to its channel's range (the DAC
@@ -451,14 +509,23 @@ impl Board {
 
     /// `hil_task_create_encoder_reader`: task `id` on `card`.
     pub fn create_encoder_reader(&mut self, id: u64, card: u64, buffer: u32, channels: &[u32]) -> HilResult<()> {
+        self.create_reader(id, card, buffer, channels, &[])
+    }
+
+    /// `hil_task_create_reader` of encoders `channels` and digital inputs `lines`
+    /// (this board simulates no analog or other inputs: the C layer refuses them).
+    pub fn create_reader(&mut self, id: u64, card: u64, buffer: u32, channels: &[u32], lines: &[u32]) -> HilResult<()> {
         if buffer == 0 {
             return Err(QERR_INVALID_NUMBER_OF_SAMPLES_IN_BUFFER);
         }
-        if channels.is_empty() || channels.len() > ENCODERS {
+        if channels.is_empty() || channels.len() > ENCODERS || lines.len() > DIGITAL_IN {
             return Err(QERR_INVALID_ARGUMENT);
         }
         for &c in channels {
             channel(c, ENCODERS, QERR_INVALID_ENCODER_INPUT_CHANNEL)?;
+        }
+        for &l in lines {
+            channel(l, DIGITAL_IN, QERR_INVALID_DIGITAL_INPUT_CHANNEL)?;
         }
         self.last_buffer = buffer;
         self.tasks.push((
@@ -466,6 +533,7 @@ impl Board {
             Task {
                 card,
                 channels: channels.to_vec(),
+                lines: lines.to_vec(),
                 capacity: buffer as usize,
                 period: Duration::ZERO,
                 started: None,
@@ -484,9 +552,10 @@ impl Board {
         self.tasks.iter().any(|(t, _)| *t == id)
     }
 
-    /// The channel count of task `id`.
-    pub fn task_channels(&mut self, id: u64) -> HilResult<usize> {
-        Ok(self.task(id)?.channels.len())
+    /// The encoder channel and digital line counts of task `id`.
+    pub fn task_channels(&mut self, id: u64) -> HilResult<(usize, usize)> {
+        let task = self.task(id)?;
+        Ok((task.channels.len(), task.lines.len()))
     }
 
     fn task(&mut self, id: u64) -> HilResult<&mut Task> {
@@ -521,11 +590,18 @@ impl Board {
     /// One attempt of `hil_task_read_encoder` of `samples` samples into `out`
     /// (`samples` × the task's channels).
     pub fn task_read_encoder(&mut self, id: u64, samples: u32, out: &mut [i32], now: Instant) -> HilResult<ReadStep> {
+        self.task_read(id, samples, out, &mut [], now)
+    }
+
+    /// One attempt of `hil_task_read` of `samples` samples into `out` (`samples` × the
+    /// task's encoder channels) and `digital` (`samples` × its digital lines, 0 or 1;
+    /// empty: not read).
+    pub fn task_read(&mut self, id: u64, samples: u32, out: &mut [i32], digital: &mut [c_char], now: Instant) -> HilResult<ReadStep> {
         self.advance(now);
         let strict = self.strict;
         let task = self.task(id)?;
         let n = samples as usize;
-        if n == 0 || out.len() != n * task.channels.len() {
+        if n == 0 || out.len() != n * task.channels.len() || !(digital.is_empty() || digital.len() == n * task.lines.len()) {
             return Err(QERR_INVALID_ARGUMENT);
         }
         if n > task.capacity {
@@ -549,10 +625,17 @@ impl Board {
             return self.strict_or(QERR_INVALID_STATE, ReadStep::Done(0));
         };
         if task.fifo.len() >= n {
+            let lines = task.lines.len().max(1);
+            let mut digital = digital.chunks_mut(lines);
             for chunk in out.chunks_mut(task.channels.len()) {
-                let sample = task.fifo.pop_front().unwrap_or([0; ENCODERS]);
+                let (counts, inputs) = task.fifo.pop_front().unwrap_or(([0; ENCODERS], [false; DIGITAL_IN]));
                 for (slot, &c) in chunk.iter_mut().zip(&task.channels) {
-                    *slot = sample[c as usize];
+                    *slot = counts[c as usize];
+                }
+                if let Some(chunk) = digital.next() {
+                    for (slot, &l) in chunk.iter_mut().zip(&task.lines) {
+                        *slot = c_char::from(inputs[l as usize]);
+                    }
                 }
             }
             return Ok(ReadStep::Done(samples as i32));
@@ -617,25 +700,9 @@ impl Board {
             overflows: self.overflows,
             strict_violations: self.violations,
             link_angle: self.rig.link_angle(),
+            digital_inputs: self.digital_inputs().iter().enumerate().fold(0, |m, (l, &on)| m | (u32::from(on) << l)),
         }
     }
-}
-
-/// The board's own text for `code` (positive), for `msg_get_error_messageA`.
-pub fn message(code: i32) -> Option<String> {
-    let text = match code {
-        QERR_INVALID_STATE => {
-            "not valid in the current state: after a watchdog expiry the board refuses access until \
-             hil_watchdog_clear (or, in strict mode, a call order Quanser documents as invalid)"
-        }
-        QERR_BUFFER_OVERFLOW => "the task's buffer overflowed: samples were not read fast enough; stop the task",
-        QERR_Q8_SERIES_EXPIRATIONS_NOT_CONFIGURED => {
-            "the Q8-series needs an expiration state on every analog and digital output before the watchdog starts"
-        }
-        QERR_CLOCK_FREQUENCY_TOO_HIGH => "the clock frequency is too high (above 1 kHz the Q8-USB needs update_rate=fast)",
-        _ => return fjr_hw::quanser::errors::name(code).map(|n| format!("{n} (simulated Q8-USB)")),
-    };
-    Some(format!("{text} (simulated Q8-USB)"))
 }
 
 #[cfg(test)]

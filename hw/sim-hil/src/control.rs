@@ -14,10 +14,16 @@ use crate::SimStatus;
 type StatusFn = unsafe extern "C" fn(*const c_char, *const c_char, *mut SimStatus) -> i32;
 type BoardFn = unsafe extern "C" fn(*const c_char, *const c_char) -> i32;
 type StrictFn = unsafe extern "C" fn(*const c_char, *const c_char, i32) -> i32;
+type CutFn = unsafe extern "C" fn(*const c_char, *const c_char, u32, i32) -> i32;
 
 /// The file name of this library's `cdylib` on this OS (`libfjr_sim_hil.so`, …).
 pub fn file_name() -> String {
-    format!("{}fjr_sim_hil{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX)
+    library_file("fjr_sim_hil")
+}
+
+/// The file name of library `name`'s `cdylib` on this OS (`lib<name>.so`, …).
+pub fn library_file(name: &str) -> String {
+    format!("{}{name}{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX)
 }
 
 /// The `cdylib` Cargo built next to the running executable: a test binary lives in
@@ -25,14 +31,21 @@ pub fn file_name() -> String {
 /// built for it; a binary in `target/<profile>/` finds the one `cargo build -p
 /// fjr-sim-hil` put there. An error says where it looked.
 pub fn built_library() -> Result<PathBuf, String> {
+    built("fjr_sim_hil")
+}
+
+/// As [`built_library`], for the `cdylib` of library `name` (`fjr_sim_hil_split`,
+/// `quanser_runtime`).
+pub fn built(name: &str) -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot locate the running executable: {e}"))?;
     let dir = exe.parent().unwrap_or(Path::new("."));
     let candidates = [dir.to_path_buf(), dir.join("deps"), dir.join("..")];
+    let file = library_file(name);
     candidates
         .iter()
-        .map(|d| d.join(file_name()))
+        .map(|d| d.join(&file))
         .find(|p| p.is_file())
-        .ok_or_else(|| format!("no {} in {candidates:?}: build it with `cargo build -p fjr-sim-hil`", file_name()))
+        .ok_or_else(|| format!("no {file} in {candidates:?}: build it with `cargo build -p fjr-sim-hil`"))
 }
 
 /// The loaded library's control functions.
@@ -42,6 +55,7 @@ pub struct SimHil {
     set_strict: StrictFn,
     stop_tasks: BoardFn,
     crash: BoardFn,
+    cut_input: CutFn,
     path: PathBuf,
     _library: Library,
 }
@@ -69,6 +83,7 @@ impl SimHil {
             set_strict: bind!("fjr_sim_hil_set_strict"),
             stop_tasks: bind!("fjr_sim_hil_stop_tasks"),
             crash: bind!("fjr_sim_hil_crash"),
+            cut_input: bind!("fjr_sim_hil_cut_input"),
             path: path.to_path_buf(),
             _library: library,
         })
@@ -108,6 +123,13 @@ impl SimHil {
     pub fn crash(&self, card_type: &str, card_id: &str) -> Result<(), i32> {
         // SAFETY: live NUL-terminated strings.
         Self::check(unsafe { (self.crash)(c(card_type).as_ptr(), c(card_id).as_ptr()) })
+    }
+
+    /// Cuts digital input `line`'s wire (`cut`), or reconnects it: it reads 0 while
+    /// cut, as a broken or unconnected limit switch.
+    pub fn cut_input(&self, card_type: &str, card_id: &str, line: u32, cut: bool) -> Result<(), i32> {
+        // SAFETY: live NUL-terminated strings.
+        Self::check(unsafe { (self.cut_input)(c(card_type).as_ptr(), c(card_id).as_ptr(), line, i32::from(cut)) })
     }
 
     fn check(code: i32) -> Result<(), i32> {

@@ -1,6 +1,7 @@
 //! The C API: Quanser's `hil.h` functions the `quanser` backend binds (same names,
-//! same signatures as `fjr_hw::quanser`'s `ffi` module documents), `msg_get_error_messageA`,
-//! and this library's control functions (`fjr_sim_hil_*`).
+//! same signatures as `fjr_hw::quanser`'s `ffi` module documents) and this library's
+//! control functions (`fjr_sim_hil_*`); `msg_get_error_messageA` is in
+//! `message_export`, which the split build (`fjr-sim-hil-split`) leaves out.
 //!
 //! Handles are numbers (never addresses) looked up in one registry, so a stale or
 //! foreign handle is `QERR_INVALID_CARD_HANDLE` / `QERR_INVALID_TASK_HANDLE`, never
@@ -15,12 +16,12 @@ use std::sync::{Mutex, MutexGuard};
 use std::time::Instant;
 
 use fjr_hw::quanser::errors::{
-    QERR_BOARD_NOT_FOUND, QERR_BUFFER_IS_NULL, QERR_CARD_ARGUMENT_IS_NULL, QERR_ERROR_MESSAGE_NOT_FOUND,
-    QERR_INVALID_ARGUMENT, QERR_INVALID_CARD_HANDLE, QERR_INVALID_STATE, QERR_INVALID_TASK_HANDLE,
-    QERR_STRING_TOO_SMALL, QERR_TASK_ARGUMENT_IS_NULL, QERR_UNRECOGNIZED_BOARD_TYPE,
+    QERR_BOARD_NOT_FOUND, QERR_BUFFER_IS_NULL, QERR_CARD_ARGUMENT_IS_NULL, QERR_INVALID_ARGUMENT,
+    QERR_INVALID_CARD_HANDLE, QERR_INVALID_STATE, QERR_INVALID_TASK_HANDLE, QERR_TASK_ARGUMENT_IS_NULL,
+    QERR_UNRECOGNIZED_BOARD_TYPE,
 };
 
-use crate::board::{message, Board, HilResult, ReadStep, SimStatus, CARD_TYPE, STRICT_ENV};
+use crate::board::{parse_stall, Board, HilResult, ReadStep, SimStatus, CARD_TYPE, STALL_ENV, STRICT_ENV};
 
 type Handle = *mut c_void;
 type Key = (String, String);
@@ -69,11 +70,14 @@ impl Registry {
         self.boards.get_mut(key).map(|b| (id, b)).ok_or(QERR_INVALID_TASK_HANDLE)
     }
 
-    /// The board `key`, created (strict unless `$FJR_SIM_HIL_STRICT` is `0`) if new.
+    /// The board `key`, created (strict unless `$FJR_SIM_HIL_STRICT` is `0`; with the
+    /// stall of `$FJR_SIM_HIL_STALL`) if new.
     fn board(&mut self, key: Key) -> HilResult<&mut Board> {
         if !self.boards.contains_key(&key) {
             let strict = std::env::var(STRICT_ENV).map_or(true, |v| v.trim() != "0");
-            self.boards.insert(key.clone(), Board::new(strict)?);
+            let mut board = Board::new(strict)?;
+            board.set_stall(std::env::var(STALL_ENV).ok().as_deref().and_then(parse_stall));
+            self.boards.insert(key.clone(), board);
         }
         self.boards.get_mut(&key).ok_or(QERR_BOARD_NOT_FOUND)
     }
@@ -188,19 +192,27 @@ pub unsafe extern "C" fn hil_set_encoder_counts(card: Handle, channels: *const u
     })
 }
 
-/// `hil_write_analog(card, channels[], n, volts[])`.
+/// `hil_write_analog(card, channels[], n, volts[])`; blocks after writing if the
+/// stall of `$FJR_SIM_HIL_STALL` is due (the registry unlocked meanwhile).
 ///
 /// # Safety
 /// Each array holds `n` elements.
 #[no_mangle]
 pub unsafe extern "C" fn hil_write_analog(card: Handle, channels: *const u32, n: u32, volts: *const f64) -> i32 {
-    with(|r| {
+    let mut stall = None;
+    let result = with(|r| {
         let (_, board) = r.card(card)?;
         board.advance(Instant::now());
         // SAFETY: `n` elements each, by the caller's contract.
         let (channels, volts) = unsafe { (slice(channels, n)?, slice(volts, n)?) };
-        board.write_analog(channels, volts).map(|()| 0)
-    })
+        board.write_analog(channels, volts)?;
+        stall = board.write_stall();
+        Ok(0)
+    });
+    if let Some(stall) = stall {
+        std::thread::sleep(stall);
+    }
+    result
 }
 
 /// `hil_watchdog_set_analog_expiration_state(card, channels[], n, volts[])`.
@@ -295,6 +307,47 @@ pub unsafe extern "C" fn hil_task_create_encoder_reader(card: Handle, buffer: u3
     })
 }
 
+/// `hil_task_create_reader(card, samples_in_buffer, analog[], n_analog, encoders[],
+/// n_encoders, digital[], n_digital, other[], n_other, t_task *task)`: encoders and
+/// digital inputs (no analog or other inputs are simulated: `QERR_INVALID_ARGUMENT`).
+///
+/// # Safety
+/// Each array holds its count of elements; `task` is a valid out-pointer.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)] // hil.h's signature
+pub unsafe extern "C" fn hil_task_create_reader(
+    card: Handle,
+    buffer: u32,
+    _analog: *const u32,
+    n_analog: u32,
+    encoders: *const u32,
+    n_encoders: u32,
+    digital: *const u32,
+    n_digital: u32,
+    _other: *const u32,
+    n_other: u32,
+    task: *mut Handle,
+) -> i32 {
+    with(|r| {
+        if task.is_null() {
+            return Err(QERR_TASK_ARGUMENT_IS_NULL);
+        }
+        if n_analog != 0 || n_other != 0 {
+            return Err(QERR_INVALID_ARGUMENT);
+        }
+        let id = r.handle();
+        let (card_id, board) = r.card(card)?;
+        // SAFETY: each array holds its count by the caller's contract.
+        let (encoders, digital) = unsafe { (slice(encoders, n_encoders)?, slice(digital, n_digital)?) };
+        board.create_reader(id, card_id, buffer, encoders, digital)?;
+        let key = r.cards.get(&card_id).cloned().ok_or(QERR_INVALID_CARD_HANDLE)?;
+        r.tasks.insert(id, key);
+        // SAFETY: valid out-pointer (checked non-NULL).
+        unsafe { *task = id as Handle };
+        Ok(0)
+    })
+}
+
 /// `hil_task_start(task, t_clock clock, t_double frequency, t_uint32 num_samples)`.
 #[no_mangle]
 pub extern "C" fn hil_task_start(task: Handle, clock: i32, frequency: f64, _num_samples: u32) -> i32 {
@@ -311,18 +364,47 @@ pub extern "C" fn hil_task_start(task: Handle, clock: i32, frequency: f64, _num_
 /// `buffer` holds `num_samples` × the task's channel count elements.
 #[no_mangle]
 pub unsafe extern "C" fn hil_task_read_encoder(task: Handle, samples: u32, buffer: *mut i32) -> i32 {
+    // SAFETY: the caller's contract; no digital lines are read.
+    unsafe { read(task, samples, buffer, std::ptr::null_mut(), false) }
+}
+
+/// `hil_task_read(task, num_samples, t_double analog[], t_int32 encoder[], t_boolean
+/// digital[], t_double other[])`: as `hil_task_read_encoder`, with the task's digital
+/// inputs into `digital` (the analog and other buffers are not touched: the board
+/// simulates none).
+///
+/// # Safety
+/// `encoder` and `digital` hold `num_samples` × the task's encoder channels and
+/// digital lines.
+#[no_mangle]
+pub unsafe extern "C" fn hil_task_read(task: Handle, samples: u32, _analog: *mut f64, encoder: *mut i32, digital: *mut c_char, _other: *mut f64) -> i32 {
+    // SAFETY: the caller's contract.
+    unsafe { read(task, samples, encoder, digital, true) }
+}
+
+/// The blocking read of both: with `with_digital`, into `digital` too.
+///
+/// # Safety
+/// As `hil_task_read`.
+unsafe fn read(task: Handle, samples: u32, buffer: *mut i32, digital: *mut c_char, with_digital: bool) -> i32 {
     loop {
         let mut wait = None;
         let result = with(|r| {
             let (id, board) = r.task(task)?;
-            let channels = board.task_channels(id)?;
-            if buffer.is_null() {
+            let (channels, lines) = board.task_channels(id)?;
+            if buffer.is_null() || (with_digital && lines > 0 && digital.is_null()) {
                 return Err(QERR_BUFFER_IS_NULL);
             }
             let len = (samples as usize).checked_mul(channels).ok_or(QERR_INVALID_ARGUMENT)?;
+            let digital_len = if with_digital { (samples as usize).checked_mul(lines).ok_or(QERR_INVALID_ARGUMENT)? } else { 0 };
             // SAFETY: `len` elements at `buffer` by the caller's contract (non-NULL).
             let out = unsafe { std::slice::from_raw_parts_mut(buffer, len) };
-            match board.task_read_encoder(id, samples, out, Instant::now())? {
+            let inputs: &mut [c_char] = match digital_len {
+                0 => &mut [],
+                // SAFETY: `digital_len` elements at `digital` by the caller's contract (non-NULL).
+                n => unsafe { std::slice::from_raw_parts_mut(digital, n) },
+            };
+            match board.task_read(id, samples, out, inputs, Instant::now())? {
                 ReadStep::Done(n) => Ok(n),
                 ReadStep::WaitUntil(at) => {
                     wait = Some(at);
@@ -353,30 +435,6 @@ pub extern "C" fn hil_task_delete(task: Handle) -> i32 {
         let (id, board) = r.task(task)?;
         board.task_delete(id)?;
         r.tasks.remove(&id);
-        Ok(0)
-    })
-}
-
-/// `msg_get_error_messageA(const char *locale, t_error code, char *buffer, size_t length)`:
-/// this library's text for `code` (negative or positive), NUL-terminated.
-///
-/// # Safety
-/// `buffer` holds `length` bytes.
-#[no_mangle]
-pub unsafe extern "C" fn msg_get_error_messageA(_locale: *const c_char, code: i32, buffer: *mut c_char, length: usize) -> i32 {
-    with(|_| {
-        let text = message(code.checked_abs().ok_or(QERR_ERROR_MESSAGE_NOT_FOUND)?).ok_or(QERR_ERROR_MESSAGE_NOT_FOUND)?;
-        if buffer.is_null() {
-            return Err(QERR_BUFFER_IS_NULL);
-        }
-        if text.len() >= length {
-            return Err(QERR_STRING_TOO_SMALL);
-        }
-        // SAFETY: `length` bytes at `buffer`; `text.len() + 1 <= length`.
-        unsafe {
-            std::ptr::copy_nonoverlapping(text.as_ptr(), buffer.cast::<u8>(), text.len());
-            *buffer.add(text.len()) = 0;
-        }
         Ok(0)
     })
 }
@@ -436,6 +494,19 @@ pub unsafe extern "C" fn fjr_sim_hil_stop_tasks(card_type: *const c_char, card_i
         // SAFETY: the caller's contract.
         unsafe { control_board(r, card_type, card_id)? }.stop_tasks(Instant::now());
         Ok(0)
+    })
+}
+
+/// Control: digital input `line`'s wire cut (`cut` ≠ 0: it reads 0, as a broken or
+/// unconnected limit switch does) or reconnected.
+///
+/// # Safety
+/// NUL-terminated strings.
+#[no_mangle]
+pub unsafe extern "C" fn fjr_sim_hil_cut_input(card_type: *const c_char, card_id: *const c_char, line: u32, cut: i32) -> i32 {
+    with(|r| {
+        // SAFETY: the caller's contract.
+        unsafe { control_board(r, card_type, card_id)? }.set_disconnected(line, cut != 0).map(|()| 0)
     })
 }
 

@@ -25,21 +25,40 @@
 //!   the board refuses writes until `hil_watchdog_clear`; `hil_watchdog_reload`
 //!   returns 0 once it has expired.
 //! - **Quanser's error codes** (`fjr_hw::quanser::errors`), negated, and an
-//!   `msg_get_error_messageA` with this library's own text for them.
+//!   `msg_get_error_messageA` with this library's own text for them (tagged
+//!   "simulated Q8-USB"). Quanser ships that function in a separate
+//!   `quanser_runtime` library: `fjr-sim-hil-split` (`hw/sim-hil/split`) is this
+//!   library without it and `fjr-sim-quanser-runtime` (`hw/sim-hil/runtime`) a
+//!   `libquanser_runtime` with it (tagged "simulated quanser_runtime"), so that the
+//!   backend's lookup of the text in the runtime library next to the HIL library is
+//!   tested too.
 //! - **The rig**: `fjr-hw`'s two-mass flexible-joint rig (`testing::TwoMassRig`) with
 //!   the shipped 2-DOF calibration, wired as `QuanserConfig::new` expects — link *j*
 //!   on encoder *j*, motor *j* on encoder 2 + *j*, amplifier *j* on analog output *j*.
 //!   It is stepped on the task's clock with the analog outputs held between writes.
+//!   Its limit switches (at ±1.2 rad) are on the digital inputs, latched with the
+//!   encoders by a `hil_task_create_reader` task: joint *j*'s negative end on input
+//!   2*j*, its positive end on 2*j* + 1, 1 = pressed (`QuanserConfig`'s
+//!   `LimitInputs::consecutive`). The board does not act on them, as a Q8-USB does not.
 //! - **Strict mode** (the default; `FJR_SIM_HIL_STRICT=0` when a board is first
 //!   opened turns it off): call orders Quanser documents as invalid fail instead of
 //!   being tolerated as a card might.
 //!
+//! - **A stall** for tests of a whole program (`FJR_SIM_HIL_STALL=CALLS:MS` when a
+//!   board is first opened): its `CALLS`-th `hil_write_analog` blocks for `MS` ms, as
+//!   a stalled USB transfer or a descheduled host would.
+//!
 //! Plus a control API of its own for tests (`fjr_sim_hil_*`, and its safe wrapper
 //! [`control`]): the board's state, stopping its tasks, a crash of the process that
-//! held it.
+//! held it, a cut wire on a digital input.
 
 pub mod board;
 pub mod control;
 mod exports;
+mod message_export;
+mod messages;
+
+/// Which simulated library answers `msg_get_error_messageA` (in its texts).
+const LIBRARY: &str = "simulated Q8-USB";
 
 pub use board::SimStatus;

@@ -22,6 +22,8 @@ pub const DIGITAL_STATE_NO_CHANGE: i32 = 3;
 pub const Q8_USB_ENCODERS: u32 = 8;
 /// Analog outputs of a Q8-USB (±10 V).
 pub const Q8_USB_ANALOG_OUTPUTS: u32 = 8;
+/// Digital inputs of a Q8-USB.
+pub const Q8_USB_DIGITAL_INPUTS: u32 = 8;
 /// Digital outputs of a Q8-USB.
 pub const Q8_USB_DIGITAL_OUTPUTS: u32 = 8;
 /// The Q8-USB's analog output range, volts.

@@ -34,6 +34,8 @@ pub const QERR_BOARD_NOT_FOUND: i32 = 108;
 pub const QERR_BUFFER_OVERFLOW: i32 = 111;
 /// An encoder input channel is not valid for the card.
 pub const QERR_INVALID_ENCODER_INPUT_CHANNEL: i32 = 124;
+/// A digital input channel is not valid for the card.
+pub const QERR_INVALID_DIGITAL_INPUT_CHANNEL: i32 = 127;
 /// An analog output channel is not valid for the card.
 pub const QERR_INVALID_ANALOG_OUTPUT_CHANNEL: i32 = 133;
 /// A digital output channel is not valid for the card.
@@ -92,6 +94,7 @@ pub fn name(code: i32) -> Option<&'static str> {
         QERR_BOARD_NOT_FOUND => "QERR_BOARD_NOT_FOUND",
         QERR_BUFFER_OVERFLOW => "QERR_BUFFER_OVERFLOW",
         QERR_INVALID_ENCODER_INPUT_CHANNEL => "QERR_INVALID_ENCODER_INPUT_CHANNEL",
+        QERR_INVALID_DIGITAL_INPUT_CHANNEL => "QERR_INVALID_DIGITAL_INPUT_CHANNEL",
         QERR_INVALID_ANALOG_OUTPUT_CHANNEL => "QERR_INVALID_ANALOG_OUTPUT_CHANNEL",
         QERR_INVALID_DIGITAL_OUTPUT_CHANNEL => "QERR_INVALID_DIGITAL_OUTPUT_CHANNEL",
         QERR_CLOCK_NOT_SUPPORTED => "QERR_CLOCK_NOT_SUPPORTED",

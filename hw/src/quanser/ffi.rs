@@ -17,6 +17,13 @@
 //!   `hil_task_read_encoder(task, t_uint32 num_samples, t_int32 buffer[])` (blocks
 //!   until the samples are available; returns the number read — 0 once the task has
 //!   been stopped — or a negative error), `hil_task_stop(task)`, `hil_task_delete(task)`.
+//! - `hil_task_create_reader(card, samples_in_buffer, analog_channels[], n_analog,
+//!   encoder_channels[], n_encoder, digital_lines[], n_digital, other_channels[],
+//!   n_other, t_task *task)` and `hil_task_read(task, num_samples, t_double analog[],
+//!   t_int32 encoder[], t_boolean digital[], t_double other[])` (the same return
+//!   values), for encoders and digital inputs sampled on the same clock tick; a
+//!   `t_boolean` is a C `char` (`quanser_types.h`: "must always be 8 bits"); an unused
+//!   kind of channel is a NULL array of 0 channels, as QUARC's generated code passes.
 //! - `hil_watchdog_set_analog_expiration_state(card, channels, n, volts)`,
 //!   `hil_watchdog_set_digital_expiration_state(card, channels, n, states)`,
 //!   `hil_watchdog_start(card, t_double timeout_s)`, `hil_watchdog_reload(card)`
@@ -50,6 +57,9 @@ type DoublesFn = unsafe extern "C" fn(Handle, *const u32, u32, *const f64) -> i3
 type CreateReaderFn = unsafe extern "C" fn(Handle, u32, *const u32, u32, *mut Handle) -> i32;
 type StartFn = unsafe extern "C" fn(Handle, i32, f64, u32) -> i32;
 type ReadEncoderFn = unsafe extern "C" fn(Handle, u32, *mut i32) -> i32;
+type CreateFullReaderFn =
+    unsafe extern "C" fn(Handle, u32, *const u32, u32, *const u32, u32, *const u32, u32, *const u32, u32, *mut Handle) -> i32;
+type ReadFn = unsafe extern "C" fn(Handle, u32, *mut f64, *mut i32, *mut c_char, *mut f64) -> i32;
 type WatchdogStartFn = unsafe extern "C" fn(Handle, f64) -> i32;
 type MessageFn = unsafe extern "C" fn(*const c_char, i32, *mut c_char, usize) -> i32;
 
@@ -57,9 +67,10 @@ type MessageFn = unsafe extern "C" fn(*const c_char, i32, *mut c_char, usize) ->
 #[derive(Debug)]
 pub(super) struct Card(Handle);
 
-/// A created encoder-reader task (`t_task`) and its channel count.
+/// A created reader task (`t_task`): its encoder channel count, and its digital
+/// line count (0: an encoder reader, read with `hil_task_read_encoder`).
 #[derive(Debug)]
-pub(super) struct Task(Handle, usize);
+pub(super) struct Task(Handle, usize, usize);
 
 /// The loaded library and the functions used from it.
 #[derive(Debug)]
@@ -73,6 +84,8 @@ pub(super) struct Hil {
     create_encoder_reader: CreateReaderFn,
     task_start: StartFn,
     task_read_encoder: ReadEncoderFn,
+    create_reader: CreateFullReaderFn,
+    task_read: ReadFn,
     task_stop: HandleFn,
     task_delete: HandleFn,
     watchdog_set_analog_expiration_state: DoublesFn,
@@ -82,7 +95,8 @@ pub(super) struct Hil {
     watchdog_is_expired: HandleFn,
     watchdog_stop: HandleFn,
     watchdog_clear: HandleFn,
-    message: Option<MessageFn>,
+    /// `msg_get_error_messageA`, or why there is none (where it was looked for).
+    message: Result<MessageFn, String>,
     // Last, so the pointers above are never outlived by a loaded library (drop order).
     _runtime: Option<Library>,
     _library: Library,
@@ -142,10 +156,21 @@ impl Hil {
             };
         }
         let (message, runtime_library) = match bind!(library, "msg_get_error_messageA") {
-            Ok(f) => (Some(f), None),
+            Ok(f) => (Ok(f), None),
             Err(_) => match load_first(runtime) {
-                Ok(rt) => (bind!(rt, "msg_get_error_messageA").ok(), Some(rt)),
-                Err(_) => (None, None),
+                Ok(rt) => {
+                    let f = bind!(rt, "msg_get_error_messageA").map_err(|e| std::format!("the runtime library has no msg_get_error_messageA ({e})"));
+                    (f, Some(rt))
+                }
+                Err(tried) => {
+                    let tried: Vec<&str> = tried.iter().map(|(path, _)| path.as_str()).collect();
+                    let why = std::format!(
+                        "msg_get_error_messageA is neither in the HIL library nor in a Quanser runtime library beside it \
+                         (tried {})",
+                        tried.join(", ")
+                    );
+                    (Err(why), None)
+                }
             },
         };
         Ok(Self {
@@ -158,6 +183,8 @@ impl Hil {
             create_encoder_reader: bind!("hil_task_create_encoder_reader"),
             task_start: bind!("hil_task_start"),
             task_read_encoder: bind!("hil_task_read_encoder"),
+            create_reader: bind!("hil_task_create_reader"),
+            task_read: bind!("hil_task_read"),
             task_stop: bind!("hil_task_stop"),
             task_delete: bind!("hil_task_delete"),
             watchdog_set_analog_expiration_state: bind!("hil_watchdog_set_analog_expiration_state"),
@@ -173,19 +200,22 @@ impl Hil {
         })
     }
 
-    /// Quanser's text for `code` (`msg_get_error_messageA`), if the function is
-    /// available and knows the code.
-    pub(super) fn message(&self, code: i32) -> Option<String> {
-        let message = self.message?;
+    /// Quanser's text for `code` (`msg_get_error_messageA`); else why there is none
+    /// (no such function where it was looked for, or it knows no text for the code).
+    pub(super) fn message(&self, code: i32) -> Result<String, String> {
+        let message = self.message.as_ref().map_err(Clone::clone)?;
         let mut buffer = [0u8; 512];
         // SAFETY: a NULL locale asks for the default one; `buffer` is live and its
         // length is passed; the function NUL-terminates within it on success.
         let result = unsafe { message(std::ptr::null(), code, buffer.as_mut_ptr().cast(), buffer.len()) };
         if result < 0 {
-            return None;
+            return Err(std::format!("msg_get_error_messageA has none (it failed with {result})"));
         }
-        let text = CStr::from_bytes_until_nul(&buffer).ok()?.to_string_lossy().trim().to_string();
-        (!text.is_empty()).then_some(text)
+        let text = CStr::from_bytes_until_nul(&buffer).map_or_else(|_| String::new(), |t| t.to_string_lossy().trim().to_string());
+        if text.is_empty() {
+            return Err("msg_get_error_messageA returned an empty text".into());
+        }
+        Ok(text)
     }
 
     /// `hil_open`.
@@ -237,7 +267,23 @@ impl Hil {
         let mut task: Handle = std::ptr::null_mut();
         // SAFETY: open card; `channels` holds `n` elements; `task` is a valid out-pointer.
         check(unsafe { (self.create_encoder_reader)(card.0, buffer, channels.as_ptr(), n, &mut task) })?;
-        Ok(Task(task, channels.len()))
+        Ok(Task(task, channels.len(), 0))
+    }
+
+    /// `hil_task_create_reader` of `encoders` and digital inputs `digital` (no analog
+    /// or other channels).
+    pub(super) fn create_reader(&self, card: &Card, buffer: u32, encoders: &[u32], digital: &[u32]) -> Result<Task, i32> {
+        let n_encoders = count(encoders, encoders)?;
+        let n_digital = count(digital, digital)?;
+        let mut task: Handle = std::ptr::null_mut();
+        let none: *const u32 = std::ptr::null();
+        // SAFETY: open card; `encoders` and `digital` hold `n_encoders` and
+        // `n_digital` elements; the analog and other channels are NULL with a count of
+        // 0; `task` is a valid out-pointer.
+        check(unsafe {
+            (self.create_reader)(card.0, buffer, none, 0, encoders.as_ptr(), n_encoders, digital.as_ptr(), n_digital, none, 0, &mut task)
+        })?;
+        Ok(Task(task, encoders.len(), digital.len()))
     }
 
     /// `hil_task_start` on `clock` at `frequency` Hz for `samples` samples.
@@ -255,6 +301,21 @@ impl Hil {
         }
         // SAFETY: live task; `counts` holds exactly one sample of `task.1` channels.
         check(unsafe { (self.task_read_encoder)(task.0, 1, counts.as_mut_ptr()) })
+    }
+
+    /// `hil_task_read` of one sample into `counts` (one per encoder channel) and
+    /// `digital` (one `t_boolean` per digital line) of a task from
+    /// [`create_reader`](Self::create_reader); blocks like `task_read_encoder`.
+    pub(super) fn task_read(&self, task: &Task, counts: &mut [i32], digital: &mut [c_char]) -> Result<i32, i32> {
+        if counts.len() != task.1 || digital.len() != task.2 {
+            return Err(-super::errors::QERR_INVALID_ARGUMENT);
+        }
+        // SAFETY: live task; `counts` and `digital` hold exactly one sample of its
+        // `task.1` encoder channels and `task.2` digital lines; it has no analog or
+        // other channels, whose buffers are NULL.
+        check(unsafe {
+            (self.task_read)(task.0, 1, std::ptr::null_mut(), counts.as_mut_ptr(), digital.as_mut_ptr(), std::ptr::null_mut())
+        })
     }
 
     /// `hil_task_stop`.

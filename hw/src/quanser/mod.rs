@@ -42,9 +42,19 @@
 //!
 //! Errors are [`DaqError::HardwareFault`] with `code` the HIL error's magnitude, or one
 //! of this module's codes; [`QuanserDaq::last_error`] (and [`Daq::fault_detail`]) says
-//! what happened in words, with Quanser's own text (`msg_get_error_messageA`) when the
-//! library provides it. Limit switches are not read (they cut the amplifier in hardware
-//! on this rig): samples report none pressed.
+//! what happened in words, with Quanser's own text (`msg_get_error_messageA`, from the HIL
+//! library or else from Quanser's runtime library beside it, [`RUNTIME_LIBRARY`]); without
+//! either, the code's name and number, and a note saying where the text was looked for.
+//!
+//! Limit switches are read from digital inputs when [`QuanserConfig::limit_inputs`]
+//! names them: the reader task is then `hil_task_create_reader` of the encoders and
+//! those lines, read with `hil_task_read`, so switches and encoders are latched on the
+//! same clock tick (QUARC's HIL Read Timebase block does the same). Without them the
+//! board cannot see the switches (samples report none pressed and
+//! [`Daq::reads_limit_switches`] is `false`), and bring-up refuses to drive a joint
+//! onto them. A Q8-USB does not act on its inputs: cutting the output on a pressed
+//! switch is the host's (the safety layer's) job, or the amplifier's if the switches
+//! are wired to it as well.
 
 pub mod abi;
 pub mod errors;
@@ -53,7 +63,7 @@ mod ffi;
 use std::ffi::CString;
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::string::String;
+use std::string::{String, ToString};
 use std::time::Duration;
 use std::vec::Vec;
 
@@ -150,6 +160,62 @@ pub struct QuanserConfig<const N: usize> {
     pub watchdog_timeout: Duration,
     /// The library to load; `None`: `$FJR_HIL_LIBRARY`, else [`library_candidates`].
     pub library: Option<PathBuf>,
+    /// The digital inputs of the limit switches; `None`: not read.
+    pub limit_inputs: Option<LimitInputs<N>>,
+    /// Digital inputs of the board.
+    pub board_digital_inputs: u32,
+}
+
+/// Where a rig's limit switches enter the board.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LimitInputs<const N: usize> {
+    /// Per joint, the digital input of its negative-end switch, then of its
+    /// positive-end switch.
+    pub lines: [[u32; 2]; N],
+    /// A pressed switch reads 0 (normally-closed switches on pulled-up inputs: a
+    /// broken wire then reads as pressed); else it reads 1.
+    pub active_low: bool,
+}
+
+impl<const N: usize> LimitInputs<N> {
+    /// Joint *j*'s negative switch on input 2*j*, its positive one on 2*j* + 1,
+    /// active high (the simulated HIL library's wiring).
+    pub fn consecutive() -> Self {
+        Self {
+            lines: core::array::from_fn(|j| [2 * j as u32, 2 * j as u32 + 1]),
+            active_low: false,
+        }
+    }
+
+    /// Parses `NEG0,POS0,NEG1,POS1,…` (one pair per joint), with an optional
+    /// `:active-low` or `:active-high` suffix (default active high).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let (lines, polarity) = text.split_once(':').unwrap_or((text, "active-high"));
+        let active_low = match polarity {
+            "active-low" => true,
+            "active-high" => false,
+            other => return Err(std::format!("'{other}': the polarity is active-low or active-high")),
+        };
+        let numbers: Vec<u32> = lines
+            .split(',')
+            .map(|n| n.trim().parse().map_err(|_| std::format!("'{n}' is not a digital input number")))
+            .collect::<Result<_, _>>()?;
+        if numbers.len() != 2 * N {
+            return Err(std::format!("{} inputs for {N} joints: give a negative and a positive switch's per joint", numbers.len()));
+        }
+        Ok(Self {
+            lines: core::array::from_fn(|j| [numbers[2 * j], numbers[2 * j + 1]]),
+            active_low,
+        })
+    }
+}
+
+impl<const N: usize> fmt::Display for LimitInputs<N> {
+    /// `digital inputs NEG0,POS0,… (active high|low)`, the form [`parse`](Self::parse) reads.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let lines: Vec<String> = self.lines.iter().flatten().map(|l| l.to_string()).collect();
+        write!(f, "{}:{}", lines.join(","), if self.active_low { "active-low" } else { "active-high" })
+    }
 }
 
 impl<const N: usize> QuanserConfig<N> {
@@ -171,6 +237,8 @@ impl<const N: usize> QuanserConfig<N> {
             buffer: Duration::from_millis(100),
             watchdog_timeout: Duration::from_millis(10),
             library: None,
+            limit_inputs: None,
+            board_digital_inputs: abi::Q8_USB_DIGITAL_INPUTS,
         }
     }
 
@@ -223,8 +291,8 @@ pub enum QuanserError {
         call: &'static str,
         /// Its (negative) error code.
         code: i32,
-        /// Quanser's text for it (`msg_get_error_messageA`), if available.
-        message: Option<String>,
+        /// Quanser's text for it (`msg_get_error_messageA`); else why there is none.
+        message: Result<String, String>,
     },
     /// The board's watchdog had expired: it cut the outputs and refuses writes until
     /// cleared.
@@ -232,7 +300,8 @@ pub enum QuanserError {
         /// The call that found it.
         found_by: &'static str,
     },
-    /// `hil_task_read_encoder` read no sample: the reader task has stopped.
+    /// `hil_task_read_encoder` (or `hil_task_read`) read no sample: the reader task
+    /// has stopped.
     TaskStopped,
     /// `hil_task_read_encoder` returned `QERR_BUFFER_OVERFLOW`: the loop fell more
     /// than the task's buffer behind the board's clock.
@@ -277,8 +346,8 @@ impl fmt::Display for QuanserError {
             Self::Hil { call, code, message } => {
                 write!(f, "{call} failed with {} ({code})", errors::name(*code).unwrap_or("HIL error"))?;
                 match message {
-                    Some(text) => write!(f, ": {text}"),
-                    None => Ok(()),
+                    Ok(text) => write!(f, ": {text}"),
+                    Err(why) => write!(f, " (no text for the code: {why})"),
                 }
             }
             Self::WatchdogExpired { found_by } => write!(
@@ -287,12 +356,11 @@ impl fmt::Display for QuanserError {
                  state (analog 0 V, digital tristate) and refuses writes until the watchdog is cleared"
             ),
             Self::TaskStopped => f.write_str(
-                "hil_task_read_encoder read no sample: the encoder-reader task has stopped (the last counts are stale, \
-                 not a new sample)",
+                "the reader task has stopped: a read returned no sample (the last counts are stale, not a new sample)",
             ),
             Self::BufferOverflow { buffer_samples, frequency_hz } => write!(
                 f,
-                "hil_task_read_encoder failed with QERR_BUFFER_OVERFLOW: the loop fell more than the task's buffer \
+                "the reader task's read failed with QERR_BUFFER_OVERFLOW: the loop fell more than the task's buffer \
                  ({buffer_samples} samples, {:.3} s) behind the board's clock; the task must be restarted",
                 f64::from(*buffer_samples) / frequency_hz
             ),
@@ -313,7 +381,13 @@ pub struct QuanserDaq<const N: usize> {
     samples: u64,
     encoders: [u32; MAX_ENCODERS],
     counts: [i32; MAX_ENCODERS],
+    /// The limit switches' digital inputs, negative then positive per joint.
+    lines: [u32; MAX_LINES],
+    digital: [core::ffi::c_char; MAX_LINES],
 }
+
+/// Most digital inputs one reader task reads for the limit switches (a Q8-USB has 8).
+pub const MAX_LINES: usize = abi::Q8_USB_DIGITAL_INPUTS as usize;
 
 /// The open board and its running reader task.
 #[derive(Debug)]
@@ -363,6 +437,12 @@ impl<const N: usize> QuanserDaq<N> {
         for (slot, &c) in encoders.iter_mut().zip(config.link_encoders.iter().chain(&config.motor_encoders)) {
             *slot = c;
         }
+        let mut lines = [0; MAX_LINES];
+        if let Some(inputs) = &config.limit_inputs {
+            for (slot, &l) in lines.iter_mut().zip(inputs.lines.iter().flatten()) {
+                *slot = l;
+            }
+        }
         Self {
             config,
             lifecycle: Lifecycle::new(),
@@ -371,6 +451,8 @@ impl<const N: usize> QuanserDaq<N> {
             samples: 0,
             encoders,
             counts: [0; MAX_ENCODERS],
+            lines,
+            digital: [0; MAX_LINES],
         }
     }
 
@@ -410,6 +492,18 @@ impl<const N: usize> QuanserDaq<N> {
         if let Some(&channel) = c.analog_outputs.iter().find(|&&ch| ch >= c.board_analog_outputs) {
             return bad(std::format!("analog output {channel} is not one of the board's {}", c.board_analog_outputs));
         }
+        if let Some(inputs) = &c.limit_inputs {
+            if 2 * N > MAX_LINES {
+                return bad(std::format!("{N} joints' limit switches need {} digital inputs; at most {MAX_LINES}", 2 * N));
+            }
+            let lines: Vec<u32> = inputs.lines.iter().flatten().copied().collect();
+            if let Some(&line) = lines.iter().find(|&&l| l >= c.board_digital_inputs) {
+                return bad(std::format!("digital input {line} is not one of the board's {}", c.board_digital_inputs));
+            }
+            if (1..lines.len()).any(|i| lines[..i].contains(&lines[i])) {
+                return bad(std::format!("limit switches on digital inputs {lines:?}: each needs its own"));
+            }
+        }
         Ok(())
     }
 
@@ -435,6 +529,7 @@ impl<const N: usize> QuanserDaq<N> {
             hil,
         };
         let encoders = &self.encoders[..2 * N];
+        let lines = &self.lines[..if c.limit_inputs.is_some() { 2 * N } else { 0 }];
         let zero_volts = [0.0; N];
         let analog: Vec<u32> = (0..c.board_analog_outputs).collect();
         let digital: Vec<u32> = (0..c.board_digital_outputs).collect();
@@ -455,8 +550,13 @@ impl<const N: usize> QuanserDaq<N> {
                 .map_err(hil_error(hil, "hil_watchdog_set_analog_expiration_state"))?;
             hil.watchdog_set_digital_expiration_state(card, &digital, &std::vec![DIGITAL_STATE_TRISTATE; digital.len()])
                 .map_err(hil_error(hil, "hil_watchdog_set_digital_expiration_state"))?;
-            hil.create_encoder_reader(card, c.buffer_samples(), encoders)
-                .map_err(hil_error(hil, "hil_task_create_encoder_reader"))
+            if lines.is_empty() {
+                hil.create_encoder_reader(card, c.buffer_samples(), encoders)
+                    .map_err(hil_error(hil, "hil_task_create_encoder_reader"))
+            } else {
+                hil.create_reader(card, c.buffer_samples(), encoders, lines)
+                    .map_err(hil_error(hil, "hil_task_create_reader"))
+            }
         });
         let result = started.and_then(|task| {
             let run = board.hil.task_start(&task, HARDWARE_CLOCK_0, c.frequency_hz, INFINITE_SAMPLES);
@@ -578,17 +678,24 @@ impl<const N: usize> Daq<N> for QuanserDaq<N> {
         self.lifecycle.require_readable()?;
         let active = self.lifecycle.state() == LifecycleState::Active;
         let counts = &mut self.counts[..2 * N];
+        let switches = self.config.limit_inputs.is_some();
+        let digital = &mut self.digital[..if switches { 2 * N } else { 0 }];
+        let (call, result) = match &self.board {
+            Some(Board { task: Some(task), hil, .. }) if switches => ("hil_task_read", hil.task_read(task, counts, digital)),
+            Some(Board { task: Some(task), hil, .. }) => ("hil_task_read_encoder", hil.task_read_encoder(task, counts)),
+            _ => ("", Err(0)),
+        };
         let read = match &self.board {
             Some(Board {
-                task: Some(task),
+                task: Some(_),
                 card: Some(card),
                 hil,
-            }) => match hil.task_read_encoder(task, counts) {
+            }) => match result {
                 Err(code) if code == -QERR_BUFFER_OVERFLOW => Err(QuanserError::BufferOverflow {
                     buffer_samples: self.config.buffer_samples(),
                     frequency_hz: self.config.frequency_hz,
                 }),
-                Err(code) => Err(hil_error(hil, "hil_task_read_encoder")(code)),
+                Err(code) => Err(hil_error(hil, call)(code)),
                 Ok(0) => Err(QuanserError::TaskStopped),
                 Ok(_) if active => match hil.watchdog_reload(card) {
                     Ok(true) => Ok(()),
@@ -603,10 +710,22 @@ impl<const N: usize> Daq<N> for QuanserDaq<N> {
         };
         read.map_err(|e| self.fail(e))?;
         let period_us = 1e6 / self.config.frequency_hz;
+        let limits = match &self.config.limit_inputs {
+            Some(inputs) => {
+                let pressed = |line: usize| (self.digital[line] != 0) != inputs.active_low;
+                core::array::from_fn(|j| match (pressed(2 * j), pressed(2 * j + 1)) {
+                    (false, false) => LimitSwitches::NONE,
+                    (true, false) => LimitSwitches::NEGATIVE,
+                    (false, true) => LimitSwitches::POSITIVE,
+                    (true, true) => LimitSwitches::BOTH,
+                })
+            }
+            None => [LimitSwitches::NONE; N],
+        };
         let sample = RawSample {
             link_counts: core::array::from_fn(|j| self.counts[j]),
             motor_counts: core::array::from_fn(|j| self.counts[N + j]),
-            limits: [LimitSwitches::NONE; N],
+            limits,
             timestamp_us: (self.samples as f64 * period_us) as u64,
         };
         self.samples += 1;
@@ -641,6 +760,11 @@ impl<const N: usize> Daq<N> for QuanserDaq<N> {
         true
     }
 
+    /// Whether [`QuanserConfig::limit_inputs`] names the switches' inputs.
+    fn reads_limit_switches(&self) -> bool {
+        self.config.limit_inputs.is_some()
+    }
+
     /// [`QuanserDaq::last_error`].
     fn fault_detail(&self) -> Option<&dyn fmt::Display> {
         self.error.as_ref().map(|e| e as &dyn fmt::Display)
@@ -670,6 +794,23 @@ mod tests {
             assert!(candidates.contains(&Path::new(dir).join("libhil.so")), "{dir} in {candidates:?}");
         }
         assert_eq!(library_candidates(Some(Path::new("/x/libhil.so"))), [PathBuf::from("/x/libhil.so")]);
+    }
+
+    #[test]
+    fn limit_inputs_parse_and_print_one_pair_per_joint() {
+        let inputs = LimitInputs::<2>::parse("4,5,6,7:active-low").unwrap();
+        assert_eq!(inputs, LimitInputs { lines: [[4, 5], [6, 7]], active_low: true });
+        assert_eq!(inputs.to_string(), "4,5,6,7:active-low");
+        assert_eq!(LimitInputs::<2>::parse("0,1,2,3").unwrap(), LimitInputs::consecutive());
+        assert_eq!(LimitInputs::<2>::consecutive().to_string(), "0,1,2,3:active-high");
+        for bad in ["0,1,2", "0,1,2,x", "0,1,2,3:inverted", ""] {
+            assert!(LimitInputs::<2>::parse(bad).is_err(), "{bad}");
+        }
+        let mut c = QuanserConfig::<2>::new("q8_usb", "0");
+        c.limit_inputs = Some(LimitInputs::parse("0,1,1,2").unwrap());
+        assert!(matches!(QuanserDaq::new(c.clone()).validate(), Err(QuanserError::BadConfig(why)) if why.contains("its own")));
+        c.limit_inputs = Some(LimitInputs::parse("0,1,2,8").unwrap());
+        assert!(matches!(QuanserDaq::new(c).validate(), Err(QuanserError::BadConfig(why)) if why.contains("input 8")));
     }
 
     #[test]

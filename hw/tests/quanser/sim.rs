@@ -297,26 +297,149 @@ fn a_partly_configured_watchdog_is_refused_with_quansers_code_and_text() {
     let message = daq.last_error().unwrap().to_string();
     assert!(message.starts_with("hil_watchdog_start failed with QERR_Q8_SERIES_EXPIRATIONS_NOT_CONFIGURED (-614): "), "{message}");
     assert!(message.contains("every analog and digital output"), "the library's own text: {message}");
+    assert!(message.ends_with("(simulated Q8-USB)"), "found in the HIL library itself: {message}");
     daq.shutdown().unwrap();
 }
 
+/// A partly configured watchdog on board `id` of the HIL library at `library`: the
+/// error's text.
+fn partly_configured_error(library: &std::path::Path, id: &str) -> String {
+    let mut c = config(id);
+    c.library = Some(library.to_path_buf());
+    c.board_digital_outputs = 0;
+    let mut daq = QuanserDaq::new(c);
+    daq.configure().unwrap();
+    assert!(daq.activate().is_err());
+    let message = daq.last_error().unwrap().to_string();
+    daq.shutdown().unwrap();
+    message
+}
+
 #[test]
-fn bring_up_passes_on_the_simulated_q8_usb_and_its_watchdog_cuts_the_outputs() {
+fn the_error_text_is_found_in_quanser_runtime_next_to_a_hil_library_without_it() {
+    use fjr_sim_hil::control::{built, library_file};
+    // Quanser's layout: the HIL functions in one library, msg_get_error_messageA in
+    // libquanser_runtime beside it (Cargo builds both into this binary's deps/).
+    let split = built("fjr_sim_hil_split").unwrap();
+    assert!(split.with_file_name(library_file("quanser_runtime")).is_file());
+    let message = partly_configured_error(&split, "19");
+    assert!(message.starts_with("hil_watchdog_start failed with QERR_Q8_SERIES_EXPIRATIONS_NOT_CONFIGURED (-614): "), "{message}");
+    assert!(message.ends_with("(simulated quanser_runtime)"), "the runtime library's text: {message}");
+
+    // The same HIL library alone in a directory: the code's name and number, and a
+    // note saying where the text was looked for.
+    let dir = std::env::temp_dir().join(format!("fjr-split-hil-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let alone = dir.join(library_file("fjr_sim_hil_split"));
+    std::fs::copy(&split, &alone).unwrap();
+    let message = partly_configured_error(&alone, "19");
+    std::fs::remove_dir_all(&dir).unwrap();
+    let runtime = dir.join(library_file("quanser_runtime"));
+    assert_eq!(
+        message,
+        format!(
+            "hil_watchdog_start failed with QERR_Q8_SERIES_EXPIRATIONS_NOT_CONFIGURED (-614) (no text for the code: \
+             msg_get_error_messageA is neither in the HIL library nor in a Quanser runtime library beside it (tried {}))",
+            runtime.display()
+        )
+    );
+}
+
+/// Bring-up on board `id` with the limit switches on digital inputs 0–3 (`wired`),
+/// or not read. Its limit-switch check runs a 1 kHz loop for some 20 s while the other
+/// tests load the cores: a 100 ms watchdog (a 25 ms one tripped under that load), a
+/// 0.5 s task buffer, and a 250 ms stall for the watchdog check — above the watchdog,
+/// below the buffer, as on a rig with the defaults (10 ms, 0.1 s, 50 ms).
+fn bring_up_on(id: &str, wired: bool) -> fjr_hw::bring_up::BringUpReport {
     use fjr_hw::bring_up::{bring_up, BringUpConfig};
-    let id = "18";
-    // A watchdog above CI hiccups, a stall above it and below the 0.1 s buffer.
-    let mut daq = QuanserDaq::new(relaxed(id, 25));
+    use fjr_hw::quanser::LimitInputs;
+    let mut c = relaxed(id, 100);
+    c.buffer = Duration::from_millis(500);
+    c.limit_inputs = wired.then(LimitInputs::consecutive);
+    let mut daq = QuanserDaq::new(c);
     let config = BringUpConfig {
-        stall: Duration::from_millis(60),
+        limits: super::support::quick_limits(),
+        stall: Duration::from_millis(250),
         ..BringUpConfig::default()
     };
     let report = bring_up(&mut daq, &calibration(), &config);
     eprintln!("{report}");
+    assert_eq!(daq.state(), LifecycleState::Inactive);
+    daq.shutdown().unwrap();
+    report
+}
+
+#[test]
+fn bring_up_passes_on_the_simulated_q8_usb_its_switches_trip_and_its_watchdog_cuts_the_outputs() {
+    let id = "18";
+    let report = bring_up_on(id, true);
     assert!(report.passed(), "{report}");
+    for (joint, side) in [(0, "positive"), (0, "negative"), (1, "positive"), (1, "negative")] {
+        let check = report.check(&format!("limit switch joint {joint} {side}")).unwrap();
+        assert!(check.detail.contains("no limit latch of its own"), "a Q8-USB does not act on its inputs: {check:?}");
+    }
     assert!(report.check("watchdog").unwrap().detail.contains("watchdog expired"), "{report}");
     let s = status(id);
-    assert_eq!(s.watchdog_trips, 1);
+    assert_eq!((s.watchdog_trips, s.strict_violations, s.digital_inputs), (1, 0, 0));
     assert!(s.analog_before_trip[..2].iter().all(|v| v.abs() > 1e-3), "driven before the trip: {s:?}");
-    assert_eq!(daq.state(), LifecycleState::Inactive);
+    // The pulses (≈ 0.17 rad) and the watchdog check's push through its stall moved the
+    // joints from 0; each ended its limit check back where it started it, not at its
+    // negative switch (-1.2 rad).
+    assert!(s.link_angle.iter().all(|q| q.abs() < 0.6), "returned near the start: {s:?}");
+}
+
+#[test]
+fn a_cut_limit_switch_wire_fails_bring_up_naming_the_joint() {
+    let id = "20";
+    sim().cut_input(CARD, id, 1, true).unwrap(); // joint 0's positive switch
+    let report = bring_up_on(id, true);
+    let dead = report.check("limit switch joint 0 positive").unwrap();
+    assert!(!dead.passed && dead.detail.contains("NO TRIP: joint 0's positive limit switch never tripped"), "{report}");
+    assert!(report.check("limit switch joint 1 negative").unwrap().passed, "{report}");
+    assert!(!report.passed());
+    assert_eq!(status(id).watchdog_trips, 0, "bring-up stopped at the failure");
+}
+
+#[test]
+fn without_the_switches_inputs_bring_up_drives_no_joint_onto_them() {
+    let id = "21";
+    let report = bring_up_on(id, false);
+    for joint in [0, 1] {
+        let check = report.check(&format!("limit switch joint {joint} positive")).unwrap();
+        assert!(!check.passed && check.detail.contains("reads no limit switches"), "{report}");
+    }
+    assert!(!report.passed());
+    assert!(status(id).link_angle.iter().all(|q| q.abs() < 0.3), "no joint driven far: {:?}", status(id));
+}
+
+#[test]
+fn the_limit_switches_are_read_from_the_digital_inputs_with_the_encoders() {
+    use fjr_hw::quanser::LimitInputs;
+    use fjr_hw::LimitSwitches;
+    let id = "22";
+    let mut c = relaxed(id, 200);
+    c.limit_inputs = Some(LimitInputs::consecutive());
+    let mut daq = QuanserDaq::new(c);
+    daq.configure().unwrap();
+    daq.activate().unwrap();
+    let started = Instant::now();
+    let sample = loop {
+        let s = daq.read().unwrap();
+        daq.write(&RawCommand { volts: [0.0, 1.0] }).unwrap(); // the elbow pushed positive
+        if s.limits[1].any() || started.elapsed() > Duration::from_secs(5) {
+            break s;
+        }
+    };
+    assert_eq!(sample.limits, [LimitSwitches::NONE, LimitSwitches::POSITIVE], "{sample:?}");
+    assert!(calibration().link_angle(&sample.link_counts)[1] >= 1.2 - 1e-3, "latched with the encoders: {sample:?}");
+    assert_eq!(status(id).digital_inputs, 0b1000);
+    daq.deactivate().unwrap();
+    daq.shutdown().unwrap();
+    // Active low: the same inputs read inverted.
+    let mut c = relaxed("23", 200);
+    c.limit_inputs = Some(LimitInputs { active_low: true, ..LimitInputs::consecutive() });
+    let mut daq = QuanserDaq::new(c);
+    daq.configure().unwrap();
+    assert_eq!(daq.read().unwrap().limits, [LimitSwitches::BOTH; 2], "released switches read as pressed");
     daq.shutdown().unwrap();
 }

@@ -144,7 +144,8 @@ fn bring_up_finds_a_reversed_encoder_a_wrong_scale_and_a_missing_watchdog() {
     assert!(report.check("pulse joint 0").unwrap().passed, "{report}");
     let reversed = report.check("pulse joint 1").unwrap();
     assert!(!reversed.passed && reversed.detail.contains("SIGN"), "{report}");
-    assert!(report.check("limit switches").unwrap().passed);
+    assert!(report.check("limit switches at rest").unwrap().passed);
+    assert!(!report.check("limit switches").unwrap().passed, "not driven after a failed pulse: {report}");
     let watchdog = report.check("watchdog").unwrap();
     assert!(!watchdog.passed && watchdog.detail.contains("no watchdog"), "the sim backend has none: {report}");
 
@@ -156,4 +157,56 @@ fn bring_up_finds_a_reversed_encoder_a_wrong_scale_and_a_missing_watchdog() {
     let report = bring_up(&mut SimDaq::new(rig(), 1000).unwrap(), &wrong, &config);
     let scale = report.check("pulse joint 0").unwrap();
     assert!(!scale.passed && scale.detail.contains("SCALE"), "{report}");
+}
+
+/// Bring-up on the in-process two-mass rig (board time, no waiting) with `rig`.
+fn bring_up_on<R: fjr_hw::SimulatedRig<2>>(rig: R) -> fjr_hw::bring_up::BringUpReport {
+    use fjr_hw::bring_up::{bring_up, BringUpConfig};
+    let config = BringUpConfig {
+        limits: super::support::quick_limits(),
+        stall: Duration::from_millis(1),
+        ..BringUpConfig::default()
+    };
+    let report = bring_up(&mut SimDaq::new(rig, 1000).unwrap(), &calibration(), &config);
+    eprintln!("{report}");
+    report
+}
+
+#[test]
+fn bring_up_drives_each_joint_onto_both_switches_backs_off_and_returns() {
+    let report = bring_up_on(rig());
+    for joint in [1, 0] {
+        for (side, angle) in [("positive", 1.2), ("negative", -1.2)] {
+            let check = report.check(&format!("limit switch joint {joint} {side}")).unwrap();
+            assert!(check.passed, "{report}");
+            assert!(check.detail.contains(&format!("tripped at link {angle:.3}")) || check.detail.contains(&format!("tripped at link {:.3}", angle + 0.001 * f64::signum(angle))), "{check:?}");
+            assert!(check.detail.contains("safety layer trips on it"), "{check:?}");
+        }
+    }
+    let watchdog = report.check("watchdog").unwrap();
+    assert!(!watchdog.passed, "the sim backend has no watchdog: {report}");
+    assert_eq!(report.failed().count(), 1, "{report}");
+}
+
+#[test]
+fn a_switch_that_never_trips_fails_bring_up_naming_the_joint_and_stops_it() {
+    use super::support::{SwitchFault, Wiring};
+    let report = bring_up_on(SwitchFault { rig: rig(), joint: 0, wiring: Wiring::DeadPositive });
+    assert!(report.check("limit switch joint 1 negative").unwrap().passed, "joint 1 first: {report}");
+    let dead = report.check("limit switch joint 0 positive").unwrap();
+    assert!(!dead.passed, "{report}");
+    assert!(dead.detail.contains("NO TRIP: joint 0's positive limit switch never tripped"), "{dead:?}");
+    assert!(dead.detail.contains("moved 2.50"), "stopped at the travel bound: {dead:?}");
+    assert_eq!(report.checks.last().unwrap().name, "limit switch joint 0 positive", "nothing after it: {report}");
+    assert!(!report.passed());
+}
+
+#[test]
+fn switches_wired_to_the_wrong_end_fail_bring_up_naming_the_joint() {
+    use super::support::{SwitchFault, Wiring};
+    let report = bring_up_on(SwitchFault { rig: rig(), joint: 1, wiring: Wiring::SwappedEnds });
+    let swapped = report.check("limit switch joint 1 positive").unwrap();
+    assert!(!swapped.passed, "{report}");
+    assert!(swapped.detail.contains("WIRING: driving joint 1 positive pressed joint 1 negative"), "{swapped:?}");
+    assert!(report.check("limit switch joint 0 positive").is_none(), "bring-up stopped: {report}");
 }

@@ -61,12 +61,12 @@ use fjr_hw::udp::UdpConfig;
 use fjr_hw::{RawCommand, RawSample, SimulatedRig};
 
 /// A rig that records every command it is stepped with (the emulator's output).
-pub struct Recording {
-    pub rig: TwoMassRig<2>,
+pub struct Recording<R = TwoMassRig<2>> {
+    pub rig: R,
     pub applied: Arc<Mutex<Vec<[f32; 2]>>>,
 }
 
-impl SimulatedRig<2> for Recording {
+impl<R: SimulatedRig<2>> SimulatedRig<2> for Recording<R> {
     fn reset(&mut self) {
         self.rig.reset();
     }
@@ -89,9 +89,14 @@ pub struct Running {
 
 impl Running {
     pub fn start(config: EmulatorConfig) -> Self {
+        Self::serving(rig(), config)
+    }
+
+    /// An emulator serving `rig`.
+    pub fn serving<R: SimulatedRig<2> + Send + 'static>(rig: R, config: EmulatorConfig) -> Self {
         let applied = Arc::new(Mutex::new(Vec::new()));
         let rig = Recording {
-            rig: rig(),
+            rig,
             applied: applied.clone(),
         };
         let emulator = Emulator::bind("127.0.0.1:0", rig, config).unwrap();
@@ -128,5 +133,56 @@ pub fn relaxed_client() -> UdpConfig {
     UdpConfig {
         link_timeout: Duration::from_millis(300),
         ..UdpConfig::default()
+    }
+}
+
+/// What is wrong with a joint's limit switches in [`SwitchFault`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wiring {
+    /// Never reports its positive switch (broken, or not connected).
+    DeadPositive,
+    /// Reports each end as the other.
+    SwappedEnds,
+}
+
+/// A rig whose `joint`'s limit switches are miswired as `wiring` says.
+pub struct SwitchFault<R> {
+    pub rig: R,
+    pub joint: usize,
+    pub wiring: Wiring,
+}
+
+impl<R: SimulatedRig<2>> SimulatedRig<2> for SwitchFault<R> {
+    fn reset(&mut self) {
+        self.rig.reset();
+    }
+    fn step(&mut self, command: &RawCommand<2>, period_s: f64) {
+        self.rig.step(command, period_s);
+    }
+    fn sample(&self) -> RawSample<2> {
+        use fjr_hw::LimitSwitches;
+        let mut s = self.rig.sample();
+        let l = s.limits[self.joint];
+        s.limits[self.joint] = match self.wiring {
+            Wiring::DeadPositive if l.positive() => LimitSwitches::NONE,
+            Wiring::SwappedEnds if l.positive() => LimitSwitches::NEGATIVE,
+            Wiring::SwappedEnds if l.negative() => LimitSwitches::POSITIVE,
+            _ => l,
+        };
+        s
+    }
+}
+
+/// Bring-up bounds for tests, faster than a real rig's defaults: the limit check at
+/// its top speed, 1 rad/s, with a quarter of the torque limit (the two-mass rig's
+/// damping holds the elbow near 0.6 rad/s with it), 2.5 rad of travel (the switches
+/// at ±1.2 rad are 2.4 rad apart), 0.4 rad of coasting once cut (≈ 0.25 rad at 1 rad/s).
+pub fn quick_limits() -> fjr_hw::bring_up::LimitCheck {
+    fjr_hw::bring_up::LimitCheck {
+        speed: 1.0,
+        torque_fraction: 0.25,
+        max_travel: 2.5,
+        max_overtravel: 0.4,
+        ..fjr_hw::bring_up::LimitCheck::default()
     }
 }

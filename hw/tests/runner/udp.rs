@@ -12,7 +12,7 @@ use fjr_hw::udp::{UdpConfig, UdpDaq};
 use fjr_hw::{Daq, DaqError, LifecycleState, SafetyConfig, TripReason};
 
 use super::sim::{sim_trajectory, untimed};
-use super::support::{calibration, relaxed_client, relaxed_emulator, Pd, Running};
+use super::support::{calibration, quick_limits, relaxed_client, relaxed_emulator, Pd, Running};
 
 fn run_udp(daq: &mut UdpDaq<2>, pd: &mut Pd, ms: u64) -> (Result<u64, LoopFailure>, Vec<LogRecord<2>>) {
     let cal = calibration();
@@ -190,23 +190,49 @@ fn silent_link_is_detected_within_the_link_timeout() {
     assert_eq!(daq.state(), LifecycleState::Inactive);
 }
 
-#[test]
-fn bring_up_passes_through_the_emulator_and_finds_its_watchdog() {
+/// Bring-up through an emulator serving `rig`: the report, and the emulator's.
+fn bring_up_through<R: fjr_hw::SimulatedRig<2> + Send + 'static>(rig: R) -> (fjr_hw::bring_up::BringUpReport, fjr_hw::emulator::EmulatorReport) {
     use fjr_hw::bring_up::{bring_up, BringUpConfig};
     // A watchdog above CI hiccups, and a stall above it.
-    let emulator = Running::start(EmulatorConfig {
-        timeout: Duration::from_millis(25),
-        ..EmulatorConfig::default()
-    });
+    let emulator = Running::serving(
+        rig,
+        EmulatorConfig {
+            timeout: Duration::from_millis(25),
+            ..EmulatorConfig::default()
+        },
+    );
     let mut daq = UdpDaq::<2>::new(emulator.addr, relaxed_client());
     let config = BringUpConfig {
+        limits: quick_limits(),
         stall: Duration::from_millis(60),
         ..BringUpConfig::default()
     };
     let report = bring_up(&mut daq, &calibration(), &config);
     eprintln!("{report}");
     let _ = daq.shutdown();
-    let emulator_report = emulator.stop();
+    (report, emulator.stop())
+}
+
+#[test]
+fn bring_up_passes_through_the_emulator_its_limit_latch_and_watchdog_cut_the_outputs() {
+    let (report, emulator) = bring_up_through(super::support::rig());
     assert!(report.passed(), "{report}");
-    assert_eq!(emulator_report.watchdog_trips, 1);
+    for joint in [0, 1] {
+        for side in ["positive", "negative"] {
+            let check = report.check(&format!("limit switch joint {joint} {side}")).unwrap();
+            assert!(check.detail.contains("the rig refused it: hardware fault, code 0x2 (its limit-switch latch)"), "{check:?}");
+        }
+    }
+    assert_eq!(emulator.limit_trips, 4, "each switch latched once, and cleared by the re-activation to back off");
+    assert_eq!(emulator.watchdog_trips, 1);
+}
+
+#[test]
+fn a_dead_switch_through_the_emulator_fails_bring_up_naming_the_joint() {
+    use super::support::{SwitchFault, Wiring};
+    let (report, emulator) = bring_up_through(SwitchFault { rig: super::support::rig(), joint: 1, wiring: Wiring::DeadPositive });
+    let dead = report.check("limit switch joint 1 positive").unwrap();
+    assert!(!dead.passed && dead.detail.contains("joint 1's positive limit switch never tripped"), "{report}");
+    assert!(!report.passed());
+    assert_eq!((emulator.limit_trips, emulator.watchdog_trips), (0, 0), "stopped there: {report}");
 }
