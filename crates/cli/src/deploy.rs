@@ -7,6 +7,14 @@
 //! velocities with the rig's average filter (71)–(73), and runs the fixed-rate loop of
 //! `fjr-hw` with its safety layer, writing one CSV row per cycle. Ctrl-C stops either
 //! command cleanly (zero torque first).
+//!
+//! On a rig (`udp`, `quanser`) `fjr run` first requires a passing bring-up report made
+//! for that backend, calibration and limit-switch wiring (`fjr bring-up` writes it; by
+//! default both use `bring-up-<backend>.toml` in the working directory), unless
+//! `--skip-bring-up-check`; then it checks the settings in simulation.
+
+mod backend;
+mod gate;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -15,13 +23,11 @@ use std::time::Duration;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use fjr_controller::{paper_rig, Controller, DerivativeSource, FlexibleParameters, Setup};
-use fjr_hw::bring_up::BringUpConfig;
+use fjr_hw::bring_up::{BringUpConfig, LimitCheck, ReportFile};
 use fjr_hw::control_loop::{install_ctrlc_handler, run_loop, LoopConfig};
 use fjr_hw::daq_url::DaqUrl;
 use fjr_hw::emulator::{Emulator, EmulatorConfig, EmulatorReport};
 use fjr_hw::log::CsvLog;
-use fjr_hw::sim::SimDaq;
-use fjr_hw::udp::{UdpConfig, UdpDaq};
 use fjr_hw::{Daq, RigCalibration, SafetyConfig};
 use fjr_robots::generated::Quanser2dof;
 use fjr_robots::RigidDynamics;
@@ -31,6 +37,8 @@ use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind, Rob
 use crate::rig_adapter::{PlantRig, RigController};
 use crate::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
 use crate::settings::{self, Config, Derivatives};
+use backend::{identity, with_daq, BackendArgs};
+use gate::{default_report, require_bring_up, rig_file};
 
 /// Set by Ctrl-C (SIGINT/SIGTERM); the loop and the emulator stop on it.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -59,6 +67,16 @@ pub struct RunArgs {
     /// Run on a rig (udp, quanser) even though these settings diverge in simulation.
     #[arg(long)]
     deploy_diverging: bool,
+    /// The bring-up report a rig needs (default: `bring-up-<backend>.toml`, where
+    /// `fjr bring-up` writes it).
+    #[arg(long, value_name = "FILE")]
+    bring_up_report: Option<PathBuf>,
+    /// Run on a rig without a passing bring-up report for it: only if you know the
+    /// rig's encoders, limit switches and watchdog work.
+    #[arg(long)]
+    skip_bring_up_check: bool,
+    #[command(flatten)]
+    backend: BackendArgs,
 }
 
 /// Arguments of `fjr bring-up`.
@@ -68,34 +86,69 @@ pub struct BringUpArgs {
     /// so its bring-up fails that check).
     #[arg(long)]
     daq: DaqUrl,
-    /// Where to write the pass/fail report.
-    #[arg(long)]
-    report: PathBuf,
+    /// Where to write the pass/fail report (default: `bring-up-<backend>.toml`, where
+    /// `fjr run` looks for it).
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
     /// The rig file (default: the shipped `hw/rigs/quanser_2dof.toml`).
     #[arg(long)]
     rig: Option<PathBuf>,
+    /// The limit-switch check's speed, rad/s at the link (at most 1): each joint is
+    /// driven onto both its switches at this speed.
+    #[arg(long, value_name = "RAD_PER_S", default_value_t = LimitCheck::default().speed)]
+    limit_speed: f64,
+    /// The limit-switch check's torque bound, as a fraction of each joint's torque
+    /// limit (at most 0.25).
+    #[arg(long, value_name = "FRACTION", default_value_t = LimitCheck::default().torque_fraction)]
+    limit_torque_fraction: f64,
+    /// How long the watchdog check stops calling the backend: longer than the rig's
+    /// watchdog, and for quanser shorter than its buffer (`--buffer-ms`, which overflows first).
+    #[arg(long, value_name = "MS", default_value_t = 50)]
+    stall_ms: u64,
+    #[command(flatten)]
+    backend: BackendArgs,
 }
 
 /// Runs `fjr bring-up`: `fjr_hw::bring_up`'s checks on the backend, the report written
-/// and printed; an error if any check failed.
+/// (as a [`ReportFile`] naming the rig) and printed; an error if any check failed.
 pub fn bring_up(args: &BringUpArgs) -> Result<()> {
     let calibration = calibration(args.rig.as_deref())?;
+    args.backend.check_for(&args.daq)?;
+    let config = BringUpConfig {
+        limits: LimitCheck { speed: args.limit_speed, torque_fraction: args.limit_torque_fraction, ..LimitCheck::default() },
+        stall: Duration::from_millis(args.stall_ms),
+        ..BringUpConfig::default()
+    };
+    config.limits.validate().map_err(|e| anyhow!("--limit-speed / --limit-torque-fraction: {e}"))?;
+    let rig = identity(&args.daq, &calibration, &args.backend)?;
+    let path = args.report.clone().unwrap_or_else(|| default_report(&args.daq));
     // The checks run a 1 kHz cycle against the rig's watchdog: set up as `fjr run` does.
     for warning in fjr_hw::realtime::make_realtime(None).warnings() {
         eprintln!("{warning}");
     }
-    let report = with_daq(&args.daq, &calibration, Duration::from_millis(1), |daq| {
-        let report = fjr_hw::bring_up::bring_up(daq, &calibration, &BringUpConfig::default());
+    println!(
+        "bring-up of {} ({}): the limit-switch check drives each joint onto both its switches at {} rad/s with at most {} % \
+         of its torque limit; keep the workspace clear",
+        args.daq,
+        rig_file(args.rig.as_deref()),
+        config.limits.speed,
+        config.limits.torque_fraction * 100.0
+    );
+    let report = with_daq(&args.daq, &calibration, Duration::from_millis(1), &args.backend, |daq| {
+        let report = fjr_hw::bring_up::bring_up(daq, &calibration, &config);
         if let Err(e) = daq.shutdown() {
             eprintln!("warning: shutting the backend down: {e}");
         }
         Ok(report)
     })?;
     println!("{report}");
-    std::fs::write(&args.report, format!("{report}\n")).with_context(|| format!("writing {}", args.report.display()))?;
+    let written = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let file = ReportFile::new(&report, rig, &rig_file(args.rig.as_deref()), written);
+    std::fs::write(&path, file.to_toml()).with_context(|| format!("writing {}", path.display()))?;
     if !report.passed() {
-        bail!("bring-up failed (report in {}): fix the rig before running a trajectory", args.report.display());
+        bail!("bring-up failed (report in {}): fix the rig before running a trajectory", path.display());
     }
+    println!("report in {}: fjr run --daq {} can drive this rig", path.display(), args.daq);
     Ok(())
 }
 
@@ -157,6 +210,11 @@ struct Plan {
 
 /// Runs `fjr run`.
 pub fn run(args: &RunArgs) -> Result<()> {
+    args.backend.check_for(&args.daq)?;
+    let calibration = calibration(args.rig.as_deref())?;
+    if !matches!(args.daq, DaqUrl::Sim) {
+        require_bring_up(args, &calibration)?;
+    }
     let config = match &args.config {
         Some(path) => settings::load(path)?,
         None => Config::default(),
@@ -170,7 +228,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     };
     let period = Duration::from_secs_f64(env.simulator.period);
     let plan = Plan {
-        calibration: calibration(args.rig.as_deref())?,
+        calibration,
         loop_config: LoopConfig { period, duration, realtime: true, ..LoopConfig::default() },
         log: args.log.clone(),
     };
@@ -200,8 +258,8 @@ fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env
     if !matches!(args.daq, DaqUrl::Sim) {
         check_in_simulation::<K>(args, config, env, plan)?;
     }
-    println!("{} ({source} derivatives) on {:?}", K::NAME, args.daq);
-    with_daq(&args.daq, &plan.calibration, plan.loop_config.period, |daq| drive(daq, &mut adapter, plan))
+    println!("{} ({source} derivatives) on {}", K::NAME, args.daq);
+    with_daq(&args.daq, &plan.calibration, plan.loop_config.period, &args.backend, |daq| drive(daq, &mut adapter, plan))
 }
 
 /// Before settings reach a rig: kind `K` with them on the simulated plant (as `fjr
@@ -229,32 +287,10 @@ fn check_in_simulation<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &C
         sim_env.duration
     );
     if !args.deploy_diverging {
-        bail!("{warning}. Not running them on {:?}: fix the settings, or pass --deploy-diverging to run them anyway", args.daq);
+        bail!("{warning}. Not running them on {}: fix the settings, or pass --deploy-diverging to run them anyway", args.daq);
     }
-    eprintln!("WARNING: {warning}; running them on {:?} because of --deploy-diverging", args.daq);
+    eprintln!("WARNING: {warning}; running them on {} because of --deploy-diverging", args.daq);
     Ok(())
-}
-
-/// The backend `url` names (the simulated plant at `period` for `sim`), handed to `f`.
-fn with_daq<T>(url: &DaqUrl, calibration: &RigCalibration<2>, period: Duration, f: impl FnOnce(&mut dyn Daq<2>) -> Result<T>) -> Result<T> {
-    match url {
-        DaqUrl::Sim => {
-            let period_us = u64::try_from(period.as_micros()).unwrap_or(u64::MAX);
-            let rig = PlantRig::new(*calibration, period.as_secs_f64())?;
-            let mut daq = SimDaq::new(rig, period_us).ok_or_else(|| anyhow!("the control period must be positive"))?;
-            f(&mut daq)
-        }
-        DaqUrl::Udp(addr) => f(&mut UdpDaq::<2>::new(*addr, UdpConfig::default())),
-        #[cfg(feature = "quanser")]
-        DaqUrl::Quanser { card_type, card_id } => {
-            use fjr_hw::quanser::{QuanserConfig, QuanserDaq};
-            f(&mut QuanserDaq::<2>::new(QuanserConfig::new(card_type, card_id)))
-        }
-        #[cfg(not(feature = "quanser"))]
-        DaqUrl::Quanser { .. } => {
-            bail!("--daq quanser://…: this fjr was built without the quanser feature (rebuild with `--features quanser`)")
-        }
-    }
 }
 
 /// The loop on `daq`, the log, the shutdown and the report; an error if the loop failed.

@@ -37,10 +37,12 @@ enum Command {
     /// The NAC's gain conditions (52)–(54), (61), (68), (69) and their constants.
     Conditions(conditions::ConditionsArgs),
     /// One controller on a real-time backend (sim, udp://HOST:PORT, quanser://TYPE/ID),
-    /// with the safety layer and a per-cycle CSV log.
+    /// with the safety layer and a per-cycle CSV log; on a rig (udp, quanser) only with
+    /// a passing bring-up report for it.
     Run(deploy::RunArgs),
     /// A new rig's checks before its first trajectory (encoders at rest, a torque pulse
-    /// per joint against the calibration, limit switches, the watchdog), as a report.
+    /// per joint against the calibration, each joint driven slowly onto its limit
+    /// switches, the watchdog), as the report `fjr run` requires.
     BringUp(deploy::BringUpArgs),
     /// Serve the simulated rig over UDP for `fjr run --daq udp://…`, until Ctrl-C.
     RigEmulator(deploy::RigEmulatorArgs),
