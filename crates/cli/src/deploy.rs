@@ -101,6 +101,10 @@ pub struct BringUpArgs {
     /// limit (at most 0.25).
     #[arg(long, value_name = "FRACTION", default_value_t = LimitCheck::default().torque_fraction)]
     limit_torque_fraction: f64,
+    /// How far a joint may coast past its switch once the output is cut, rad (a
+    /// faster `--limit-speed` coasts further).
+    #[arg(long, value_name = "RAD", default_value_t = LimitCheck::default().max_overtravel)]
+    limit_overtravel: f64,
     /// How long the watchdog check stops calling the backend: longer than the rig's
     /// watchdog, and for quanser shorter than its buffer (`--buffer-ms`, which overflows first).
     #[arg(long, value_name = "MS", default_value_t = 50)]
@@ -115,11 +119,16 @@ pub fn bring_up(args: &BringUpArgs) -> Result<()> {
     let calibration = calibration(args.rig.as_deref())?;
     args.backend.check_for(&args.daq)?;
     let config = BringUpConfig {
-        limits: LimitCheck { speed: args.limit_speed, torque_fraction: args.limit_torque_fraction, ..LimitCheck::default() },
+        limits: LimitCheck {
+            speed: args.limit_speed,
+            torque_fraction: args.limit_torque_fraction,
+            max_overtravel: args.limit_overtravel,
+            ..LimitCheck::default()
+        },
         stall: Duration::from_millis(args.stall_ms),
         ..BringUpConfig::default()
     };
-    config.limits.validate().map_err(|e| anyhow!("--limit-speed / --limit-torque-fraction: {e}"))?;
+    config.limits.validate().map_err(|e| anyhow!("--limit-speed, --limit-torque-fraction, --limit-overtravel: {e}"))?;
     let rig = identity(&args.daq, &calibration, &args.backend)?;
     let path = args.report.clone().unwrap_or_else(|| default_report(&args.daq));
     // The checks run a 1 kHz cycle against the rig's watchdog: set up as `fjr run` does.

@@ -126,7 +126,7 @@ fn bring_up_through_the_emulator_clears_mb_to_run_over_udp_for_that_calibration_
     let url = emulator.url();
     let o = fjr()
         .args(["bring-up", "--daq", &url, "--link-timeout-ms", LINK_TIMEOUT_MS, "--stall-ms", "250"])
-        .args(["--limit-speed", "1", "--limit-torque-fraction", "0.25"])
+        .args(["--limit-speed", "1", "--limit-torque-fraction", "0.25", "--limit-overtravel", "0.4"])
         .current_dir(dir.path())
         .output()
         .unwrap();

@@ -43,10 +43,13 @@ fn text(b: &[u8]) -> String {
 }
 
 /// Bring-up of the simulated Q8-USB in `dir` (its report at the default path), at the
-/// limit check's top speed and torque so it takes seconds, not minutes; the stall of
-/// the watchdog check above the watchdog, below the buffer.
+/// limit check's top speed and torque so it takes seconds, not minutes, allowing the
+/// coast that speed gives (≈ 0.22 rad for the shoulder); the stall of the watchdog
+/// check above the watchdog, below the buffer.
 fn bring_up(dir: &Path) -> Output {
-    let args = ["bring-up", "--daq", DAQ, "--stall-ms", "250", "--limit-speed", "1", "--limit-torque-fraction", "0.25"];
+    let args = [
+        "bring-up", "--daq", DAQ, "--stall-ms", "250", "--limit-speed", "1", "--limit-torque-fraction", "0.25", "--limit-overtravel", "0.4",
+    ];
     fjr(dir, &[&args[..], &RIG[..]].concat())
 }
 

@@ -182,7 +182,7 @@ impl<D: Daq<N> + ?Sized, const N: usize> Run<'_, D, N> {
         }
     }
 
-    /// Reads one sample into `recent` (keeping the last [`WINDOW`]) and into the record.
+    /// Reads one sample into `recent`, which keeps the last [`WINDOW`] of them.
     fn sample(&mut self, recent: &mut Recent<N>, name: &str) -> Step<RawSample<N>> {
         let s = self.daq.read().map_err(during(name))?;
         recent.samples.push_back(s);

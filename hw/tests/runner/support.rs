@@ -143,6 +143,8 @@ pub enum Wiring {
     DeadPositive,
     /// Reports each end as the other.
     SwappedEnds,
+    /// Reports its positive switch pressed always (stuck, or the joint parked on it).
+    StuckPositive,
 }
 
 /// A rig whose `joint`'s limit switches are miswired as `wiring` says.
@@ -167,6 +169,7 @@ impl<R: SimulatedRig<2>> SimulatedRig<2> for SwitchFault<R> {
             Wiring::DeadPositive if l.positive() => LimitSwitches::NONE,
             Wiring::SwappedEnds if l.positive() => LimitSwitches::NEGATIVE,
             Wiring::SwappedEnds if l.negative() => LimitSwitches::POSITIVE,
+            Wiring::StuckPositive => LimitSwitches::POSITIVE,
             _ => l,
         };
         s

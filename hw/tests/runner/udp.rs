@@ -1,5 +1,6 @@
 //! The `udp` backend against the rig emulator on loopback: the same trajectory as
-//! `sim`, the emulator's watchdog, a limit switch, a dead emulator, bad peers.
+//! `sim`, the emulator's watchdog, a limit switch (and its directional hold), a dead
+//! emulator, bad peers, bring-up.
 
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -143,6 +144,36 @@ fn limit_switch_through_the_emulator_trips_both_sides() {
     let report = emulator.stop();
     assert_eq!(report.limit_trips, 1);
     assert_eq!(last, [0.0, 0.0]);
+}
+
+#[test]
+fn a_pressed_switch_holds_the_output_towards_it_at_zero_and_activation_clears_its_latch() {
+    use super::support::{SwitchFault, Wiring};
+    let stuck = SwitchFault { rig: super::support::rig(), joint: 1, wiring: Wiring::StuckPositive };
+    let emulator = Running::serving(stuck, relaxed_emulator());
+    let mut daq = UdpDaq::<2>::new(emulator.addr, relaxed_client());
+    daq.configure().unwrap();
+    assert!(daq.read().unwrap().limits[1].positive());
+    assert!(daq.rig_faults().contains(RigFaults::LIMIT_SWITCH), "latched as it closed");
+    // A limit latch alone clears on activation (so the joint can be backed off) ...
+    daq.activate().unwrap();
+    // ... and joint 1 can only be driven off its positive switch.
+    for volts in [[0.5, 1.0], [0.5, -1.0]] {
+        for _ in 0..20 {
+            daq.read().unwrap();
+            daq.write(&fjr_hw::RawCommand { volts }).unwrap();
+        }
+    }
+    daq.read().unwrap();
+    daq.deactivate().unwrap();
+    daq.shutdown().unwrap();
+    std::thread::sleep(Duration::from_millis(10));
+    let applied = emulator.applied.lock().unwrap().clone();
+    let report = emulator.stop();
+    assert!(applied.contains(&[0.5, 0.0]), "towards the switch: held at 0 V");
+    assert!(applied.iter().all(|v| v[1] <= 0.0), "never driven further onto it: {applied:?}");
+    assert!(applied.contains(&[0.5, -1.0]), "away from it: applied");
+    assert_eq!(report.limit_trips, 1, "the switch closed once");
 }
 
 #[test]
