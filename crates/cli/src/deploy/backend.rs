@@ -47,14 +47,20 @@ pub(super) fn identity(daq: &DaqUrl, calibration: &RigCalibration<2>, backend: &
 }
 
 impl BackendArgs {
-    /// `--limit-inputs`, parsed.
+    /// `--limit-inputs` as the quanser backend takes them.
+    #[cfg(feature = "quanser")]
+    fn parsed_limit_inputs(&self) -> Result<Option<fjr_hw::quanser::LimitInputs<2>>> {
+        let parse = |text: &str| fjr_hw::quanser::LimitInputs::parse(text).map_err(|e| anyhow!("--limit-inputs {text}: {e}"));
+        self.limit_inputs.as_deref().map(parse).transpose()
+    }
+
+    /// `--limit-inputs` as a bring-up report names them: parsed and printed back in
+    /// one form (without the quanser feature, as given: no quanser rig runs then).
     #[cfg_attr(not(feature = "quanser"), allow(clippy::unnecessary_wraps))]
     pub(super) fn limit_inputs(&self) -> Result<Option<String>> {
         #[cfg(feature = "quanser")]
-        if let Some(text) = &self.limit_inputs {
-            let inputs = fjr_hw::quanser::LimitInputs::<2>::parse(text).map_err(|e| anyhow!("--limit-inputs {text}: {e}"))?;
-            return Ok(Some(inputs.to_string()));
-        }
+        return Ok(self.parsed_limit_inputs()?.map(|inputs| inputs.to_string()));
+        #[cfg(not(feature = "quanser"))]
         Ok(self.limit_inputs.clone())
     }
 
@@ -118,7 +124,7 @@ pub(super) fn with_daq<T>(
         }
         #[cfg(feature = "quanser")]
         DaqUrl::Quanser { card_type, card_id } => {
-            use fjr_hw::quanser::{LimitInputs, QuanserConfig, QuanserDaq};
+            use fjr_hw::quanser::{QuanserConfig, QuanserDaq};
             let mut config = QuanserConfig::new(card_type, card_id);
             if let Some(ms) = backend.watchdog_ms {
                 config.watchdog_timeout = Duration::from_millis(ms);
@@ -126,7 +132,7 @@ pub(super) fn with_daq<T>(
             if let Some(ms) = backend.buffer_ms {
                 config.buffer = Duration::from_millis(ms);
             }
-            config.limit_inputs = backend.limit_inputs.as_deref().map(LimitInputs::parse).transpose().map_err(|e| anyhow!("--limit-inputs: {e}"))?;
+            config.limit_inputs = backend.parsed_limit_inputs()?;
             f(&mut QuanserDaq::<2>::new(config))
         }
         #[cfg(not(feature = "quanser"))]
