@@ -231,7 +231,8 @@ fn killing_the_emulator_mid_run_fails_fast_with_a_link_error() {
 #[test]
 fn quanser_without_the_feature_is_refused_clearly() {
     let dir = tempfile::tempdir().unwrap();
-    let o = run("quanser://q8_usb/0", "1", &dir.path().join("q.csv"), &["--skip-bring-up-check"]);
+    // Said before the bring-up report is looked for.
+    let o = run("quanser://q8_usb/0", "1", &dir.path().join("q.csv"), &[]);
     assert!(!o.status.success());
     assert!(text(&o.stderr).contains("built without the quanser feature"), "{}", text(&o.stderr));
 }

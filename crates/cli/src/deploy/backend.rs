@@ -14,6 +14,10 @@ use fjr_hw::{Daq, RigCalibration};
 
 use crate::rig_adapter::PlantRig;
 
+/// Why `--daq quanser://…` cannot run in a build without the `quanser` feature.
+#[cfg(not(feature = "quanser"))]
+const NO_QUANSER: &str = "--daq quanser://…: this fjr was built without the quanser feature (rebuild with `--features quanser`)";
+
 /// Options of the `udp` and `quanser` backends, shared by `fjr run` and `fjr bring-up`.
 #[derive(Args)]
 pub struct BackendArgs {
@@ -64,10 +68,15 @@ impl BackendArgs {
         Ok(self.limit_inputs.clone())
     }
 
-    /// Refuses the options that `daq` does not take.
+    /// Refuses the options that `daq` does not take (and `quanser` in a build without
+    /// it, before anything else is checked).
     pub(super) fn check_for(&self, daq: &DaqUrl) -> Result<()> {
         let udp = matches!(daq, DaqUrl::Udp(_));
         let quanser = matches!(daq, DaqUrl::Quanser { .. });
+        #[cfg(not(feature = "quanser"))]
+        if quanser {
+            bail!(NO_QUANSER);
+        }
         if self.link_timeout_ms.is_some() && !udp {
             bail!("--link-timeout-ms is an option of udp://HOST:PORT, not of {daq}");
         }
@@ -136,8 +145,6 @@ pub(super) fn with_daq<T>(
             f(&mut QuanserDaq::<2>::new(config))
         }
         #[cfg(not(feature = "quanser"))]
-        DaqUrl::Quanser { .. } => {
-            bail!("--daq quanser://…: this fjr was built without the quanser feature (rebuild with `--features quanser`)")
-        }
+        DaqUrl::Quanser { .. } => bail!(NO_QUANSER),
     }
 }
