@@ -224,18 +224,20 @@ fn silent_link_is_detected_within_the_link_timeout() {
 /// Bring-up through an emulator serving `rig`: the report, and the emulator's.
 fn bring_up_through<R: fjr_hw::SimulatedRig<2> + Send + 'static>(rig: R) -> (fjr_hw::bring_up::BringUpReport, fjr_hw::emulator::EmulatorReport) {
     use fjr_hw::bring_up::{bring_up, BringUpConfig};
-    // A watchdog above CI hiccups, and a stall above it.
+    // The limit check runs a 1 kHz loop for some 20 s while the other tests load the
+    // cores: an emulator watchdog of 100 ms (a 25 ms one tripped on the simulated
+    // Q8-USB under that load), and a stall of 250 ms above it.
     let emulator = Running::serving(
         rig,
         EmulatorConfig {
-            timeout: Duration::from_millis(25),
+            timeout: Duration::from_millis(100),
             ..EmulatorConfig::default()
         },
     );
     let mut daq = UdpDaq::<2>::new(emulator.addr, relaxed_client());
     let config = BringUpConfig {
         limits: quick_limits(),
-        stall: Duration::from_millis(60),
+        stall: Duration::from_millis(250),
         ..BringUpConfig::default()
     };
     let report = bring_up(&mut daq, &calibration(), &config);
