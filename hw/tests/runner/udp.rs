@@ -1,5 +1,6 @@
 //! The `udp` backend against the rig emulator on loopback: the same trajectory as
-//! `sim`, the emulator's watchdog, a limit switch, a dead emulator, bad peers.
+//! `sim`, the emulator's watchdog, a limit switch (and its directional hold), a dead
+//! emulator, bad peers, bring-up.
 
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -12,7 +13,7 @@ use fjr_hw::udp::{UdpConfig, UdpDaq};
 use fjr_hw::{Daq, DaqError, LifecycleState, SafetyConfig, TripReason};
 
 use super::sim::{sim_trajectory, untimed};
-use super::support::{calibration, relaxed_client, relaxed_emulator, Pd, Running};
+use super::support::{calibration, quick_limits, relaxed_client, relaxed_emulator, Pd, Running};
 
 fn run_udp(daq: &mut UdpDaq<2>, pd: &mut Pd, ms: u64) -> (Result<u64, LoopFailure>, Vec<LogRecord<2>>) {
     let cal = calibration();
@@ -146,6 +147,36 @@ fn limit_switch_through_the_emulator_trips_both_sides() {
 }
 
 #[test]
+fn a_pressed_switch_holds_the_output_towards_it_at_zero_and_activation_clears_its_latch() {
+    use super::support::{SwitchFault, Wiring};
+    let stuck = SwitchFault { rig: super::support::rig(), joint: 1, wiring: Wiring::StuckPositive };
+    let emulator = Running::serving(stuck, relaxed_emulator());
+    let mut daq = UdpDaq::<2>::new(emulator.addr, relaxed_client());
+    daq.configure().unwrap();
+    assert!(daq.read().unwrap().limits[1].positive());
+    assert!(daq.rig_faults().contains(RigFaults::LIMIT_SWITCH), "latched as it closed");
+    // A limit latch alone clears on activation (so the joint can be backed off) ...
+    daq.activate().unwrap();
+    // ... and joint 1 can only be driven off its positive switch.
+    for volts in [[0.5, 1.0], [0.5, -1.0]] {
+        for _ in 0..20 {
+            daq.read().unwrap();
+            daq.write(&fjr_hw::RawCommand { volts }).unwrap();
+        }
+    }
+    daq.read().unwrap();
+    daq.deactivate().unwrap();
+    daq.shutdown().unwrap();
+    std::thread::sleep(Duration::from_millis(10));
+    let applied = emulator.applied.lock().unwrap().clone();
+    let report = emulator.stop();
+    assert!(applied.contains(&[0.5, 0.0]), "towards the switch: held at 0 V");
+    assert!(applied.iter().all(|v| v[1] <= 0.0), "never driven further onto it: {applied:?}");
+    assert!(applied.contains(&[0.5, -1.0]), "away from it: applied");
+    assert_eq!(report.limit_trips, 1, "the switch closed once");
+}
+
+#[test]
 fn no_rig_is_a_timeout_not_a_hang() {
     // A bound socket that never answers.
     let silent = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
@@ -190,23 +221,51 @@ fn silent_link_is_detected_within_the_link_timeout() {
     assert_eq!(daq.state(), LifecycleState::Inactive);
 }
 
-#[test]
-fn bring_up_passes_through_the_emulator_and_finds_its_watchdog() {
+/// Bring-up through an emulator serving `rig`: the report, and the emulator's.
+fn bring_up_through<R: fjr_hw::SimulatedRig<2> + Send + 'static>(rig: R) -> (fjr_hw::bring_up::BringUpReport, fjr_hw::emulator::EmulatorReport) {
     use fjr_hw::bring_up::{bring_up, BringUpConfig};
-    // A watchdog above CI hiccups, and a stall above it.
-    let emulator = Running::start(EmulatorConfig {
-        timeout: Duration::from_millis(25),
-        ..EmulatorConfig::default()
-    });
+    // The limit check runs a 1 kHz loop for some 20 s while the other tests load the
+    // cores: an emulator watchdog of 100 ms (a 25 ms one tripped on the simulated
+    // Q8-USB under that load), and a stall of 250 ms above it.
+    let emulator = Running::serving(
+        rig,
+        EmulatorConfig {
+            timeout: Duration::from_millis(100),
+            ..EmulatorConfig::default()
+        },
+    );
     let mut daq = UdpDaq::<2>::new(emulator.addr, relaxed_client());
     let config = BringUpConfig {
-        stall: Duration::from_millis(60),
+        limits: quick_limits(),
+        stall: Duration::from_millis(250),
         ..BringUpConfig::default()
     };
     let report = bring_up(&mut daq, &calibration(), &config);
     eprintln!("{report}");
     let _ = daq.shutdown();
-    let emulator_report = emulator.stop();
+    (report, emulator.stop())
+}
+
+#[test]
+fn bring_up_passes_through_the_emulator_its_limit_latch_and_watchdog_cut_the_outputs() {
+    let (report, emulator) = bring_up_through(super::support::rig());
     assert!(report.passed(), "{report}");
-    assert_eq!(emulator_report.watchdog_trips, 1);
+    for joint in [0, 1] {
+        for side in ["positive", "negative"] {
+            let check = report.check(&format!("limit switch joint {joint} {side}")).unwrap();
+            assert!(check.detail.contains("the rig refused it: hardware fault, code 0x2 (its limit-switch latch)"), "{check:?}");
+        }
+    }
+    assert_eq!(emulator.limit_trips, 4, "each switch latched once, and cleared by the re-activation to back off");
+    assert_eq!(emulator.watchdog_trips, 1);
+}
+
+#[test]
+fn a_dead_switch_through_the_emulator_fails_bring_up_naming_the_joint() {
+    use super::support::{SwitchFault, Wiring};
+    let (report, emulator) = bring_up_through(SwitchFault { rig: super::support::rig(), joint: 1, wiring: Wiring::DeadPositive });
+    let dead = report.check("limit switch joint 1 positive").unwrap();
+    assert!(!dead.passed && dead.detail.contains("joint 1's positive limit switch never tripped"), "{report}");
+    assert!(!report.passed());
+    assert_eq!((emulator.limit_trips, emulator.watchdog_trips), (0, 0), "stopped there: {report}");
 }
