@@ -1,7 +1,8 @@
 //! Generated dynamics beside the reference implementation on the same states:
 //! the rig's M + C + g; for the UR5 and the iiwa 14, τ = M q̈ + C q̇ + g, M, C, g, Y
 //! and the M and Φ jets; for all, the forward-dynamics pass (M and C q̇ + g + Fvl q̇
-//! together). Pinocchio's timings on the same URDFs are the anchor these are
+//! together); and the batched `trig::sincos` the generated functions start with,
+//! beside one `libm::sincos` per angle. Pinocchio's timings on the same URDFs are the anchor these are
 //! reported against (`docs/benchmarks.md`).
 
 use std::hint::black_box;
@@ -118,5 +119,15 @@ fn arms(c: &mut Criterion) {
     arm::<Iiwa14, 7, 50, 195>(c, "iiwa14.toml");
 }
 
-criterion_group!(benches, rig, arms);
+/// sin and cos of seven joint angles: one batched `trig::sincos` against seven
+/// `libm::sincos` calls.
+fn sincos(c: &mut Criterion) {
+    let angles: [f64; 7] = std::array::from_fn(|i| 0.9 * i as f64 - 2.5);
+    let mut group = c.benchmark_group("sincos");
+    group.bench_function("trig::sincos, 7 angles", |b| b.iter(|| fjr_robots::trig::sincos(black_box(angles))));
+    group.bench_function("libm::sincos, 7 calls", |b| b.iter(|| black_box(angles).map(libm::sincos)));
+    group.finish();
+}
+
+criterion_group!(benches, rig, arms, sincos);
 criterion_main!(benches);
