@@ -81,7 +81,7 @@ where
     let (beta, flexible) = (context.beta, context.flexible);
     let gains = <NacKind<X> as Kind<R, N, P, S>>::gains(config, &context)?;
     let reference = simulate::trajectory::<N>(&model, false)?;
-    let duration = config.duration.unwrap_or(50.0);
+    let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
     let sampled = sampled_constants::<R, N, P>(&beta, &simulate::joint_ranges::<N>(&model), &reference, duration, SAMPLES);
     let c = sampled.constants;
     println!(

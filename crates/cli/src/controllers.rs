@@ -3,12 +3,9 @@
 //! to build them, which gains the divergence search adjusts, and what internal
 //! signals are logged (θ̂ and Ŵ of the NAC, Figs. 7–8).
 //!
-//! Defaults on robots other than the rig: MB and NAC take the output and adaptation
-//! gains of the controller crate's SCARA tests (Kp0 = 200 J so that the sampled output
-//! loop's rate β2 J⁻¹ Kp0 is 200/s on every joint, Kp = 2, Kd = 0.5, α1 = 0.48, α2 = 20,
-//! β1 = 2, β2 = 1; α = 10, Δ = 0.01, κ = 15, N = 0.2, Γ = 0.01, Kθ = K); DC-BD, AJTF
-//! and ANN take the gains designed from the robot's model
-//! ([`fjr_controller::design`]). A configured gain always wins.
+//! Defaults on robots other than the rig: every controller's gains designed from the
+//! robot's model ([`fjr_controller::design`], `docs/gains.md`). A configured gain
+//! always wins.
 
 use anyhow::{anyhow, Result};
 use fjr_controller::{
@@ -113,11 +110,6 @@ fn paper<const D: usize>(rig: bool, values: &[f64]) -> Option<SVector<f64, D>> {
     (rig && values.len() == D).then(|| SVector::from_column_slice(values))
 }
 
-/// A uniform default.
-fn all<const D: usize>(x: f64) -> Option<SVector<f64, D>> {
-    Some(SVector::repeat(x))
-}
-
 /// The diagonal of a matrix gain, as a slice-backed vector.
 fn d<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<f64> {
     m.diagonal().iter().copied().collect()
@@ -129,7 +121,7 @@ fn list(v: impl IntoIterator<Item = f64>) -> String {
     format!("[{}]", items.join(", "))
 }
 
-/// The output gains: configured, or the paper's (rig), or the generic defaults.
+/// The output gains: configured, or the paper's (rig), or the designed ones.
 fn output_gains<const N: usize, const P: usize>(
     prefix: &'static str,
     c: &OutputGainsConfig,
@@ -155,15 +147,18 @@ fn output_gains<const N: usize, const P: usize>(
             _ => "nac.output.beta2",
         }
     };
-    let or = |rig_values: Vec<f64>, generic: Option<SVector<f64, N>>| paper(rig, &rig_values).or(generic);
+    let designed = ctx.design.map(|m| m.output());
+    let or = |rig_values: Vec<f64>, pick: fn(&OutputGains<N>) -> SMatrix<f64, N, N>| {
+        paper(rig, &rig_values).or(designed.as_ref().map(|g| pick(g).diagonal()))
+    };
     Ok(OutputGains {
-        kp0: diag(key("kp0"), &c.kp0, or(d(&p.kp0), Some(ctx.flexible.j * 200.0)))?,
-        kp: diag(key("kp"), &c.kp, or(d(&p.kp), all(2.0)))?,
-        kd: diag(key("kd"), &c.kd, or(d(&p.kd), all(0.5)))?,
-        alpha1: diag(key("alpha1"), &c.alpha1, or(d(&p.alpha1), all(0.48)))?,
-        alpha2: diag(key("alpha2"), &c.alpha2, or(d(&p.alpha2), all(20.0)))?,
-        beta1: diag(key("beta1"), &c.beta1, or(d(&p.beta1), all(2.0)))?,
-        beta2: diag(key("beta2"), &c.beta2, or(d(&p.beta2), all(1.0)))?,
+        kp0: diag(key("kp0"), &c.kp0, or(d(&p.kp0), |g| g.kp0))?,
+        kp: diag(key("kp"), &c.kp, or(d(&p.kp), |g| g.kp))?,
+        kd: diag(key("kd"), &c.kd, or(d(&p.kd), |g| g.kd))?,
+        alpha1: diag(key("alpha1"), &c.alpha1, or(d(&p.alpha1), |g| g.alpha1))?,
+        alpha2: diag(key("alpha2"), &c.alpha2, or(d(&p.alpha2), |g| g.alpha2))?,
+        beta1: diag(key("beta1"), &c.beta1, or(d(&p.beta1), |g| g.beta1))?,
+        beta2: diag(key("beta2"), &c.beta2, or(d(&p.beta2), |g| g.beta2))?,
     })
 }
 
@@ -237,16 +232,27 @@ where
             Distribution::Uniform => WeightDistribution::Uniform,
             Distribution::Normal => WeightDistribution::Normal,
         };
+        let designed: Option<NacGains<N, S, NEURONS>> = ctx.design.map(|m| m.nac(&R::THETA_LAYOUT));
+        let or_designed = |rig_values: &[f64], pick: fn(&NacGains<N, S, NEURONS>) -> SMatrix<f64, N, N>| {
+            paper(rig, rig_values).or(designed.as_ref().map(|g| pick(g).diagonal()))
+        };
+        let scalar_default = |rig_value: f64, pick: fn(&NacGains<N, S, NEURONS>) -> f64| {
+            if rig { Some(rig_value) } else { designed.as_ref().map(pick) }
+        };
         Ok(NacGains {
             output: output_gains("nac", &c.output, ctx)?,
-            alpha: diag("nac.alpha", &c.alpha, paper(rig, &d(&p.alpha)).or(all(10.0)))?,
-            delta: diag("nac.delta", &c.delta, paper(rig, &d(&p.delta)).or(all(0.01)))?,
-            kappa: scalar("nac.kappa", c.kappa, Some(p.kappa))?,
-            n: vector("nac.n", &c.n, paper(rig, p.n.as_slice()).or(all(0.2)))?,
-            gamma_theta: vector("nac.gamma_theta", &c.gamma_theta, paper(rig, p.gamma_theta.as_slice()).or(all(0.01)))?,
-            gamma: scalar("nac.gamma", c.gamma, Some(p.gamma))?,
+            alpha: diag("nac.alpha", &c.alpha, or_designed(&d(&p.alpha), |g| g.alpha))?,
+            delta: diag("nac.delta", &c.delta, or_designed(&d(&p.delta), |g| g.delta))?,
+            kappa: scalar("nac.kappa", c.kappa, scalar_default(p.kappa, |g| g.kappa))?,
+            n: vector("nac.n", &c.n, paper(rig, p.n.as_slice()).or(designed.map(|g| g.n)))?,
+            gamma_theta: vector("nac.gamma_theta", &c.gamma_theta, paper(rig, p.gamma_theta.as_slice()).or(designed.map(|g| g.gamma_theta)))?,
+            gamma: scalar("nac.gamma", c.gamma, scalar_default(p.gamma, |g| g.gamma))?,
             k_theta: diag("nac.k_theta", &c.k_theta, Some(ctx.flexible.k))?,
-            weights: RandomWeights { seed: config.seed.unwrap_or(1), distribution, scale: scalar("nac.v_scale", c.v_scale, Some(p.weights.scale))? },
+            weights: RandomWeights {
+                seed: config.seed.unwrap_or(1),
+                distribution,
+                scale: scalar("nac.v_scale", c.v_scale, scalar_default(p.weights.scale, |g| g.weights.scale))?,
+            },
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {

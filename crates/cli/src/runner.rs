@@ -26,7 +26,7 @@ use indicatif::ProgressBar;
 use nalgebra::SVector;
 
 use crate::controllers::{Kind, RobotContext};
-use crate::settings::{Config, Derivatives};
+use crate::settings::{self, Config, Derivatives};
 
 /// The first candidate of the search for a run with filtered derivatives: λ × 3
 /// (30 rad/s for the rig's 10). Why 3: the NAC's divergence with the rig's filters is
@@ -181,17 +181,12 @@ impl<const N: usize, const P: usize> Env<N, P> {
             plant = plant.perturbed(p)?;
         }
         let simulator = SimulatorConfig { effects, integrator: config.integrator.unwrap_or_default(), ..SimulatorConfig::default() };
-        let duration = config.duration.unwrap_or(50.0);
+        let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
         if !(duration.is_finite() && duration > 0.0) {
             bail!("duration must be finite and positive, got {duration}");
         }
         let run = RunConfig { rms_window: config.rms_window.unwrap_or(RunConfig::default().rms_window), ..RunConfig::default() };
-        let t = config.trajectory.clone().unwrap_or_default();
-        let trajectory = PaperTrajectory::new(
-            t.b.map_or(Ok(trajectory.b), |v| v.resolve::<N>("trajectory.b"))?,
-            t.c.map_or(Ok(trajectory.c), |v| v.resolve::<N>("trajectory.c"))?,
-            t.w.map_or(Ok(trajectory.w), |v| v.resolve::<N>("trajectory.w"))?,
-        );
+        let trajectory = settings::configured_trajectory(config, trajectory)?;
         let filter = config.filter.unwrap_or_default();
         Ok(Self { nominal, plant, simulator, trajectory, duration, run, derivatives, filter })
     }

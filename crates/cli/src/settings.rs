@@ -44,6 +44,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use fjr_controller::PaperTrajectory;
 use fjr_plant::{Integrator, PerJoint, Perturbation, PlantEffects};
 use serde::Deserialize;
 
@@ -86,6 +87,19 @@ pub struct Config {
     /// ANN gains.
     #[serde(default)]
     pub ann: AnnConfig,
+}
+
+/// The run length when the configuration gives none \[s\] (docs/equations.md §5).
+pub const DEFAULT_DURATION: f64 = 50.0;
+
+/// The reference: `default` with the configuration's `[trajectory]` b, c, w over it.
+pub fn configured_trajectory<const N: usize>(config: &Config, default: PaperTrajectory<N>) -> Result<PaperTrajectory<N>> {
+    let t = config.trajectory.clone().unwrap_or_default();
+    Ok(PaperTrajectory::new(
+        t.b.map_or(Ok(default.b), |v| v.resolve::<N>("trajectory.b"))?,
+        t.c.map_or(Ok(default.c), |v| v.resolve::<N>("trajectory.c"))?,
+        t.w.map_or(Ok(default.w), |v| v.resolve::<N>("trajectory.w"))?,
+    ))
 }
 
 /// Loads and parses a configuration file; errors name the file and the offending key.

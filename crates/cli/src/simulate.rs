@@ -16,7 +16,7 @@ use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory
 use fjr_description::RobotModel;
 use fjr_plant::PlantParameters;
 use fjr_robots::generated::ROBOTS;
-use fjr_robots::{RigidDynamics, ScaledRegressor};
+use fjr_robots::ScaledRegressor;
 use nalgebra::SVector;
 
 use crate::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
@@ -131,7 +131,13 @@ pub(crate) fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usiz
 ) -> Result<RobotContext<N, P>> {
     let flexible = flexible::<R, N, P, S>(config, model)?;
     let beta = R::nominal_base_parameters();
-    let design = (!rig).then(|| DesignModel { link_inertia: largest_link_inertia::<R, N, P>(model, &beta), flexible });
+    let design = if rig {
+        None
+    } else {
+        let reference = settings::configured_trajectory(config, trajectory(model, rig)?)?;
+        let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
+        Some(DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<N>(model), &reference, duration))
+    };
     Ok(RobotContext { rig, beta, flexible, design })
 }
 
@@ -142,16 +148,6 @@ pub(crate) fn joint_ranges<const N: usize>(model: &RobotModel) -> [(f64, f64); N
         .map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper)))
         .collect();
     core::array::from_fn(|i| ranges[i])
-}
-
-/// M̄ᵢ = max Mᵢᵢ(q) over 512 configurations spread over the joint ranges (a
-/// low-discrepancy Weyl sequence; ±π for a joint without limits): what the
-/// model-derived default gains are designed from.
-fn largest_link_inertia<R: RigidDynamics<N, P>, const N: usize, const P: usize>(model: &RobotModel, beta: &SVector<f64, P>) -> SVector<f64, N> {
-    let ranges = joint_ranges::<N>(model);
-    (0..512).fold(SVector::zeros(), |largest, s| {
-        largest.sup(&R::mass_matrix(beta, &fjr_controller::design::spread_configuration(s, &ranges)).diagonal())
-    })
 }
 
 /// The default reference: the paper's on the rig, its form scaled to the joint limits

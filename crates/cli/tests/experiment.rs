@@ -102,8 +102,8 @@ fn simulate_scara_with_flexible_data_from_the_config_converges() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = write(dir.path(), "scara.toml", "rms_window = [1.0, 2.0]\n[flexible]\nstiffness = [100.0, 100.0, 100.0, 1.0]\nrotor_inertia = [0.1, 0.1, 0.1, 0.01]\nrotor_friction = [0.1, 0.1, 0.1, 0.01]\n");
     let out = dir.path().join("out");
-    // MB and NAC with their generic gains, DC-BD, AJTF and ANN with the gains designed
-    // from the SCARA's model (none of the three has a default otherwise).
+    // Every controller with the gains designed from the SCARA's model (the paper's
+    // gains are the rig's only).
     for controller in ["MB", "NAC", "DC-BD", "AJTF", "ANN"] {
         let o = fjr(&["simulate", "--robot", "scara_rrpr", "--controller", controller, "--config", &cfg, "--duration", "2", "--out", out.to_str().unwrap()]);
         let stdout = text(&o.stdout);

@@ -2,31 +2,50 @@
 //! were not tuned on (they stay the rig's defaults).
 //!
 //! One time-scale design for all five controllers. Per joint i, with the largest
-//! link inertia M̄ᵢ = max Mᵢᵢ(q) over the joint ranges and the joint's K, J:
+//! link inertia M̄ᵢ = max Mᵢᵢ(q) and the effective inertia mᵢ = 1/max (M⁻¹)ᵢᵢ(q)
+//! over the joint ranges, the link friction Fvlᵢ and the joint's K, J:
 //!
 //! - the joint resonance ωⱼ = √(Kᵢ (1/Jᵢ + 1/M̄ᵢ)), the slowest frequency at which
 //!   the spring couples link and rotor (the lowest over the configurations);
-//! - the link loop runs at ω_c = ωⱼ / 5, below the resonance, where the links are
-//!   rigid enough for a rigid-body design; the torque or deflection loops run at ωⱼ;
-//!   the feedback-linearizing ANN places its four poles at 2ωⱼ (at most 100 rad/s,
-//!   a tenth of the 1 kHz sample rate).
+//! - the fast (rotor, torque, deflection, output) loops run at ω_f = min(ωⱼ, 300
+//!   rad/s) ([`FAST_LOOP_MAX`]: 0.3 rad per 1 ms sample), the link loops at
+//!   ω_c = ω_f / 5; the feedback-linearizing ANN places its four poles at
+//!   min(2ωⱼ, 100 rad/s).
 //!
-//! Each gain is then the textbook choice for its loop (the formulas below), and the
-//! adaptation and robust gains keep the paper's values, which are rates of their own
-//! (the NAC's and MB's output gains have their generic defaults in the CLI).
-//! `docs/gains.md` shows the closed loops these give on every shipped robot (DC-BD
-//! and ANN converge on all of them; AJTF only while the joints are compliant).
+//! Each gain is then the textbook choice for its loop (the formulas below; the
+//! conditions that make MB's and the NAC's zero dynamics Hurwitz are at
+//! [`DesignModel::output`]); the adaptation and robust gains are scaled to the
+//! robot where the rig's values would not be rates of the same size.
+//! `docs/gains.md` has the derivation and the closed loops these give on every
+//! shipped robot.
 
+use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
-use crate::{AjtfGains, AnnGains, DcbdGains, FlexibleParameters};
+use crate::trajectory::ReferenceTrajectory;
+
+use crate::{AjtfGains, AnnGains, DcbdGains, FlexibleParameters, NacGains, OutputGains, RandomWeights, WeightDistribution};
 
 /// The fraction of the joint resonance the link loops run at.
 pub const LINK_BANDWIDTH_FRACTION: f64 = 0.2;
+/// The fastest loop the design closes (rad/s): 0.3 rad per 1 ms sample. A joint whose
+/// resonance is faster (a stiff joint on a light link) has its fast loops here and
+/// its link loop at a fifth of it: the controllers then leave the spring's mode to
+/// the plant's own damping instead of feeding it back with a gain the sampled loop
+/// cannot hold.
+pub const FAST_LOOP_MAX: f64 = 300.0;
 /// The ANN's poles relative to the joint resonance.
 pub const ANN_POLE_FACTOR: f64 = 2.0;
 /// The fastest ANN pole (rad/s): a tenth of the 1 kHz sample rate.
 pub const ANN_POLE_MAX: f64 = 100.0;
+/// The output loop's rate Kp0β2/J relative to the fast loop ω_f (MB (21); the NAC's
+/// rotor servo J s² + Kp0β2 s + Kp0α2 then sits at √2 ω_f with damping ratio 0.7).
+pub const SERVO_FACTOR: f64 = 2.0;
+/// The stiffness the NAC's adaptation (44) adds to a link loop, as a fraction of the
+/// loop's designed stiffness ω_c² M̄.
+pub const ADAPTATION_STIFFNESS_FRACTION: f64 = 0.5;
+/// The AJTF's robust radius ρ relative to the smallest J/K of θτ.
+pub const AJTF_ROBUST_FRACTION: f64 = 0.1;
 /// Damping ratio of the DC-BD deflection loop (over-damped: the backward difference
 /// of ζ lags).
 pub const DEFLECTION_DAMPING: f64 = 1.5;
@@ -45,25 +64,144 @@ pub fn spread_configuration<const N: usize>(index: usize, ranges: &[(f64, f64); 
     })
 }
 
+/// Configurations [`DesignModel::of`] samples M at.
+pub const DESIGN_SAMPLES: usize = 512;
+/// The step \[s\] at which [`DesignModel::of`] samples the reference.
+pub const REFERENCE_STEP: f64 = 0.01;
+
 /// What the design needs of a robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DesignModel<const N: usize> {
     /// M̄ᵢ: the largest diagonal entry Mᵢᵢ(q) over the joint ranges (kg·m² or kg).
     pub link_inertia: SVector<f64, N>,
+    /// mᵢ = 1 / max (M⁻¹)ᵢᵢ(q) over the joint ranges: the smallest inertia joint i's
+    /// feedback acts on (≤ the smallest Mᵢᵢ; far below it where joints line up, as
+    /// the iiwa's coaxial joints 1, 3, 5, 7 do at q = 0).
+    pub effective_inertia: SVector<f64, N>,
     /// K, J, Fvm.
     pub flexible: FlexibleParameters<N>,
+    /// Fvlᵢ: the link-side viscous friction of joint i (N·m·s/rad or N·s/m).
+    pub link_friction: SVector<f64, N>,
+    /// ‖Yᵢ‖²: the largest squared norm of row i of the regressor Y(qld, q̇ld, q̇ld, q̈ld)
+    /// along the reference (the row of Φ the NAC's adaptation (44) of joint i sees).
+    pub regressor_row_norm2: SVector<f64, N>,
 }
 
 impl<const N: usize> DesignModel<N> {
+    /// The design data of robot `R` with nominal `beta` and `flexible` data: M̄ over
+    /// [`DESIGN_SAMPLES`] configurations spread over the joint `ranges`
+    /// ([`spread_configuration`]), ‖Yᵢ‖² along `reference` every [`REFERENCE_STEP`]
+    /// over [0, `duration`].
+    pub fn of<R: RigidDynamics<N, P>, const P: usize>(
+        beta: &SVector<f64, P>,
+        flexible: FlexibleParameters<N>,
+        ranges: &[(f64, f64); N],
+        reference: &impl ReferenceTrajectory<N>,
+        duration: f64,
+    ) -> Self {
+        let (link_inertia, inverse_diagonal) = (0..DESIGN_SAMPLES).fold(
+            (SVector::<f64, N>::zeros(), SVector::<f64, N>::zeros()),
+            |(m, inv), s| {
+                let mass = R::mass_matrix(beta, &spread_configuration(s, ranges));
+                let inverse = mass.try_inverse().map_or(SVector::repeat(f64::INFINITY), |x| x.diagonal());
+                (m.sup(&mass.diagonal()), inv.sup(&inverse))
+            },
+        );
+        let effective_inertia = inverse_diagonal.map(|x| 1.0 / x);
+        let steps = libm::ceil(duration / REFERENCE_STEP) as usize;
+        let regressor_row_norm2 = (0..=steps).fold(SVector::zeros(), |m: SVector<f64, N>, k| {
+            let r = reference.jet(k as f64 * REFERENCE_STEP);
+            let y = R::regressor(&r.q, &r.qd, &r.qd, &r.qdd);
+            m.sup(&SVector::from_fn(|i, _| y.row(i).norm_squared()))
+        });
+        let link_friction = SVector::from_fn(|i, _| R::friction(beta, &SVector::from_fn(|k, _| if k == i { 1.0 } else { 0.0 }))[i]);
+        Self { link_inertia, effective_inertia, flexible, link_friction, regressor_row_norm2 }
+    }
+
     /// ωⱼ per joint (rad/s).
     pub fn resonance(&self) -> SVector<f64, N> {
         let f = &self.flexible;
         SVector::from_fn(|i, _| libm::sqrt(f.k[i] * (1.0 / f.j[i] + 1.0 / self.link_inertia[i])))
     }
 
-    /// ω_c = ωⱼ / 5 per joint (rad/s).
+    /// The rate of the fast (rotor, torque, output) loops: ωⱼ, at most
+    /// [`FAST_LOOP_MAX`] (rad/s).
+    pub fn fast_loop(&self) -> SVector<f64, N> {
+        self.resonance().map(|w| w.min(FAST_LOOP_MAX))
+    }
+
+    /// ω_c = ω_f / 5 per joint (rad/s), ω_f = [`Self::fast_loop`].
     pub fn link_bandwidth(&self) -> SVector<f64, N> {
-        self.resonance() * LINK_BANDWIDTH_FRACTION
+        self.fast_loop() * LINK_BANDWIDTH_FRACTION
+    }
+
+    /// The rate a of the rotor-error filter in the output (γ of (63), α1 = γβ1, and of
+    /// the adaptation law (44)): half the slowest link loop, γ = min ω_c / 2.
+    pub fn output_rate(&self) -> f64 {
+        0.5 * self.link_bandwidth().min()
+    }
+
+    /// MB (20), (31) and NAC (38), (43) output gains, per joint with m = the
+    /// effective inertia, K, J, Fvl. With y = 0 the spring closes the link loop: qmd's
+    /// Kp, Kd act through K, M q̃̈l + (Fvl + K Kd) q̃̇l + K Kp q̃l = K q̃m, and y = 0
+    /// gives β2 q̃̇m + α2 q̃m = −(β1 q̃̇l + α1 q̃l), so the zero dynamics are the cubic
+    /// (β2 s + α2)(m s² + (Fvl + K Kd) s + K Kp) + K (β1 s + α1). Kd = 2 ω_c m/K and
+    /// Kp = ω_c (ω_c m + Fvl)/K give the link loop a pole at −ω_c (a double one
+    /// without friction); β2 = 1, α2 = ω_f (ω_f = [`Self::fast_loop`]) put the rotor
+    /// error's corner above it; β1 = Kp and α1 = γβ1 ((63), γ = [`Self::output_rate`]).
+    /// With a2 = α2 + (Fvl + K Kd)/m, a1 = (α2 (Fvl + K Kd) + 2 K Kp)/m and
+    /// a0 = K Kp (α2 + γ)/m, all positive, a2 a1 > 2 α2 K Kp/m > a0 because γ < α2:
+    /// the cubic is Hurwitz (Routh). Kp0 = 2 ω_f J/β2 ([`SERVO_FACTOR`]) runs the
+    /// output loop (21) Jβ2⁻¹ẏ = −Kp0 y at 2 ω_f ≤ 0.6 rad per 1 ms sample; the NAC's
+    /// rotor servo J s² + Kp0β2 s + Kp0α2 is then at √2 ω_f, damping ratio 0.7.
+    pub fn output(&self) -> OutputGains<N> {
+        let f = &self.flexible;
+        let wc = self.link_bandwidth();
+        let gamma = self.output_rate();
+        let m = &self.effective_inertia;
+        let stiffness = SVector::from_fn(|i, _| wc[i] * (wc[i] * m[i] + self.link_friction[i]) / f.k[i]);
+        let damping = SVector::from_fn(|i, _| 2.0 * wc[i] * m[i] / f.k[i]);
+        let beta2 = SVector::repeat(1.0);
+        let wf = self.fast_loop();
+        OutputGains {
+            kp0: SMatrix::from_diagonal(&(wf.component_mul(&f.j).component_div(&beta2) * SERVO_FACTOR)),
+            kp: SMatrix::from_diagonal(&stiffness),
+            kd: SMatrix::from_diagonal(&damping),
+            alpha1: SMatrix::from_diagonal(&(stiffness * gamma)),
+            alpha2: SMatrix::from_diagonal(&wf.component_mul(&beta2)),
+            beta1: SMatrix::from_diagonal(&stiffness),
+            beta2: SMatrix::from_diagonal(&beta2),
+        }
+    }
+
+    /// NAC (38), (39), (43), (44): the output gains of [`Self::output`], γ =
+    /// [`Self::output_rate`], Kθ = K. The adaptation acts on the link loop through qmd
+    /// and the spring: θ̃̇ = −ΓΦᵀKθ(γq̃l + q̃̇l) feeds K Φ θ̃ back, a stiffness
+    /// K Γ ‖Φᵢ‖² Kθ (and its integral at rate γ). Γ of every column of row i makes that
+    /// stiffness f·ω_c² mᵢ (f = [`ADAPTATION_STIFFNESS_FRACTION`]) at the largest
+    /// ‖Φᵢ‖² of the reference: Γ = f ω_c² mᵢ / (Kᵢ Kθᵢ ‖Yᵢ‖²) (Φ's row is Y's, θ carries K⁻¹). `layout` is Φ's
+    /// column → (β index, row) map (`ScaledRegressor::THETA_LAYOUT`). α, Δ, κ, N and V
+    /// (uniform ±0.1, seed 1) as the rig's scale: the network and the robust term
+    /// only supplement the output loop.
+    pub fn nac<const S: usize, const L: usize>(&self, layout: &[(usize, usize); S]) -> NacGains<N, S, L> {
+        let f = &self.flexible;
+        let wc = self.link_bandwidth();
+        let k_theta = f.k;
+        let row_rate = SVector::<f64, N>::from_fn(|i, _| {
+            ADAPTATION_STIFFNESS_FRACTION * wc[i] * wc[i] * self.effective_inertia[i]
+                / (f.k[i] * k_theta[i] * self.regressor_row_norm2[i].max(f64::MIN_POSITIVE))
+        });
+        NacGains {
+            output: self.output(),
+            alpha: SMatrix::identity() * 10.0,
+            delta: SMatrix::identity() * 0.01,
+            kappa: 15.0,
+            n: SVector::repeat(0.2),
+            gamma_theta: SVector::from_fn(|s, _| row_rate[layout[s].1]),
+            gamma: self.output_rate(),
+            k_theta: SMatrix::from_diagonal(&k_theta),
+            weights: RandomWeights { seed: 1, distribution: WeightDistribution::Uniform, scale: 0.1 },
+        }
     }
 
     /// DC-BD (78)–(79): Λ = ω_c (the filtered error r = q̃̇ + Λq̃ as fast as the link
@@ -85,22 +223,27 @@ impl<const N: usize> DesignModel<N> {
     /// AJTF (80)–(83): the link loop Λ = ω_c with K_LD = 2 ω_c M̄; the spring-torque
     /// loop Λτ = ωⱼ with KτD = ωⱼ J / K (the torque dynamics J K⁻¹ τ̈s ≈ τm close
     /// at ωⱼ); the projection (82) keeps each θ̂ within ±50 % of the nominal β (at
-    /// least 1e-6 of the largest |β|); Γ2 = 0.01, ρ = 0.01, ε2 = 0.001 as on the rig.
+    /// least 1e-6 of the largest |β|); Γ2 = 0.01 and ε2 = 0.001 as on the rig. The
+    /// robust term Φτ Δμ of (83) has the size ρ‖Φτ row‖, dominated by the J/K v̇τ
+    /// column on a stiff joint: ρ is an uncertainty radius in θτ = [J, Fvm, 1,
+    /// Fvm/K, J/K], so ρ = 0.1 min J/K, a tenth of the smallest entry it perturbs
+    /// (the rig's ρ = 0.01 is half the rig's J/K; on a joint with K = 3000, J = 0.1 it
+    /// is 300 J/K, a term 300 times the torque feedforward that diverges in 5 ms).
     pub fn ajtf<const P: usize>(&self, beta: &SVector<f64, P>) -> AjtfGains<N, P> {
         let f = &self.flexible;
         let wc = self.link_bandwidth();
-        let wj = self.resonance();
+        let wj = self.fast_loop();
         let floor = 1e-6 * beta.amax().max(f64::MIN_POSITIVE);
         let half_width = beta.map(|b| (0.5 * b.abs()).max(floor));
         AjtfGains {
-            k_ld: SMatrix::from_diagonal(&(2.0 * wc.component_mul(&self.link_inertia))),
+            k_ld: SMatrix::from_diagonal(&(2.0 * wc.component_mul(&self.effective_inertia))),
             k_tau_d: SMatrix::from_diagonal(&SVector::from_fn(|i, _| wj[i] * f.j[i] / f.k[i])),
             lambda: SMatrix::from_diagonal(&wc),
             lambda_tau: SMatrix::from_diagonal(&wj),
             gamma2: SVector::repeat(0.01),
             lower: beta - half_width,
             upper: beta + half_width,
-            rho: 0.01,
+            rho: AJTF_ROBUST_FRACTION * f.j.component_div(&f.k).min(),
             eps2: 0.001,
         }
     }
