@@ -194,6 +194,11 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         config.mb.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
+        if let Some(Err(e)) = ctx.design.map(|m| m.mb()) {
+            if !config.mb.output.complete() {
+                return Err(anyhow!("{e}"));
+            }
+        }
         output_gains("mb", &config.mb.output, ctx)
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {

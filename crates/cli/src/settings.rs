@@ -217,6 +217,13 @@ pub struct OutputGainsConfig {
     pub beta2: Option<PerJoint>,
 }
 
+impl OutputGainsConfig {
+    /// Whether every gain is given (then no default is needed).
+    pub fn complete(&self) -> bool {
+        [&self.kp0, &self.kp, &self.kd, &self.alpha1, &self.alpha2, &self.beta1, &self.beta2].iter().all(|g| g.is_some())
+    }
+}
+
 /// DC-BD gains (78)–(79).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -209,3 +209,91 @@ fn filter_bandwidth_from_the_config_reaches_the_controller() {
     let unknown = nac("unknown.toml", "[filter]\ndiscretization = \"euler\"\n");
     assert!(!unknown.status.success() && text(&unknown.stderr).contains("euler"), "{}", text(&unknown.stderr));
 }
+
+/// The five controllers, as `--controller` names them.
+const CONTROLLERS: [&str; 5] = ["MB", "NAC", "DC-BD", "AJTF", "ANN"];
+
+/// `configs/arms/ROBOT.toml` (the arm's illustrative flexible-joint data) with its
+/// run length and RMS window replaced by `duration` and [duration/2, duration].
+fn arm_config(dir: &Path, robot: &str, duration: f64) -> String {
+    let arms = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/arms").join(format!("{robot}.toml"));
+    let body: String = std::fs::read_to_string(&arms)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("duration") && !l.starts_with("rms_window"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    write(dir, &format!("{robot}.toml"), &format!("duration = {duration}\nrms_window = [{}, {duration}]\n{body}", duration / 2.0))
+}
+
+/// The largest per-joint RMS `fjr simulate` printed, or `None` if it printed none
+/// (a diverged run prints "n/a").
+fn largest_rms(stdout: &str) -> Option<f64> {
+    let line = stdout.lines().find(|l| l.starts_with("RMS of"))?;
+    let values: Vec<f64> = line.split("joint ").skip(1).filter_map(|j| j.split(": ").nth(1)?.trim_end_matches([',', ' ']).parse().ok()).collect();
+    (!values.is_empty()).then(|| values.into_iter().fold(0.0, f64::max))
+}
+
+/// Runs `controller` on `robot` with no gains configured: `Ok(largest RMS)` when the
+/// run converged, `Err(what it printed)` when it failed or diverged.
+fn simulate_arm(dir: &Path, robot: &str, controller: &str, duration: f64) -> Result<f64, String> {
+    let cfg = arm_config(dir, robot, duration);
+    let out = dir.join("out");
+    let o = fjr(&["simulate", "--robot", robot, "--controller", controller, "--config", &cfg, "--log-every", "1000", "--out", out.to_str().unwrap()]);
+    let (stdout, stderr) = (text(&o.stdout), text(&o.stderr));
+    match largest_rms(&stdout) {
+        Some(rms) if o.status.success() && stdout.contains(": converged after") => Ok(rms),
+        _ => Err(format!("{stdout}{stderr}")),
+    }
+}
+
+/// Every controller with its model-derived default gains on the four arms it has a
+/// design for, 1 s runs (the former generic MB/NAC gains and AJTF's rig ρ diverged
+/// within 3–12 ms on the stiff arms). At 1 s the NAC's adaptation is still in its
+/// transient (up to 0.29 rad on the SCARA), the others below 0.1 rad (DC-BD's SCARA
+/// wrist 0.08). The PUMA 560 runs slowly (its light wrist needs many plant substeps):
+/// its four runs are in the ignored full table below; here only MB's refusal.
+#[test]
+fn every_controller_converges_on_the_arms_with_its_designed_gains() {
+    let dir = tempfile::tempdir().unwrap();
+    for robot in ["scara_rrpr", "gripper_arm", "ur5", "iiwa14"] {
+        for controller in CONTROLLERS {
+            let rms = simulate_arm(dir.path(), robot, controller, 1.0).unwrap_or_else(|e| panic!("{controller} on {robot}:\n{e}"));
+            let bound = if controller == "NAC" { 0.5 } else { 0.1 };
+            assert!(rms < bound, "{controller} on {robot}: RMS {rms} rad over 0.5–1 s");
+        }
+    }
+}
+
+#[test]
+fn mb_without_a_design_names_the_joint_and_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = simulate_arm(dir.path(), "puma560", "MB", 1.0).unwrap_err();
+    assert!(e.contains("puma560") && e.contains("no MB gains can be designed") && e.contains("joint 6") && e.contains("rad per 1 ms sample"), "{e}");
+    // Given every output gain, MB runs without the design.
+    let cfg = arm_config(dir.path(), "puma560", 0.01);
+    let gains = "[mb.output]\nkp0 = 1.0\nkp = 1.0\nkd = 0.1\nalpha1 = 1.0\nalpha2 = 10.0\nbeta1 = 1.0\nbeta2 = 1.0\n";
+    std::fs::write(&cfg, format!("{}{gains}", std::fs::read_to_string(&cfg).unwrap())).unwrap();
+    let o = fjr(&["simulate", "--robot", "puma560", "--controller", "MB", "--config", &cfg, "--out", dir.path().join("out").to_str().unwrap()]);
+    assert!(o.status.success() && text(&o.stdout).contains("MB on puma560"), "{}{}", text(&o.stdout), text(&o.stderr));
+}
+
+/// The table of docs/gains.md: 20 s, RMS over 10–20 s, every arm × controller.
+/// Minutes (the PUMA 560 alone ≈ 4): `cargo test -p fjr --test experiment -- --ignored`.
+#[test]
+#[ignore = "the full 20 s table: minutes"]
+fn designed_gains_table_on_every_arm() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut failed = Vec::new();
+    for robot in ["scara_rrpr", "gripper_arm", "ur5", "iiwa14", "puma560"] {
+        for controller in CONTROLLERS {
+            let result = simulate_arm(dir.path(), robot, controller, 20.0);
+            println!("{robot} {controller}: {}", result.as_ref().map_or_else(|e| e.lines().next().unwrap_or("").to_string(), |r| format!("{r:.2e}")));
+            // MB has no design on the PUMA 560 (mb_without_a_design_names_the_joint_and_the_reason).
+            if result.is_err() != (robot == "puma560" && controller == "MB") {
+                failed.push(format!("{controller} on {robot}"));
+            }
+        }
+    }
+    assert!(failed.is_empty(), "unexpected results: {failed:?}");
+}

@@ -22,6 +22,7 @@
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
+use crate::filters::RIG_PERIOD;
 use crate::trajectory::ReferenceTrajectory;
 
 use crate::{AjtfGains, AnnGains, DcbdGains, FlexibleParameters, NacGains, OutputGains, RandomWeights, WeightDistribution};
@@ -46,6 +47,9 @@ pub const SERVO_FACTOR: f64 = 2.0;
 pub const ADAPTATION_STIFFNESS_FRACTION: f64 = 0.5;
 /// The AJTF's robust radius ρ relative to the smallest J/K of θτ.
 pub const AJTF_ROBUST_FRACTION: f64 = 0.1;
+/// The fastest zero-dynamics pole MB's design accepts, in rad per sample of
+/// [`RIG_PERIOD`] (see [`DesignModel::mb`]).
+pub const MB_POLE_PER_SAMPLE_MAX: f64 = 1.0;
 /// Damping ratio of the DC-BD deflection loop (over-damped: the backward difference
 /// of ζ lags).
 pub const DEFLECTION_DAMPING: f64 = 1.5;
@@ -62,6 +66,36 @@ pub fn spread_configuration<const N: usize>(index: usize, ranges: &[(f64, f64); 
         let x = index as f64 * (step - libm::floor(step)) + 0.5;
         lo + (hi - lo) * (x - libm::floor(x))
     })
+}
+
+/// Why a controller's gains cannot be designed from a robot's model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DesignError {
+    /// MB on joint `joint` (0-based): the link pole −(Fvl/m + ω_c) of its zero
+    /// dynamics is `rate` rad/s, more than [`MB_POLE_PER_SAMPLE_MAX`] rad per sample.
+    MbLinkPoleTooFast {
+        /// The joint (0-based).
+        joint: usize,
+        /// Fvl/m + ω_c (rad/s).
+        rate: f64,
+    },
+}
+
+impl core::fmt::Display for DesignError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
+            Self::MbLinkPoleTooFast { joint, rate } => write!(
+                f,
+                "no MB gains can be designed: joint {}'s link friction over its effective inertia puts a pole of MB's zero \
+                 dynamics at {rate:.0} rad/s, {:.1} rad per {} ms sample (the design needs at most {MB_POLE_PER_SAMPLE_MAX}): MB \
+                 cancels the link dynamics with the model's link acceleration held over a sample, which cannot follow it \
+                 (NAC, DC-BD, AJTF and ANN have designs here; or give every [mb.output] gain)",
+                joint + 1,
+                rate * RIG_PERIOD,
+                RIG_PERIOD * 1e3
+            ),
+        }
+    }
 }
 
 /// Configurations [`DesignModel::of`] samples M at.
@@ -171,6 +205,22 @@ impl<const N: usize> DesignModel<N> {
             alpha2: SMatrix::from_diagonal(&wf.component_mul(&beta2)),
             beta1: SMatrix::from_diagonal(&stiffness),
             beta2: SMatrix::from_diagonal(&beta2),
+        }
+    }
+
+    /// MB (20), (31): the gains of [`Self::output`], where MB's sampled loop can follow
+    /// them. Its zero dynamics' link factor m s² + (Fvl + K Kd) s + K Kp is
+    /// (s + ω_c)(m s + Fvl + ω_c m): besides −ω_c a pole at −(Fvl/m + ω_c), the link's
+    /// own friction rate, which no gain moves. MB cancels the spring and the link
+    /// dynamics with the model's q̈l = M⁻¹(K(qm − ql) − C q̇l − Fvl q̇l − g) held over a
+    /// sample, so that pole must lie within [`MB_POLE_PER_SAMPLE_MAX`] rad per sample;
+    /// [`DesignError::MbLinkPoleTooFast`] names the first joint where it does not (the
+    /// PUMA 560's wrist: Fvl = 0.22 on a link of ≈ 4e-5 kg·m²).
+    pub fn mb(&self) -> Result<OutputGains<N>, DesignError> {
+        let wc = self.link_bandwidth();
+        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i] + wc[i])).find(|&(_, rate)| !(rate * RIG_PERIOD <= MB_POLE_PER_SAMPLE_MAX)) {
+            Some((joint, rate)) => Err(DesignError::MbLinkPoleTooFast { joint, rate }),
+            None => Ok(self.output()),
         }
     }
 

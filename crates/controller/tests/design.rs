@@ -166,3 +166,95 @@ fn loops_stay_within_the_sample_rate_on_a_joint_too_stiff_for_it() {
     let rms = scara_rms(Ajtf::<ScaraRrpr, 4, 12>::new(d.ajtf(&beta), setup).unwrap(), &d);
     assert!(rms.is_some_and(|r| r < 1e-2), "AJTF: {rms:?}");
 }
+
+/// The sample period the design is for \[s\].
+const T: f64 = 1e-3;
+
+/// A `[flexible]` entry of an arm's configuration: one value for every joint or one each.
+fn per_joint<const N: usize>(table: &toml::Table, key: &str) -> SVector<f64, N> {
+    match &table[key] {
+        toml::Value::Array(a) => SVector::from_fn(|i, _| a[i].as_float().unwrap()),
+        v => SVector::repeat(v.as_float().unwrap()),
+    }
+}
+
+/// The design data of shipped robot `R`: its description's joint ranges, the
+/// flexible-joint data of `configs/arms/NAME.toml`, and a reference at rest.
+fn shipped<R: RigidDynamics<N, P>, const N: usize, const P: usize>(name: &str) -> (DesignModel<N>, [(f64, f64); N]) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let model = fjr_description::load(&root.join(format!("robots/{name}.toml"))).unwrap();
+    let limits: Vec<(f64, f64)> =
+        model.coordinate_joints().map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper))).collect();
+    let ranges: [(f64, f64); N] = core::array::from_fn(|i| limits[i]);
+    let config: toml::Table = std::fs::read_to_string(root.join(format!("configs/arms/{name}.toml"))).unwrap().parse().unwrap();
+    let f = config["flexible"].as_table().unwrap();
+    let flexible = FlexibleParameters { k: per_joint(f, "stiffness"), j: per_joint(f, "rotor_inertia"), fvm: per_joint(f, "rotor_friction") };
+    let at_rest = PaperTrajectory::new(SVector::zeros(), SVector::zeros(), SVector::repeat(1.0));
+    (DesignModel::of::<R, P>(&R::nominal_base_parameters(), flexible, &ranges, &at_rest, 0.0), ranges)
+}
+
+/// The largest real part and the largest modulus of the eigenvalues of MB's and the
+/// NAC's zero dynamics with `gains` at configuration q, all joints coupled through
+/// M(q) (y = 0 in (21)): with x = (q̃l, q̃̇l, q̃m), M q̃̈l = −(Fvl + K Kd) q̃̇l − K Kp q̃l
+/// + K q̃m (the spring with qmd of (31)) and β2 q̃̇m = −α2 q̃m − β1 q̃̇l − α1 q̃l (y = 0).
+fn zero_dynamics_spectrum<const N: usize>(
+    gains: &fjr_controller::OutputGains<N>,
+    d: &DesignModel<N>,
+    mass: &SMatrix<f64, N, N>,
+) -> (f64, f64) {
+    let k = SMatrix::<f64, N, N>::from_diagonal(&d.flexible.k);
+    let minv = mass.try_inverse().unwrap();
+    let b2inv = gains.beta2.try_inverse().unwrap();
+    let damping = SMatrix::<f64, N, N>::from_diagonal(&d.link_friction) + k * gains.kd;
+    let mut a = nalgebra::DMatrix::<f64>::zeros(3 * N, 3 * N);
+    a.view_mut((0, N), (N, N)).copy_from(&SMatrix::<f64, N, N>::identity());
+    a.view_mut((N, 0), (N, N)).copy_from(&(-minv * k * gains.kp));
+    a.view_mut((N, N), (N, N)).copy_from(&(-minv * damping));
+    a.view_mut((N, 2 * N), (N, N)).copy_from(&(minv * k));
+    a.view_mut((2 * N, 0), (N, N)).copy_from(&(-b2inv * gains.alpha1));
+    a.view_mut((2 * N, N), (N, N)).copy_from(&(-b2inv * gains.beta1));
+    a.view_mut((2 * N, 2 * N), (N, N)).copy_from(&(-b2inv * gains.alpha2));
+    a.complex_eigenvalues().iter().fold((f64::NEG_INFINITY, 0.0f64), |(re, modulus), e| (re.max(e.re), modulus.max(e.norm())))
+}
+
+/// On robot `R`: at 64 configurations spread over its joint ranges MB's and the NAC's
+/// designed zero dynamics are Hurwitz, and the output loop (21) Jβ2⁻¹ẏ = −Kp0 y runs
+/// below 1 rad per sample; where MB's design accepts the robot, every zero-dynamics
+/// pole is within 1 rad per sample too, and where it refuses one is not. Returns MB's
+/// design.
+fn designed_output_loops_hold_on<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+    name: &str,
+) -> Result<fjr_controller::OutputGains<N>, fjr_controller::design::DesignError> {
+    let (d, ranges) = shipped::<R, N, P>(name);
+    let gains = d.output();
+    gains.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+    let beta = R::nominal_base_parameters();
+    let (mut re, mut modulus) = (f64::NEG_INFINITY, 0.0f64);
+    for s in 0..64 {
+        let (r, m) = zero_dynamics_spectrum(&gains, &d, &R::mass_matrix(&beta, &spread_configuration(s, &ranges)));
+        (re, modulus) = (re.max(r), modulus.max(m));
+    }
+    let output_rate = (0..N).map(|i| gains.beta2[(i, i)] * gains.kp0[(i, i)] / d.flexible.j[i]).fold(0.0, f64::max);
+    let mb = d.mb();
+    println!("{name}: zero dynamics max Re = {re:.3e}, max |s| T = {:.3}; output loop rate T = {:.3}; MB designed: {}", modulus * T, output_rate * T, mb.is_ok());
+    assert!(re < 0.0, "{name}: the zero dynamics have a pole at Re = {re}");
+    assert!(output_rate * T < 1.0, "{name}: the output loop at {output_rate} rad/s");
+    assert_eq!(mb.is_ok(), modulus * T < 1.0, "{name}: MB's design {mb:?} with a zero-dynamics pole at {modulus} rad/s");
+    mb
+}
+
+#[test]
+fn designed_zero_dynamics_are_hurwitz_within_the_sample_rate_on_every_shipped_robot() {
+    use fjr_controller::design::DesignError;
+    use fjr_robots::generated::{GripperArm, Iiwa14, Puma560, Ur5};
+    assert!(designed_output_loops_hold_on::<ScaraRrpr, 4, 12>("scara_rrpr").is_ok());
+    assert!(designed_output_loops_hold_on::<GripperArm, 4, 33>("gripper_arm").is_ok());
+    assert!(designed_output_loops_hold_on::<Ur5, 6, 42>("ur5").is_ok());
+    assert!(designed_output_loops_hold_on::<Iiwa14, 7, 50>("iiwa14").is_ok());
+    // The PUMA's wrist: Fvl = 0.2158 on a link of ≈ 4e-5 kg·m², a friction pole of
+    // ≈ 5 500 rad/s that MB's held cancellation cannot follow.
+    let puma = designed_output_loops_hold_on::<Puma560, 6, 42>("puma560");
+    assert!(matches!(puma, Err(DesignError::MbLinkPoleTooFast { joint: 5, rate }) if rate * T > 1.0), "{puma:?}");
+    let message = puma.unwrap_err().to_string();
+    assert!(message.contains("joint 6") && message.contains("rad per 1 ms sample"), "{message}");
+}
