@@ -230,16 +230,22 @@ impl<const N: usize> DesignModel<N> {
     /// K Γ ‖Φᵢ‖² Kθ (and its integral at rate γ). Γ of every column of row i makes that
     /// stiffness f·ω_c² mᵢ (f = [`ADAPTATION_STIFFNESS_FRACTION`]) at the largest
     /// ‖Φᵢ‖² of the reference: Γ = f ω_c² mᵢ / (Kᵢ Kθᵢ ‖Yᵢ‖²) (Φ's row is Y's, θ carries K⁻¹). `layout` is Φ's
-    /// column → (β index, row) map (`ScaledRegressor::THETA_LAYOUT`). α, Δ, κ, N and V
+    /// column → (β index, row) map (`ScaledRegressor::THETA_LAYOUT`). A row the reference
+    /// leaves at zero takes the largest ‖Yⱼ‖² (1 if every row is zero): a slow, finite Γ. α, Δ, κ, N and V
     /// (uniform ±0.1, seed 1) as the rig's scale: the network and the robust term
     /// only supplement the output loop.
     pub fn nac<const S: usize, const L: usize>(&self, layout: &[(usize, usize); S]) -> NacGains<N, S, L> {
         let f = &self.flexible;
         let wc = self.link_bandwidth();
         let k_theta = f.k;
+        let largest = self.regressor_row_norm2.max();
+        let norm2 = |i: usize| match self.regressor_row_norm2[i] {
+            x if x > 0.0 => x,
+            _ if largest > 0.0 => largest,
+            _ => 1.0,
+        };
         let row_rate = SVector::<f64, N>::from_fn(|i, _| {
-            ADAPTATION_STIFFNESS_FRACTION * wc[i] * wc[i] * self.effective_inertia[i]
-                / (f.k[i] * k_theta[i] * self.regressor_row_norm2[i].max(f64::MIN_POSITIVE))
+            ADAPTATION_STIFFNESS_FRACTION * wc[i] * wc[i] * self.effective_inertia[i] / (f.k[i] * k_theta[i] * norm2(i))
         });
         NacGains {
             output: self.output(),

@@ -33,6 +33,10 @@ fn designed_gains_pass_each_controllers_own_validation() {
         assert!((0..4).all(|b| ajtf.lower[b] < beta[b] && beta[b] < ajtf.upper[b]));
         let ann: AnnGains<3, 10> = d.ann();
         ann.validate().unwrap_or_else(|e| panic!("ANN at K = {k}: {e}"));
+        // Row 2 of the regressor is zero along the reference: its Γ stays finite.
+        let nac: NacGains<3, 4, 10> = d.nac(&[(0, 0), (1, 1), (2, 2), (3, 1)]);
+        nac.validate().unwrap_or_else(|e| panic!("NAC at K = {k}: {e}"));
+        assert!(nac.gamma_theta.iter().all(|g| g.is_finite() && *g < 1.0), "NAC's Γ at K = {k}: {:?}", nac.gamma_theta);
     }
 }
 
