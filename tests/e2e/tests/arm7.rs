@@ -13,7 +13,17 @@
 //!   `cargo build --release -p fjr` builds it in, `fjr simulate` converges with each
 //!   of the five controllers and their model-derived gains, and `fjr conditions`
 //!   prints its constants. Run it with `cargo test -p fjr-e2e -- --ignored`; it
-//!   prints each step's wall time.
+//!   prints each step's wall time (cold on 2 shared cores: codegen with building
+//!   xtask 531 s, `cargo build --release -p fjr` 289 s, each 10 s simulation 0.3–0.5 s;
+//!   823 s in all).
+//!
+//! Why the robot is compiled rather than interpreted: `fjr simulate` dispatches over
+//! the robots compiled into `fjr-robots` only, and the controllers are generic over
+//! a `RigidDynamics<N, P>`/`ScaledRegressor<N, P, S>` with compile-time sizes whose
+//! jets (Ṁ, M̈, Ẏ, Ÿ) come from the generated code; the interpreter
+//! (`fjr_codegen::numeric`) evaluates M, C, g, Y, Φ but no jets, so it cannot stand
+//! in for a robot in a controller. The default part checks everything up to the
+//! emitted module; only compiling it is left to the ignored part.
 
 use std::process::Command;
 
