@@ -279,9 +279,10 @@ fn mb_without_a_design_names_the_joint_and_the_reason() {
 }
 
 /// The table of docs/gains.md: 20 s, RMS over 10–20 s, every arm × controller.
-/// Minutes (the PUMA 560 alone ≈ 4): `cargo test -p fjr --test experiment -- --ignored`.
+/// About a minute on a free core (the PUMA 560's four runs are most of it; 60 s
+/// measured): `cargo test -p fjr --test experiment -- --ignored`.
 #[test]
-#[ignore = "the full 20 s table: minutes"]
+#[ignore = "the full 20 s table: about a minute"]
 fn designed_gains_table_on_every_arm() {
     let dir = tempfile::tempdir().unwrap();
     let mut failed = Vec::new();
