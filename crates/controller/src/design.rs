@@ -218,7 +218,7 @@ impl<const N: usize> DesignModel<N> {
     /// PUMA 560's wrist: Fvl = 0.22 on a link of ≈ 4e-5 kg·m²).
     pub fn mb(&self) -> Result<OutputGains<N>, DesignError> {
         let wc = self.link_bandwidth();
-        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i] + wc[i])).find(|&(_, rate)| !(rate * RIG_PERIOD <= MB_POLE_PER_SAMPLE_MAX)) {
+        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i] + wc[i])).find(|&(_, rate)| rate.is_nan() || rate * RIG_PERIOD > MB_POLE_PER_SAMPLE_MAX) {
             Some((joint, rate)) => Err(DesignError::MbLinkPoleTooFast { joint, rate }),
             None => Ok(self.output()),
         }
