@@ -1,14 +1,24 @@
 //! The model-derived default gains are valid gains for every controller they serve,
-//! and the configurations they are designed from cover the joint ranges. (That they
-//! make the loops converge is shown by `fjr simulate` on the SCARA:
-//! `crates/cli/tests/experiment.rs`, and for every shipped robot in `docs/gains.md`.)
+//! the configurations they are designed from cover the joint ranges, and with them
+//! every controller converges on a SCARA whose joints are stiff (the generic gains
+//! they replace diverge there within milliseconds). `docs/gains.md` has the measured
+//! table for every shipped robot.
+
+#[allow(dead_code)]
+#[path = "runner/sim.rs"]
+mod sim;
 
 use fjr_controller::design::spread_configuration;
-use fjr_controller::{AjtfGains, AnnGains, DesignModel, FlexibleParameters};
-use nalgebra::SVector;
+use fjr_controller::{
+    Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DesignModel, FlexibleParameters, Mb, Nac, NacGains, PaperTrajectory, Setup,
+};
+use fjr_robots::generated::ScaraRrpr;
+use fjr_robots::RigidDynamics;
+use nalgebra::{SMatrix, SVector};
+use sim::{run, Plant, State};
 
 fn model(k: f64, j: f64, m: f64) -> DesignModel<3> {
-    DesignModel { link_inertia: SVector::from([m, 2.0 * m, 0.01 * m]), flexible: FlexibleParameters::uniform(k, j, 0.1) }
+    DesignModel { link_inertia: SVector::from([m, 2.0 * m, 0.01 * m]), effective_inertia: SVector::from([m, m, 0.01 * m]), flexible: FlexibleParameters::uniform(k, j, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0, 0.0, 100.0]) }
 }
 
 #[test]
@@ -23,13 +33,17 @@ fn designed_gains_pass_each_controllers_own_validation() {
         assert!((0..4).all(|b| ajtf.lower[b] < beta[b] && beta[b] < ajtf.upper[b]));
         let ann: AnnGains<3, 10> = d.ann();
         ann.validate().unwrap_or_else(|e| panic!("ANN at K = {k}: {e}"));
+        // Row 2 of the regressor is zero along the reference: its Γ stays finite.
+        let nac: NacGains<3, 4, 10> = d.nac(&[(0, 0), (1, 1), (2, 2), (3, 1)]);
+        nac.validate().unwrap_or_else(|e| panic!("NAC at K = {k}: {e}"));
+        assert!(nac.gamma_theta.iter().all(|g| g.is_finite() && *g < 1.0), "NAC's Γ at K = {k}: {:?}", nac.gamma_theta);
     }
 }
 
 #[test]
 fn the_loops_sit_where_the_design_says() {
     // The rig's joint 2: K = 4.21, J = 0.217, M̄ = 0.0091 → ωⱼ ≈ 22 rad/s.
-    let d = DesignModel { link_inertia: SVector::from([0.0091]), flexible: FlexibleParameters::uniform(4.212811, 0.216776, 0.1) };
+    let d = DesignModel { link_inertia: SVector::from([0.0091]), effective_inertia: SVector::from([0.0091]), flexible: FlexibleParameters::uniform(4.212811, 0.216776, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]) };
     let w = d.resonance()[0];
     assert!((w - (4.212811f64 * (1.0 / 0.216776 + 1.0 / 0.0091)).sqrt()).abs() < 1e-12 && (21.0..23.0).contains(&w));
     assert!((d.link_bandwidth()[0] - w / 5.0).abs() < 1e-12);
@@ -40,7 +54,7 @@ fn the_loops_sit_where_the_design_says() {
     let dp = |s: f64| 4.0 * s.powi(3) + 3.0 * ann.k[3][(0, 0)] * s * s + 2.0 * ann.k[2][(0, 0)] * s + ann.k[1][(0, 0)];
     assert!(p(-wa).abs() < 1e-9 * wa.powi(4) && dp(-wa).abs() < 1e-9 * wa.powi(3), "a repeated root at −ω_a");
     // A stiff joint's poles stop at 100 rad/s, a tenth of the sample rate.
-    let stiff = DesignModel { link_inertia: SVector::from([0.01]), flexible: FlexibleParameters::uniform(2e4, 0.1, 0.1) };
+    let stiff = DesignModel { link_inertia: SVector::from([0.01]), effective_inertia: SVector::from([0.01]), flexible: FlexibleParameters::uniform(2e4, 0.1, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]) };
     let ann: AnnGains<1, 10> = stiff.ann();
     assert!((ann.k[3][(0, 0)] - 400.0).abs() < 1e-9);
 }
@@ -57,4 +71,194 @@ fn spread_configurations_cover_every_joint_range() {
     // Not a diagonal: every quadrant of joints 0 and 3 is visited.
     let quadrants = qs.iter().map(|q| (q[0] > 0.5, q[3] > 0.0)).collect::<std::collections::HashSet<_>>();
     assert_eq!(quadrants.len(), 4);
+}
+
+/// The SCARA's joint ranges (robots/scara_rrpr.toml).
+const SCARA_RANGES: [(f64, f64); 4] = [(-2.5, 2.5), (-2.5, 2.5), (0.0, 0.2), (-std::f64::consts::PI, std::f64::consts::PI)];
+
+/// Stiff joints: K = 3000 N·m/rad (N/m on the quill) and 30 on the wrist, J = 0.1
+/// (0.01): joint resonances 180–320 rad/s, ωⱼT = 0.18–0.32 at 1 kHz — 30 times the
+/// stiffness of the controller tests' SCARA, where the generic gains still worked.
+fn stiff_scara() -> (DesignModel<4>, Setup<4, 12>) {
+    scara_with_wrist_stiffness(30.0)
+}
+
+/// The stiff SCARA with wrist stiffness `k4`.
+fn scara_with_wrist_stiffness(k4: f64) -> (DesignModel<4>, Setup<4, 12>) {
+    let flexible = FlexibleParameters {
+        k: SVector::from([3000.0, 3000.0, 3000.0, k4]),
+        j: SVector::from([0.1, 0.1, 0.1, 0.01]),
+        fvm: SVector::from([0.1, 0.1, 0.1, 0.01]),
+    };
+    let beta = ScaraRrpr::nominal_base_parameters();
+    (DesignModel::of::<ScaraRrpr, 12>(&beta, flexible, &SCARA_RANGES, &scara_reference(), 6.0), Setup::nominal::<ScaraRrpr>(flexible))
+}
+
+/// The CLI's default reference form on the SCARA's ranges: b = m + 0.2 h, c = 0.08 h.
+fn scara_reference() -> PaperTrajectory<4> {
+    PaperTrajectory::new(
+        SVector::from_fn(|i, _| (SCARA_RANGES[i].0 + SCARA_RANGES[i].1) / 2.0 + 0.1 * (SCARA_RANGES[i].1 - SCARA_RANGES[i].0)),
+        SVector::from_fn(|i, _| 0.04 * (SCARA_RANGES[i].1 - SCARA_RANGES[i].0)),
+        SVector::from([1.5, 2.0, 1.5, 2.0]),
+    )
+}
+
+/// RMS of q̃l over 4–6 s of the CLI's default reference on the stiff SCARA, from rest
+/// at q = 0 under gravity; `None` if the run diverged.
+fn stiff_scara_rms<C: Controller<4>>(ctl: C) -> Option<f64> {
+    scara_rms(ctl, &stiff_scara().0)
+}
+
+/// RMS of q̃l over 4–6 s on the SCARA with the flexible data of `d`.
+fn scara_rms<C: Controller<4>>(mut ctl: C, d: &DesignModel<4>) -> Option<f64> {
+    let traj = scara_reference();
+    let mut plant = Plant::<ScaraRrpr, 4, 12>::new(ScaraRrpr::nominal_base_parameters(), d.flexible, State::at_rest(SVector::zeros()));
+    let res = run(&mut ctl, &mut plant, &traj, 6.0, 1e-3, 4, 4.0, |_, _, _, _, _| {});
+    println!("{}: {res:?}", ctl.name());
+    res.diverged_at.is_none().then(|| res.rms.amax())
+}
+
+#[test]
+fn designed_output_gains_make_mb_converge_where_generic_ones_diverge() {
+    let (d, setup) = stiff_scara();
+    let rms = stiff_scara_rms(Mb::<ScaraRrpr, 4, 12>::new(d.output(), setup).unwrap());
+    assert!(rms.is_some_and(|r| r < 1e-3), "MB with the designed gains: {rms:?}");
+    // The generic gains this design replaces (Kp = 2, Kd = 0.5: a link loop K·Kd/M
+    // far beyond the sample rate) diverge.
+    let eye = SMatrix::<f64, 4, 4>::identity();
+    let generic = fjr_controller::OutputGains {
+        kp0: SMatrix::from_diagonal(&(d.flexible.j * 200.0)),
+        kp: eye * 2.0,
+        kd: eye * 0.5,
+        alpha1: eye * 0.48,
+        alpha2: eye * 20.0,
+        beta1: eye * 2.0,
+        beta2: eye,
+    };
+    assert_eq!(stiff_scara_rms(Mb::<ScaraRrpr, 4, 12>::new(generic, setup).unwrap()), None);
+}
+
+#[test]
+fn designed_gains_make_nac_converge_on_stiff_joints() {
+    let (d, setup) = stiff_scara();
+    let gains: NacGains<4, 23, 10> = d.nac(&<ScaraRrpr as fjr_robots::ScaledRegressor<4, 12, 23>>::THETA_LAYOUT);
+    let rms = stiff_scara_rms(Nac::<ScaraRrpr, 4, 12, 23, 10, 25>::new(gains, setup).unwrap());
+    assert!(rms.is_some_and(|r| r < 1e-2), "NAC with the designed gains: {rms:?}");
+}
+
+#[test]
+fn designed_gains_make_the_comparison_controllers_converge_on_stiff_joints() {
+    let (d, setup) = stiff_scara();
+    let beta = ScaraRrpr::nominal_base_parameters();
+    let rms = stiff_scara_rms(Dcbd::<ScaraRrpr, 4, 12>::new(d.dcbd(), setup).unwrap());
+    assert!(rms.is_some_and(|r| r < 1e-2), "DC-BD: {rms:?}");
+    let rms = stiff_scara_rms(Ajtf::<ScaraRrpr, 4, 12>::new(d.ajtf(&beta), setup).unwrap());
+    assert!(rms.is_some_and(|r| r < 1e-2), "AJTF: {rms:?}");
+    let rms = stiff_scara_rms(Ann::<ScaraRrpr, 4, 12, 10>::new(d.ann(), setup).unwrap());
+    assert!(rms.is_some_and(|r| r < 1e-2), "ANN: {rms:?}");
+}
+
+#[test]
+fn loops_stay_within_the_sample_rate_on_a_joint_too_stiff_for_it() {
+    // The wrist's K = 3000 on its 3e-4 kg·m² link: ωⱼ ≈ 3200 rad/s, ωⱼT ≈ 3.2. Its fast
+    // loops stop at 300 rad/s; at the resonance MB and AJTF diverge.
+    let (d, setup) = scara_with_wrist_stiffness(3000.0);
+    assert!(d.resonance()[3] * 1e-3 > 3.0);
+    let beta = ScaraRrpr::nominal_base_parameters();
+    let rms = scara_rms(Mb::<ScaraRrpr, 4, 12>::new(d.output(), setup).unwrap(), &d);
+    assert!(rms.is_some_and(|r| r < 1e-2), "MB: {rms:?}");
+    let rms = scara_rms(Ajtf::<ScaraRrpr, 4, 12>::new(d.ajtf(&beta), setup).unwrap(), &d);
+    assert!(rms.is_some_and(|r| r < 1e-2), "AJTF: {rms:?}");
+}
+
+/// The sample period the design is for \[s\].
+const T: f64 = 1e-3;
+
+/// A `[flexible]` entry of an arm's configuration: one value for every joint or one each.
+fn per_joint<const N: usize>(table: &toml::Table, key: &str) -> SVector<f64, N> {
+    match &table[key] {
+        toml::Value::Array(a) => SVector::from_fn(|i, _| a[i].as_float().unwrap()),
+        v => SVector::repeat(v.as_float().unwrap()),
+    }
+}
+
+/// The design data of shipped robot `R`: its description's joint ranges, the
+/// flexible-joint data of `configs/arms/NAME.toml`, and a reference at rest.
+fn shipped<R: RigidDynamics<N, P>, const N: usize, const P: usize>(name: &str) -> (DesignModel<N>, [(f64, f64); N]) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let model = fjr_description::load(&root.join(format!("robots/{name}.toml"))).unwrap();
+    let limits: Vec<(f64, f64)> =
+        model.coordinate_joints().map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper))).collect();
+    let ranges: [(f64, f64); N] = core::array::from_fn(|i| limits[i]);
+    let config: toml::Table = std::fs::read_to_string(root.join(format!("configs/arms/{name}.toml"))).unwrap().parse().unwrap();
+    let f = config["flexible"].as_table().unwrap();
+    let flexible = FlexibleParameters { k: per_joint(f, "stiffness"), j: per_joint(f, "rotor_inertia"), fvm: per_joint(f, "rotor_friction") };
+    let at_rest = PaperTrajectory::new(SVector::zeros(), SVector::zeros(), SVector::repeat(1.0));
+    (DesignModel::of::<R, P>(&R::nominal_base_parameters(), flexible, &ranges, &at_rest, 0.0), ranges)
+}
+
+/// The largest real part and the largest modulus of the eigenvalues of MB's and the
+/// NAC's zero dynamics with `gains` at configuration q, all joints coupled through
+/// M(q) (y = 0 in (21)): with x = (q̃l, q̃̇l, q̃m), M q̃̈l = −(Fvl + K Kd) q̃̇l − K Kp q̃l
+/// + K q̃m (the spring with qmd of (31)) and β2 q̃̇m = −α2 q̃m − β1 q̃̇l − α1 q̃l (y = 0).
+fn zero_dynamics_spectrum<const N: usize>(
+    gains: &fjr_controller::OutputGains<N>,
+    d: &DesignModel<N>,
+    mass: &SMatrix<f64, N, N>,
+) -> (f64, f64) {
+    let k = SMatrix::<f64, N, N>::from_diagonal(&d.flexible.k);
+    let minv = mass.try_inverse().unwrap();
+    let b2inv = gains.beta2.try_inverse().unwrap();
+    let damping = SMatrix::<f64, N, N>::from_diagonal(&d.link_friction) + k * gains.kd;
+    let mut a = nalgebra::DMatrix::<f64>::zeros(3 * N, 3 * N);
+    a.view_mut((0, N), (N, N)).copy_from(&SMatrix::<f64, N, N>::identity());
+    a.view_mut((N, 0), (N, N)).copy_from(&(-minv * k * gains.kp));
+    a.view_mut((N, N), (N, N)).copy_from(&(-minv * damping));
+    a.view_mut((N, 2 * N), (N, N)).copy_from(&(minv * k));
+    a.view_mut((2 * N, 0), (N, N)).copy_from(&(-b2inv * gains.alpha1));
+    a.view_mut((2 * N, N), (N, N)).copy_from(&(-b2inv * gains.beta1));
+    a.view_mut((2 * N, 2 * N), (N, N)).copy_from(&(-b2inv * gains.alpha2));
+    a.complex_eigenvalues().iter().fold((f64::NEG_INFINITY, 0.0f64), |(re, modulus), e| (re.max(e.re), modulus.max(e.norm())))
+}
+
+/// On robot `R`: at 64 configurations spread over its joint ranges MB's and the NAC's
+/// designed zero dynamics are Hurwitz, and the output loop (21) Jβ2⁻¹ẏ = −Kp0 y runs
+/// below 1 rad per sample; where MB's design accepts the robot, every zero-dynamics
+/// pole is within 1 rad per sample too, and where it refuses one is not. Returns MB's
+/// design.
+fn designed_output_loops_hold_on<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+    name: &str,
+) -> Result<fjr_controller::OutputGains<N>, fjr_controller::design::DesignError> {
+    let (d, ranges) = shipped::<R, N, P>(name);
+    let gains = d.output();
+    gains.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+    let beta = R::nominal_base_parameters();
+    let (mut re, mut modulus) = (f64::NEG_INFINITY, 0.0f64);
+    for s in 0..64 {
+        let (r, m) = zero_dynamics_spectrum(&gains, &d, &R::mass_matrix(&beta, &spread_configuration(s, &ranges)));
+        (re, modulus) = (re.max(r), modulus.max(m));
+    }
+    let output_rate = (0..N).map(|i| gains.beta2[(i, i)] * gains.kp0[(i, i)] / d.flexible.j[i]).fold(0.0, f64::max);
+    let mb = d.mb();
+    println!("{name}: zero dynamics max Re = {re:.3e}, max |s| T = {:.3}; output loop rate T = {:.3}; MB designed: {}", modulus * T, output_rate * T, mb.is_ok());
+    assert!(re < 0.0, "{name}: the zero dynamics have a pole at Re = {re}");
+    assert!(output_rate * T < 1.0, "{name}: the output loop at {output_rate} rad/s");
+    assert_eq!(mb.is_ok(), modulus * T < 1.0, "{name}: MB's design {mb:?} with a zero-dynamics pole at {modulus} rad/s");
+    mb
+}
+
+#[test]
+fn designed_zero_dynamics_are_hurwitz_within_the_sample_rate_on_every_shipped_robot() {
+    use fjr_controller::design::DesignError;
+    use fjr_robots::generated::{GripperArm, Iiwa14, Puma560, Ur5};
+    assert!(designed_output_loops_hold_on::<ScaraRrpr, 4, 12>("scara_rrpr").is_ok());
+    assert!(designed_output_loops_hold_on::<GripperArm, 4, 33>("gripper_arm").is_ok());
+    assert!(designed_output_loops_hold_on::<Ur5, 6, 42>("ur5").is_ok());
+    assert!(designed_output_loops_hold_on::<Iiwa14, 7, 50>("iiwa14").is_ok());
+    // The PUMA's wrist: Fvl = 0.2158 on a link of ≈ 4e-5 kg·m², a friction pole of
+    // ≈ 5 500 rad/s that MB's held cancellation cannot follow.
+    let puma = designed_output_loops_hold_on::<Puma560, 6, 42>("puma560");
+    assert!(matches!(puma, Err(DesignError::MbLinkPoleTooFast { joint: 5, rate }) if rate * T > 1.0), "{puma:?}");
+    let message = puma.unwrap_err().to_string();
+    assert!(message.contains("joint 6") && message.contains("rad per 1 ms sample"), "{message}");
 }
