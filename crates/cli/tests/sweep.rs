@@ -140,8 +140,9 @@ fn bad_specifications_are_refused_before_any_run_naming_the_key() {
 #[test]
 fn ctrl_c_keeps_the_runs_that_finished() {
     let dir = tempfile::tempdir().unwrap();
-    // 4 000 short runs: far longer than the wait below.
-    let body = "duration = 0.5\nrms_window = [0.25, 0.5]\n[[sweep.axis]]\nkey = \"filter.lambda\"\nfrom = 10.0\nto = 100.0\nsteps = 4000\n";
+    // 4 000 runs of 20 s: tens of seconds of work on two cores (a 50 s run takes
+    // ~20 ms), far longer than the wait below, while one run is short beside it.
+    let body = "duration = 20.0\nrms_window = [10.0, 20.0]\n[[sweep.axis]]\nkey = \"filter.lambda\"\nfrom = 10.0\nto = 100.0\nsteps = 4000\n";
     let cfg = write(dir.path(), "long.toml", body);
     let out = dir.path().join("out");
     let mut child = Command::new(env!("CARGO_BIN_EXE_fjr"))
@@ -153,7 +154,7 @@ fn ctrl_c_keeps_the_runs_that_finished() {
     let mut first = String::new();
     stderr.read_line(&mut first).unwrap();
     assert!(first.starts_with("sweep: 4000 runs"), "{first}");
-    std::thread::sleep(std::time::Duration::from_secs(2));
+    std::thread::sleep(std::time::Duration::from_secs(1));
     let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(kill.success());
     let status = child.wait().unwrap();
