@@ -8,14 +8,14 @@
 //!   (the interpreter over the derivation agrees with the numeric reference on M and
 //!   on Y β = τ) and emits a 7-joint module.
 //! * `#[ignore]`d, the whole path (it compiles the new robot and the CLI: minutes on
-//!   2 cores, too long for every CI run): in a copy of the workspace, the
-//!   description is added to `robots/`, `cargo xtask codegen` registers it,
-//!   `cargo build --release -p fjr` builds it in, `fjr simulate` converges with each
-//!   of the five controllers and their model-derived gains, and `fjr conditions`
-//!   prints its constants. Run it with `cargo test -p fjr-e2e -- --ignored`; it
-//!   prints each step's wall time (cold on 2 shared cores: codegen with building
-//!   xtask 531 s, `cargo build --release -p fjr` 289 s, each 10 s simulation 0.3–0.5 s;
-//!   823 s in all).
+//!   2 cores, so `.ci/run` runs it as a step of its own after `cargo test
+//!   --workspace`): in a copy of the workspace, the description is added to
+//!   `robots/`, `cargo xtask codegen` registers it, `cargo build -p fjr` builds it in,
+//!   `fjr simulate` converges with each of the five controllers and their
+//!   model-derived gains, and `fjr conditions` prints its constants. Run it with
+//!   `cargo test -p fjr-e2e -- --ignored`; it prints each step's wall time (with its
+//!   own, cold target directory on 2 cores: codegen with building xtask 257 s,
+//!   `cargo build -p fjr` 225 s, each 10 s simulation 0.5–0.8 s; 486 s in all).
 //!
 //! Why the robot is compiled rather than interpreted: `fjr simulate` dispatches over
 //! the robots compiled into `fjr-robots` only, and the controllers are generic over
@@ -101,9 +101,10 @@ fn a_new_arm_from_its_urdf_to_all_five_controllers() {
         c
     };
     let (_, add) = timed(&mut cargo(&["xtask", "codegen"])).unwrap();
-    let (_, build) = timed(&mut cargo(&["build", "--release", "-p", "fjr"])).unwrap();
+    // The dev profile, as `cargo xtask` builds: the two share every dependency.
+    let (_, build) = timed(&mut cargo(&["build", "-p", "fjr"])).unwrap();
     println!("add the robot (cargo xtask codegen): {:.1} s; build fjr: {:.1} s", add.as_secs_f64(), build.as_secs_f64());
-    let fjr = target.join("release/fjr");
+    let fjr = target.join("debug/fjr");
     let config = ws.join("arm7.toml");
     std::fs::write(&config, "duration = 10.0\nrms_window = [5.0, 10.0]\n").unwrap();
     for controller in ["MB", "NAC", "DC-BD", "AJTF", "ANN"] {
