@@ -413,7 +413,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         // The paper's bounds sit around the nominal β (see `AjtfGains::paper_rig`).
         let p = (rig && P == 5).then(|| AjtfGains::paper_rig(&SVector::from_column_slice(ctx.beta.as_slice())));
         let pv = |f: fn(&AjtfGains<2, 5>) -> Vec<f64>| p.as_ref().map(f).unwrap_or_default();
-        let designed = ctx.design.map(|m| m.ajtf(&ctx.beta));
+        let designed = ctx.design.map(|m| m.velocity_lag("AJTF").map(|()| m.ajtf(&ctx.beta))).transpose().map_err(|e| anyhow!("{e}"))?;
         let dd = |f: fn(&AjtfGains<N, P>) -> SMatrix<f64, N, N>| designed.as_ref().map(|g| f(g).diagonal());
         let dv = |f: fn(&AjtfGains<N, P>) -> SVector<f64, P>| designed.as_ref().map(f);
         Ok(AjtfGains {
@@ -478,7 +478,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         let (c, rig, p) = (&config.ann, ctx.rig, AnnGains::paper_rig());
-        let designed: Option<AnnGains<N, NEURONS>> = ctx.design.map(|m| m.ann());
+        let designed: Option<AnnGains<N, NEURONS>> = ctx.design.map(|m| m.velocity_lag("ANN").map(|()| m.ann())).transpose().map_err(|e| anyhow!("{e}"))?;
         let q_default = |o: usize| paper::<N>(rig, p.q[o].as_slice()).or(designed.map(|g| g.q[o]));
         let k_default = |o: usize| paper(rig, &d(&p.k[o])).or(designed.map(|g| g.k[o].diagonal()));
         let q = match &c.q {

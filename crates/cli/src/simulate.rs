@@ -14,7 +14,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory};
 use fjr_description::RobotModel;
-use fjr_plant::PlantParameters;
+use fjr_plant::{PlantParameters, SimulatorConfig};
 use fjr_robots::generated::ROBOTS;
 use fjr_robots::ScaledRegressor;
 use nalgebra::SVector;
@@ -124,7 +124,8 @@ fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S
 }
 
 /// What `R`'s controllers default from: its nominal β, K, J, Fvm (configuration, else
-/// description) and, off the rig, the model the default gains are designed from.
+/// description) and, off the rig, the model the default gains are designed from (with
+/// the configured sensing's velocity delay).
 pub(crate) fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
     config: &Config,
     model: &RobotModel,
@@ -137,7 +138,8 @@ pub(crate) fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usiz
     } else {
         let reference = settings::configured_trajectory(config, trajectory(model, rig)?)?;
         let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
-        Some(DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<N>(model), &reference, duration))
+        let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
+        Some(DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<N>(model), &reference, duration).with_velocity_delay(velocity_delay))
     };
     Ok(RobotContext { rig, beta, flexible, design })
 }

@@ -237,7 +237,17 @@ fn largest_rms(stdout: &str) -> Option<f64> {
 /// Runs `controller` on `robot` with no gains configured: `Ok(largest RMS)` when the
 /// run converged, `Err(what it printed)` when it failed or diverged.
 fn simulate_arm(dir: &Path, robot: &str, controller: &str, duration: f64) -> Result<f64, String> {
+    simulate_arm_with(dir, robot, controller, duration, "")
+}
+
+/// The rig's sensing on an arm: the average velocity filter (71)–(73) and the rig's
+/// encoders, every motor at 100:1.
+const RIG_SENSING: &str = "[effects]\nsensing = \"rig\"\n[effects.quantization]\nmotor_ratio = 100.0\n";
+
+/// [`simulate_arm`] with `extra` appended to the arm's configuration.
+fn simulate_arm_with(dir: &Path, robot: &str, controller: &str, duration: f64, extra: &str) -> Result<f64, String> {
     let cfg = arm_config(dir, robot, duration);
+    std::fs::write(&cfg, format!("{}{extra}", std::fs::read_to_string(&cfg).unwrap())).unwrap();
     let out = dir.join("out");
     let o = fjr(&["simulate", "--robot", robot, "--controller", controller, "--config", &cfg, "--log-every", "1000", "--out", out.to_str().unwrap()]);
     let (stdout, stderr) = (text(&o.stdout), text(&o.stderr));
@@ -269,13 +279,31 @@ fn every_controller_converges_on_the_arms_with_its_designed_gains() {
 fn mb_without_a_design_names_the_joint_and_the_reason() {
     let dir = tempfile::tempdir().unwrap();
     let e = simulate_arm(dir.path(), "puma560", "MB", 1.0).unwrap_err();
-    assert!(e.contains("puma560") && e.contains("no MB gains can be designed") && e.contains("joint 6") && e.contains("rad per 1 ms sample"), "{e}");
+    assert!(e.contains("puma560") && e.contains("no MB gains can be designed") && e.contains("joint 6") && e.contains("over the loop's 1.0 ms delay"), "{e}");
     // Given every output gain, MB runs without the design.
     let cfg = arm_config(dir.path(), "puma560", 0.01);
     let gains = "[mb.output]\nkp0 = 1.0\nkp = 1.0\nkd = 0.1\nalpha1 = 1.0\nalpha2 = 10.0\nbeta1 = 1.0\nbeta2 = 1.0\n";
     std::fs::write(&cfg, format!("{}{gains}", std::fs::read_to_string(&cfg).unwrap())).unwrap();
     let o = fjr(&["simulate", "--robot", "puma560", "--controller", "MB", "--config", &cfg, "--out", dir.path().join("out").to_str().unwrap()]);
     assert!(o.status.success() && text(&o.stdout).contains("MB on puma560"), "{}{}", text(&o.stdout), text(&o.stderr));
+}
+
+/// With the rig's sensing the design slows the loops for the average filter's 4.5 ms
+/// lag: before, AJTF and ANN diverged on the UR5 within 0.2 s and MB within 0.1 s.
+/// Where the lag outruns a wrist's link friction (the iiwa 14's joint 7) AJTF and ANN
+/// are refused with the joint and the reason; with exact velocities the same arm runs.
+#[test]
+fn the_design_leaves_room_for_the_rigs_velocity_filter() {
+    let dir = tempfile::tempdir().unwrap();
+    for controller in ["MB", "AJTF", "ANN", "DC-BD"] {
+        let rms = simulate_arm_with(dir.path(), "ur5", controller, 1.0, RIG_SENSING).unwrap_or_else(|e| panic!("{controller} on ur5 with the rig's sensing:\n{e}"));
+        assert!(rms < 0.1, "{controller} on ur5 with the rig's sensing: RMS {rms} rad over 0.5–1 s");
+    }
+    for controller in ["AJTF", "ANN"] {
+        let e = simulate_arm_with(dir.path(), "iiwa14", controller, 0.01, RIG_SENSING).unwrap_err();
+        assert!(e.contains(&format!("no {controller} gains can be designed with this velocity signal")) && e.contains("joint 7") && e.contains("4.5 ms lag"), "{e}");
+        assert!(simulate_arm_with(dir.path(), "iiwa14", controller, 0.01, "").is_ok(), "{controller} on iiwa14 with exact velocities");
+    }
 }
 
 /// The table of docs/gains.md: 20 s, RMS over 10–20 s, every arm × controller.
@@ -297,4 +325,25 @@ fn designed_gains_table_on_every_arm() {
         }
     }
     assert!(failed.is_empty(), "unexpected results: {failed:?}");
+}
+
+/// The rig-sensing table of docs/gains.md: every run converges or is refused with a
+/// reason, except the four the design does not yet hold (listed there).
+#[test]
+#[ignore = "the full 20 s table with the rig's sensing: about a minute"]
+fn designed_gains_table_on_every_arm_with_the_rigs_sensing() {
+    const OPEN: [(&str, &str); 4] = [("gripper_arm", "MB"), ("gripper_arm", "NAC"), ("ur5", "NAC"), ("iiwa14", "NAC")];
+    let dir = tempfile::tempdir().unwrap();
+    let mut failed = Vec::new();
+    for robot in ["scara_rrpr", "gripper_arm", "ur5", "iiwa14", "puma560"] {
+        for controller in CONTROLLERS {
+            let result = simulate_arm_with(dir.path(), robot, controller, 20.0, RIG_SENSING);
+            println!("{robot} {controller}: {}", result.as_ref().map_or_else(|e| e.lines().next().unwrap_or("").to_string(), |r| format!("{r:.2e}")));
+            let refused = result.as_ref().is_err_and(|e| e.contains("gains can be designed"));
+            if result.is_err() && !refused && !OPEN.contains(&(robot, controller)) {
+                failed.push(format!("{controller} on {robot}"));
+            }
+        }
+    }
+    assert!(failed.is_empty(), "diverged: {failed:?}");
 }

@@ -7,10 +7,12 @@
 //!
 //! - the joint resonance ωⱼ = √(Kᵢ (1/Jᵢ + 1/M̄ᵢ)), the slowest frequency at which
 //!   the spring couples link and rotor (the lowest over the configurations);
-//! - the fast (rotor, torque, deflection, output) loops run at ω_f = min(ωⱼ, 300
-//!   rad/s) ([`FAST_LOOP_MAX`]: 0.3 rad per 1 ms sample), the link loops at
-//!   ω_c = ω_f / 5; the feedback-linearizing ANN places its four poles at
-//!   min(2ωⱼ, 100 rad/s).
+//! - the loop delay τ = T + the velocity signal's delay ([`DesignModel::loop_delay`]:
+//!   1 ms with exact velocities, 5.5 ms with the rig's average filter (71)–(73));
+//! - the fast (rotor, torque, deflection, output) loops run at ω_f = min(ωⱼ, 0.3/τ)
+//!   ([`FAST_LOOP_PHASE`]: 300 rad/s with exact velocities, 55 rad/s with the
+//!   filter's), the link loops at ω_c = ω_f / 5; the feedback-linearizing ANN places
+//!   its four poles at min(2ωⱼ, 100 rad/s, 0.2/τ).
 //!
 //! Each gain is then the textbook choice for its loop (the formulas below; the
 //! conditions that make MB's and the NAC's zero dynamics Hurwitz are at
@@ -29,16 +31,22 @@ use crate::{AjtfGains, AnnGains, DcbdGains, FlexibleParameters, NacGains, Output
 
 /// The fraction of the joint resonance the link loops run at.
 pub const LINK_BANDWIDTH_FRACTION: f64 = 0.2;
-/// The fastest loop the design closes (rad/s): 0.3 rad per 1 ms sample. A joint whose
-/// resonance is faster (a stiff joint on a light link) has its fast loops here and
+/// The phase (rad) the fastest loop may lose over the loop delay τ
+/// ([`DesignModel::loop_delay`]): ω_f ≤ 0.3/τ, 300 rad/s (0.3 rad per 1 ms sample) with
+/// exact velocities, 55 rad/s with the average filter's 4.5 ms lag. A joint whose
+/// resonance is faster (a stiff joint on a light link) has its fast loops there and
 /// its link loop at a fifth of it: the controllers then leave the spring's mode to
-/// the plant's own damping instead of feeding it back with a gain the sampled loop
-/// cannot hold.
-pub const FAST_LOOP_MAX: f64 = 300.0;
+/// the plant's own damping instead of feeding it back with a gain the sampled,
+/// delayed loop cannot hold.
+pub const FAST_LOOP_PHASE: f64 = 0.3;
 /// The ANN's poles relative to the joint resonance.
 pub const ANN_POLE_FACTOR: f64 = 2.0;
 /// The fastest ANN pole (rad/s): a tenth of the 1 kHz sample rate.
 pub const ANN_POLE_MAX: f64 = 100.0;
+/// The phase (rad) each of the ANN's four poles may lose over the loop delay τ:
+/// ω_a ≤ 0.2/τ (36 rad/s with the average filter; with exact velocities
+/// [`ANN_POLE_MAX`] is the tighter bound). Its four poles in series lose four times it.
+pub const ANN_POLE_PHASE: f64 = 0.2;
 /// The output loop's rate Kp0β2/J relative to the fast loop ω_f (MB (21); the NAC's
 /// rotor servo J s² + Kp0β2 s + Kp0α2 then sits at √2 ω_f with damping ratio 0.7).
 pub const SERVO_FACTOR: f64 = 2.0;
@@ -47,9 +55,12 @@ pub const SERVO_FACTOR: f64 = 2.0;
 pub const ADAPTATION_STIFFNESS_FRACTION: f64 = 0.5;
 /// The AJTF's robust radius ρ relative to the smallest J/K of θτ.
 pub const AJTF_ROBUST_FRACTION: f64 = 0.1;
-/// The fastest zero-dynamics pole MB's design accepts, in rad per sample of
-/// [`RIG_PERIOD`] (see [`DesignModel::mb`]).
+/// The fastest zero-dynamics pole MB's design accepts, in rad per loop delay
+/// ([`DesignModel::loop_delay`]; see [`DesignModel::mb`]).
 pub const MB_POLE_PER_SAMPLE_MAX: f64 = 1.0;
+/// The most phase (rad) a joint's link friction rate Fvl/m may run over the velocity
+/// signal's lag for AJTF and ANN ([`DesignModel::velocity_lag`]).
+pub const VELOCITY_LAG_MAX: f64 = 1.0;
 /// Damping ratio of the DC-BD deflection loop (over-damped: the backward difference
 /// of ζ lags).
 pub const DEFLECTION_DAMPING: f64 = 1.5;
@@ -72,27 +83,55 @@ pub fn spread_configuration<const N: usize>(index: usize, ranges: &[(f64, f64); 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DesignError {
     /// MB on joint `joint` (0-based): the link pole −(Fvl/m + ω_c) of its zero
-    /// dynamics is `rate` rad/s, more than [`MB_POLE_PER_SAMPLE_MAX`] rad per sample.
+    /// dynamics is `rate` rad/s, more than [`MB_POLE_PER_SAMPLE_MAX`] rad per loop
+    /// delay `delay`.
     MbLinkPoleTooFast {
         /// The joint (0-based).
         joint: usize,
         /// Fvl/m + ω_c (rad/s).
         rate: f64,
+        /// The loop delay τ \[s\] ([`DesignModel::loop_delay`]).
+        delay: f64,
+    },
+    /// `controller` (AJTF or ANN) on joint `joint` (0-based): the link's friction rate
+    /// Fvl/m is `rate` rad/s, more than [`VELOCITY_LAG_MAX`] rad over the velocity
+    /// signal's lag `lag` \[s\].
+    VelocityLagsLinkFriction {
+        /// The controller's name.
+        controller: &'static str,
+        /// The joint (0-based).
+        joint: usize,
+        /// Fvl/m (rad/s).
+        rate: f64,
+        /// The velocity signal's delay \[s\] ([`DesignModel::velocity_delay`]).
+        lag: f64,
     },
 }
 
 impl core::fmt::Display for DesignError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match *self {
-            Self::MbLinkPoleTooFast { joint, rate } => write!(
+            Self::MbLinkPoleTooFast { joint, rate, delay } => write!(
                 f,
                 "no MB gains can be designed: joint {}'s link friction over its effective inertia puts a pole of MB's zero \
-                 dynamics at {rate:.0} rad/s, {:.1} rad per {} ms sample (the design needs at most {MB_POLE_PER_SAMPLE_MAX}): MB \
-                 cancels the link dynamics with the model's link acceleration held over a sample, which cannot follow it \
-                 (NAC, DC-BD, AJTF and ANN have designs here; or give every [mb.output] gain)",
+                 dynamics at {rate:.0} rad/s, {:.1} rad over the loop's {:.1} ms delay (one sample and the velocity \
+                 signal's lag; the design needs at most {MB_POLE_PER_SAMPLE_MAX}): MB cancels the link dynamics with the \
+                 model's link acceleration from the measured velocities, held over a sample, which cannot follow it \
+                 (or give every [mb.output] gain)",
                 joint + 1,
-                rate * RIG_PERIOD,
-                RIG_PERIOD * 1e3
+                rate * delay,
+                delay * 1e3
+            ),
+            Self::VelocityLagsLinkFriction { controller, joint, rate, lag } => write!(
+                f,
+                "no {controller} gains can be designed with this velocity signal: joint {}'s link friction over its \
+                 effective inertia is a rate of {rate:.0} rad/s, {:.1} rad over the measured velocity's {:.1} ms lag (the \
+                 design needs at most {VELOCITY_LAG_MAX}): {controller}'s link loop acts on the measured link velocity \
+                 through the model, and a lag that long against the link's own friction rate destabilizes the wrist \
+                 within a tenth of a second (docs/gains.md); with exact velocities ([effects] sensing = \"ideal\") it has a design",
+                joint + 1,
+                rate * lag,
+                lag * 1e3
             ),
         }
     }
@@ -119,13 +158,17 @@ pub struct DesignModel<const N: usize> {
     /// ‖Yᵢ‖²: the largest squared norm of row i of the regressor Y(qld, q̇ld, q̇ld, q̈ld)
     /// along the reference (the row of Φ the NAC's adaptation (44) of joint i sees).
     pub regressor_row_norm2: SVector<f64, N>,
+    /// The delay \[s\] of the measured velocities the controllers get: 0 for exact ones,
+    /// (p + ½)T = 4.5 ms for the rig's average filter (71)–(73). The loops are slowed
+    /// to leave room for it ([`Self::loop_delay`]).
+    pub velocity_delay: f64,
 }
 
 impl<const N: usize> DesignModel<N> {
     /// The design data of robot `R` with nominal `beta` and `flexible` data: M̄ over
     /// [`DESIGN_SAMPLES`] configurations spread over the joint `ranges`
     /// ([`spread_configuration`]), ‖Yᵢ‖² along `reference` every [`REFERENCE_STEP`]
-    /// over [0, `duration`].
+    /// over [0, `duration`], for exact velocities ([`Self::with_velocity_delay`] for others).
     pub fn of<R: RigidDynamics<N, P>, const P: usize>(
         beta: &SVector<f64, P>,
         flexible: FlexibleParameters<N>,
@@ -149,7 +192,19 @@ impl<const N: usize> DesignModel<N> {
             m.sup(&SVector::from_fn(|i, _| y.row(i).norm_squared()))
         });
         let link_friction = SVector::from_fn(|i, _| R::friction(beta, &SVector::from_fn(|k, _| if k == i { 1.0 } else { 0.0 }))[i]);
-        Self { link_inertia, effective_inertia, flexible, link_friction, regressor_row_norm2 }
+        Self { link_inertia, effective_inertia, flexible, link_friction, regressor_row_norm2, velocity_delay: 0.0 }
+    }
+
+    /// The same model for controllers whose measured velocities lag by `delay` \[s\].
+    pub fn with_velocity_delay(self, delay: f64) -> Self {
+        Self { velocity_delay: delay, ..self }
+    }
+
+    /// The loop delay τ \[s\]: one sample period [`RIG_PERIOD`] (the command is computed
+    /// from the last sample and held over the next) plus the velocity signal's delay.
+    /// A loop at ω loses ωτ of phase to it.
+    pub fn loop_delay(&self) -> f64 {
+        RIG_PERIOD + self.velocity_delay
     }
 
     /// ωⱼ per joint (rad/s).
@@ -159,9 +214,10 @@ impl<const N: usize> DesignModel<N> {
     }
 
     /// The rate of the fast (rotor, torque, output) loops: ωⱼ, at most
-    /// [`FAST_LOOP_MAX`] (rad/s).
+    /// [`FAST_LOOP_PHASE`] / τ (rad/s, τ = [`Self::loop_delay`]).
     pub fn fast_loop(&self) -> SVector<f64, N> {
-        self.resonance().map(|w| w.min(FAST_LOOP_MAX))
+        let cap = FAST_LOOP_PHASE / self.loop_delay();
+        self.resonance().map(|w| w.min(cap))
     }
 
     /// ω_c = ω_f / 5 per joint (rad/s), ω_f = [`Self::fast_loop`].
@@ -186,7 +242,7 @@ impl<const N: usize> DesignModel<N> {
     /// With a2 = α2 + (Fvl + K Kd)/m, a1 = (α2 (Fvl + K Kd) + 2 K Kp)/m and
     /// a0 = K Kp (α2 + γ)/m, all positive, a2 a1 > 2 α2 K Kp/m > a0 because γ < α2:
     /// the cubic is Hurwitz (Routh). Kp0 = 2 ω_f J/β2 ([`SERVO_FACTOR`]) runs the
-    /// output loop (21) Jβ2⁻¹ẏ = −Kp0 y at 2 ω_f ≤ 0.6 rad per 1 ms sample; the NAC's
+    /// output loop (21) Jβ2⁻¹ẏ = −Kp0 y at 2 ω_f ≤ 0.6/τ (τ = [`Self::loop_delay`]); the NAC's
     /// rotor servo J s² + Kp0β2 s + Kp0α2 is then at √2 ω_f, damping ratio 0.7.
     pub fn output(&self) -> OutputGains<N> {
         let f = &self.flexible;
@@ -212,15 +268,34 @@ impl<const N: usize> DesignModel<N> {
     /// them. Its zero dynamics' link factor m s² + (Fvl + K Kd) s + K Kp is
     /// (s + ω_c)(m s + Fvl + ω_c m): besides −ω_c a pole at −(Fvl/m + ω_c), the link's
     /// own friction rate, which no gain moves. MB cancels the spring and the link
-    /// dynamics with the model's q̈l = M⁻¹(K(qm − ql) − C q̇l − Fvl q̇l − g) held over a
-    /// sample, so that pole must lie within [`MB_POLE_PER_SAMPLE_MAX`] rad per sample;
+    /// dynamics with the model's q̈l = M⁻¹(K(qm − ql) − C q̇l − Fvl q̇l − g) from the
+    /// measured velocities, held over a sample, so that pole must lie within
+    /// [`MB_POLE_PER_SAMPLE_MAX`] rad per loop delay τ ([`Self::loop_delay`]);
     /// [`DesignError::MbLinkPoleTooFast`] names the first joint where it does not (the
-    /// PUMA 560's wrist: Fvl = 0.22 on a link of ≈ 4e-5 kg·m²).
+    /// PUMA 560's wrist: Fvl = 0.22 on a link of ≈ 4e-5 kg·m²; with the average
+    /// filter's lag also the iiwa 14's: Fvl = 0.5 on ≈ 9e-4 kg·m²).
     pub fn mb(&self) -> Result<OutputGains<N>, DesignError> {
         let wc = self.link_bandwidth();
-        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i] + wc[i])).find(|&(_, rate)| rate.is_nan() || rate * RIG_PERIOD > MB_POLE_PER_SAMPLE_MAX) {
-            Some((joint, rate)) => Err(DesignError::MbLinkPoleTooFast { joint, rate }),
+        let delay = self.loop_delay();
+        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i] + wc[i])).find(|&(_, rate)| rate.is_nan() || rate * delay > MB_POLE_PER_SAMPLE_MAX) {
+            Some((joint, rate)) => Err(DesignError::MbLinkPoleTooFast { joint, rate, delay }),
             None => Ok(self.output()),
+        }
+    }
+
+    /// AJTF's and ANN's check of the velocity signal against the link's friction: every
+    /// joint's Fvl/m times [`Self::velocity_delay`] at most [`VELOCITY_LAG_MAX`] rad, or
+    /// [`DesignError::VelocityLagsLinkFriction`] naming the first joint beyond it. Both
+    /// close their link loops on the measured link velocity through the model; with
+    /// the rig's average filter (4.5 ms) they diverged within 0.1 s on the iiwa 14
+    /// (wrist Fvl/m ≈ 555 rad/s, 2.5 rad) and the PUMA 560 (≈ 5 500 rad/s) and
+    /// converged on the gripper arm (0.21 rad) and the SCARA (0.75 rad). Exact
+    /// velocities always pass: their lag is 0.
+    pub fn velocity_lag(&self, controller: &'static str) -> Result<(), DesignError> {
+        let lag = self.velocity_delay;
+        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i])).find(|&(_, rate)| rate.is_nan() || rate * lag > VELOCITY_LAG_MAX) {
+            Some((joint, rate)) => Err(DesignError::VelocityLagsLinkFriction { controller, joint, rate, lag }),
+            None => Ok(()),
         }
     }
 
@@ -305,10 +380,12 @@ impl<const N: usize> DesignModel<N> {
     }
 
     /// ANN (84)–(88): the error dynamics e⁽⁴⁾ + K4 e⃛ + K3 ë + K2 ė + K1 e = 0 with all
-    /// four poles at ω_a = min(2ωⱼ, 100) — K1 = ω_a⁴, K2 = 4ω_a³, K3 = 6ω_a², K4 = 4ω_a;
+    /// four poles at ω_a = min(2ωⱼ, [`ANN_POLE_MAX`], [`ANN_POLE_PHASE`]/τ) (τ =
+    /// [`Self::loop_delay`]) — K1 = ω_a⁴, K2 = 4ω_a³, K3 = 6ω_a², K4 = 4ω_a;
     /// Q, the γ's, μ, σ² and δ as on the rig (γ_ik = 0.01 on the diagonal, 0.05 off).
     pub fn ann<const LY: usize>(&self) -> AnnGains<N, LY> {
-        let wa = self.resonance().map(|w| (ANN_POLE_FACTOR * w).min(ANN_POLE_MAX));
+        let cap = ANN_POLE_MAX.min(ANN_POLE_PHASE / self.loop_delay());
+        let wa = self.resonance().map(|w| (ANN_POLE_FACTOR * w).min(cap));
         let pole = |k: f64, power: i32| SMatrix::from_diagonal(&wa.map(|w| k * libm::pow(w, f64::from(power))));
         AnnGains {
             k: [pole(1.0, 4), pole(4.0, 3), pole(6.0, 2), pole(4.0, 1)],

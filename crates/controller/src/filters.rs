@@ -80,6 +80,12 @@ pub struct AverageVelocityFilter<const N: usize, const CAP: usize> {
     primed: bool,
 }
 
+/// The group delay (p + ½)·T \[s\] of the average velocity filter (71)–(73) of order
+/// `p` at sample period `period`: its FIR is antisymmetric about p + ½ samples.
+pub fn average_filter_delay(p: usize, period: f64) -> f64 {
+    (p as f64 + 0.5) * period
+}
+
 /// The rig's velocity filter type: capacity 5 = p + 1 with p = 4.
 pub type RigVelocityFilter<const N: usize> = AverageVelocityFilter<N, { RIG_AVERAGE_ORDER + 1 }>;
 
@@ -108,9 +114,9 @@ impl<const N: usize, const CAP: usize> AverageVelocityFilter<N, CAP> {
         self.positions.len - 1
     }
 
-    /// The filter's group delay (p + ½)·T \[s\].
+    /// The filter's group delay (p + ½)·T \[s\] ([`average_filter_delay`]).
     pub fn group_delay(&self) -> f64 {
-        (self.order() as f64 + 0.5) * self.period
+        average_filter_delay(self.order(), self.period)
     }
 
     /// Restarts the filter as if `q0` had been at rest forever (velocity 0).

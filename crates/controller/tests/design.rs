@@ -18,7 +18,7 @@ use nalgebra::{SMatrix, SVector};
 use sim::{run, Plant, State};
 
 fn model(k: f64, j: f64, m: f64) -> DesignModel<3> {
-    DesignModel { link_inertia: SVector::from([m, 2.0 * m, 0.01 * m]), effective_inertia: SVector::from([m, m, 0.01 * m]), flexible: FlexibleParameters::uniform(k, j, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0, 0.0, 100.0]) }
+    DesignModel { link_inertia: SVector::from([m, 2.0 * m, 0.01 * m]), effective_inertia: SVector::from([m, m, 0.01 * m]), flexible: FlexibleParameters::uniform(k, j, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0, 0.0, 100.0]), velocity_delay: 0.0 }
 }
 
 #[test]
@@ -43,7 +43,7 @@ fn designed_gains_pass_each_controllers_own_validation() {
 #[test]
 fn the_loops_sit_where_the_design_says() {
     // The rig's joint 2: K = 4.21, J = 0.217, M̄ = 0.0091 → ωⱼ ≈ 22 rad/s.
-    let d = DesignModel { link_inertia: SVector::from([0.0091]), effective_inertia: SVector::from([0.0091]), flexible: FlexibleParameters::uniform(4.212811, 0.216776, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]) };
+    let d = DesignModel { link_inertia: SVector::from([0.0091]), effective_inertia: SVector::from([0.0091]), flexible: FlexibleParameters::uniform(4.212811, 0.216776, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]), velocity_delay: 0.0 };
     let w = d.resonance()[0];
     assert!((w - (4.212811f64 * (1.0 / 0.216776 + 1.0 / 0.0091)).sqrt()).abs() < 1e-12 && (21.0..23.0).contains(&w));
     assert!((d.link_bandwidth()[0] - w / 5.0).abs() < 1e-12);
@@ -54,7 +54,7 @@ fn the_loops_sit_where_the_design_says() {
     let dp = |s: f64| 4.0 * s.powi(3) + 3.0 * ann.k[3][(0, 0)] * s * s + 2.0 * ann.k[2][(0, 0)] * s + ann.k[1][(0, 0)];
     assert!(p(-wa).abs() < 1e-9 * wa.powi(4) && dp(-wa).abs() < 1e-9 * wa.powi(3), "a repeated root at −ω_a");
     // A stiff joint's poles stop at 100 rad/s, a tenth of the sample rate.
-    let stiff = DesignModel { link_inertia: SVector::from([0.01]), effective_inertia: SVector::from([0.01]), flexible: FlexibleParameters::uniform(2e4, 0.1, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]) };
+    let stiff = DesignModel { link_inertia: SVector::from([0.01]), effective_inertia: SVector::from([0.01]), flexible: FlexibleParameters::uniform(2e4, 0.1, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]), velocity_delay: 0.0 };
     let ann: AnnGains<1, 10> = stiff.ann();
     assert!((ann.k[3][(0, 0)] - 400.0).abs() < 1e-9);
 }
@@ -258,7 +258,73 @@ fn designed_zero_dynamics_are_hurwitz_within_the_sample_rate_on_every_shipped_ro
     // The PUMA's wrist: Fvl = 0.2158 on a link of ≈ 4e-5 kg·m², a friction pole of
     // ≈ 5 500 rad/s that MB's held cancellation cannot follow.
     let puma = designed_output_loops_hold_on::<Puma560, 6, 42>("puma560");
-    assert!(matches!(puma, Err(DesignError::MbLinkPoleTooFast { joint: 5, rate }) if rate * T > 1.0), "{puma:?}");
+    assert!(matches!(puma, Err(DesignError::MbLinkPoleTooFast { joint: 5, rate, delay }) if rate * delay > 1.0 && delay == T), "{puma:?}");
     let message = puma.unwrap_err().to_string();
-    assert!(message.contains("joint 6") && message.contains("rad per 1 ms sample"), "{message}");
+    assert!(message.contains("joint 6") && message.contains("over the loop's 1.0 ms delay"), "{message}");
+}
+
+#[test]
+fn a_lagging_velocity_signal_slows_the_loops() {
+    use fjr_controller::filters::{average_filter_delay, RIG_AVERAGE_ORDER};
+    // A stiff joint (ωⱼ ≈ 1 400 rad/s): with exact velocities its fast loops stop at
+    // 0.3 rad per 1 ms sample, with the rig's average filter (p = 4, lag 4.5 ms) at
+    // 0.3 rad per 5.5 ms; the ANN's poles at 100 rad/s and at 0.2 rad per 5.5 ms.
+    let exact = DesignModel { link_inertia: SVector::from([0.01]), effective_inertia: SVector::from([0.01]), flexible: FlexibleParameters::uniform(2e4, 0.1, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]), velocity_delay: 0.0 };
+    let lag = average_filter_delay(RIG_AVERAGE_ORDER, T);
+    assert!((lag - 4.5e-3).abs() < 1e-15);
+    let lagging = exact.with_velocity_delay(lag);
+    assert!((exact.loop_delay() - T).abs() < 1e-15 && (lagging.loop_delay() - 5.5e-3).abs() < 1e-15);
+    assert!((exact.fast_loop()[0] - 300.0).abs() < 1e-9, "{}", exact.fast_loop()[0]);
+    assert!((lagging.fast_loop()[0] - 0.3 / 5.5e-3).abs() < 1e-9, "{}", lagging.fast_loop()[0]);
+    assert!((lagging.link_bandwidth()[0] - 0.06 / 5.5e-3).abs() < 1e-9);
+    let (fast, slow): (AnnGains<1, 10>, AnnGains<1, 10>) = (exact.ann(), lagging.ann());
+    assert!((fast.k[3][(0, 0)] - 400.0).abs() < 1e-9 && (slow.k[3][(0, 0)] - 4.0 * 0.2 / 5.5e-3).abs() < 1e-9);
+    // The output loop's Kp0 = 2 ω_f J follows ω_f.
+    assert!((lagging.output().kp0[(0, 0)] - 2.0 * 0.1 * 0.3 / 5.5e-3).abs() < 1e-9);
+    // A joint slower than every cap keeps its resonance.
+    let soft = DesignModel { flexible: FlexibleParameters::uniform(1.0, 0.1, 0.1), ..lagging };
+    assert!((soft.fast_loop()[0] - soft.resonance()[0]).abs() < 1e-12 && soft.resonance()[0] < 20.0);
+}
+
+#[test]
+fn the_velocity_lag_refuses_ajtf_and_ann_where_it_outruns_a_wrists_friction() {
+    use fjr_controller::design::DesignError;
+    use fjr_controller::filters::{average_filter_delay, RIG_AVERAGE_ORDER};
+    use fjr_robots::generated::{GripperArm, Iiwa14, Puma560, Ur5};
+    let lag = average_filter_delay(RIG_AVERAGE_ORDER, T);
+    for (name, exact, lagging) in [
+        ("scara_rrpr", lag_checks::<ScaraRrpr, 4, 12>("scara_rrpr", "AJTF", lag)),
+        ("gripper_arm", lag_checks::<GripperArm, 4, 33>("gripper_arm", "AJTF", lag)),
+        ("ur5", lag_checks::<Ur5, 6, 42>("ur5", "ANN", lag)),
+    ]
+    .map(|(name, (exact, lagging))| (name, exact, lagging))
+    {
+        assert!(exact.is_ok() && lagging.is_ok(), "{name}: {exact:?} {lagging:?}");
+    }
+    // The iiwa 14's wrist: Fvl = 0.5 on ≈ 9e-4 kg·m², 555 rad/s, 2.5 rad over 4.5 ms.
+    let iiwa = shipped::<Iiwa14, 7, 50>("iiwa14").0;
+    assert!(iiwa.velocity_lag("ANN").is_ok());
+    let refused = iiwa.with_velocity_delay(lag).velocity_lag("ANN");
+    assert!(matches!(refused, Err(DesignError::VelocityLagsLinkFriction { controller: "ANN", joint: 6, rate, lag: l }) if (rate * l - 2.5).abs() < 0.1), "{refused:?}");
+    let message = refused.unwrap_err().to_string();
+    assert!(message.contains("no ANN gains") && message.contains("joint 7") && message.contains("4.5 ms lag"), "{message}");
+    // MB's own check takes the whole loop delay: the iiwa's wrist passes it with exact
+    // velocities (0.57 rad per 1 ms) and fails it with the filter's (3.1 rad per 5.5 ms).
+    assert!(iiwa.mb().is_ok());
+    assert!(matches!(iiwa.with_velocity_delay(lag).mb(), Err(DesignError::MbLinkPoleTooFast { joint: 6, .. })));
+    // The PUMA 560: joint 4 (Fvl/m ≈ 258 rad/s) is the first beyond 1 rad.
+    let puma = shipped::<Puma560, 6, 42>("puma560").0;
+    assert!(puma.velocity_lag("AJTF").is_ok());
+    assert!(matches!(puma.with_velocity_delay(lag).velocity_lag("AJTF"), Err(DesignError::VelocityLagsLinkFriction { joint: 3, .. })));
+}
+
+/// [`DesignModel::velocity_lag`] for `controller` on shipped robot `R`, with exact
+/// velocities and with a velocity signal lagging by `lag`.
+fn lag_checks<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
+    name: &str,
+    controller: &'static str,
+    lag: f64,
+) -> (Result<(), fjr_controller::design::DesignError>, Result<(), fjr_controller::design::DesignError>) {
+    let d = shipped::<R, N, P>(name).0;
+    (d.velocity_lag(controller), d.with_velocity_delay(lag).velocity_lag(controller))
 }

@@ -17,6 +17,7 @@
 //! Per-joint values are a number (every joint) or a list (one per joint,
 //! checked against the plant's joint count when the simulator is built).
 
+use fjr_controller::filters::{average_filter_delay, RIG_AVERAGE_ORDER};
 use nalgebra::SVector;
 use serde::Deserialize;
 
@@ -56,6 +57,18 @@ pub enum Sensing {
     /// As on the rig: the average velocity filter (71)–(73), p = 4, at the control
     /// period, applied to the measured (quantized, noisy if enabled) positions.
     Rig,
+}
+
+impl Sensing {
+    /// The delay \[s\] of the measured velocities at control period `period`: 0 for the
+    /// exact ones, the average filter's group delay (p + ½)·T for the rig's (what a
+    /// gain design must leave room for: `fjr_controller::DesignModel::velocity_delay`).
+    pub fn velocity_delay(self, period: f64) -> f64 {
+        match self {
+            Self::Ideal => 0.0,
+            Self::Rig => average_filter_delay(RIG_AVERAGE_ORDER, period),
+        }
+    }
 }
 
 /// Coulomb friction values (see [`crate::CoulombFriction`]).
