@@ -38,7 +38,7 @@ pub struct ExperimentArgs {
     /// Write one CSV row per K samples (K ≥ 1; 1: every sample, 50 001 rows per 50 s
     /// run) and always the last one. Decimates the CSV logs only: the simulation, the
     /// RMS and the figures use every sample.
-    #[arg(long, value_name = "K", default_value_t = 1, value_parser = report::parse_log_every)]
+    #[arg(long, value_name = "K", default_value_t = report::DEFAULT_LOG_EVERY, value_parser = report::parse_log_every)]
     log_every: usize,
 }
 

@@ -46,7 +46,7 @@ pub struct SimulateArgs {
     /// Write one CSV row per K samples (K ≥ 1; 1: every sample) and always the last
     /// one. Decimates the CSV log only: the simulation, the RMS and the figures use
     /// every sample.
-    #[arg(long, value_name = "K", default_value_t = 1, value_parser = report::parse_log_every)]
+    #[arg(long, value_name = "K", default_value_t = report::DEFAULT_LOG_EVERY, value_parser = report::parse_log_every)]
     log_every: usize,
 }
 

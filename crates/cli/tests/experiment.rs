@@ -155,10 +155,11 @@ fn log_every_decimates_the_csv_rows_not_the_simulation() {
     let cfg = write(dir.path(), "short.toml", "rms_window = [0.1, 0.3]\n");
     let run = |every: &str| {
         let out = dir.path().join(format!("out{every}"));
-        let o = fjr(&[
-            "simulate", "--robot", "quanser_2dof", "--controller", "NAC", "--config", &cfg, "--duration", "0.3",
-            "--log-every", every, "--out", out.to_str().unwrap(),
-        ]);
+        let mut args = vec!["simulate", "--robot", "quanser_2dof", "--controller", "NAC", "--config", &cfg, "--duration", "0.3"];
+        if !every.is_empty() {
+            args.extend(["--log-every", every]);
+        }
+        let o = fjr(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
         assert!(o.status.success(), "{}", text(&o.stderr));
         let run_dir = out.join("simulate/quanser_2dof_nac");
         let rows = |f: &str| std::fs::read_to_string(run_dir.join(f)).unwrap().lines().skip(1).map(str::to_string).collect::<Vec<_>>();
@@ -177,6 +178,11 @@ fn log_every_decimates_the_csv_rows_not_the_simulation() {
     assert!((t(&some[43]) - 0.3).abs() < 1e-9);
     // The adaptive log (a row per 10 samples) is already sparser than 7 samples.
     assert_eq!(adaptive1, adaptive7);
+    // By default a row per 10 samples: 0, 10, …, 300.
+    let (rms_default, default, _) = run("");
+    assert_eq!(rms_default, rms1);
+    assert_eq!(default.len(), 31);
+    assert_eq!(default[1], all[10]);
 }
 
 #[test]
