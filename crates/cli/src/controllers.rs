@@ -481,11 +481,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         let designed: Option<AnnGains<N, NEURONS>> = ctx.design.map(|m| m.velocity_lag("ANN").map(|()| m.ann())).transpose().map_err(|e| anyhow!("{e}"))?;
         let q_default = |o: usize| paper::<N>(rig, p.q[o].as_slice()).or(designed.map(|g| g.q[o]));
         let k_default = |o: usize| paper(rig, &d(&p.k[o])).or(designed.map(|g| g.k[o].diagonal()));
-        let q = match &c.q {
-            Some(q) => [0, 1, 2, 3].map(|o| q[o].resolve::<N>("ann.q")),
-            None => [0, 1, 2, 3].map(|o| q_default(o).ok_or(fjr_plant::PlantError::Invalid { what: "ann.q", reason: "has no default for this robot" })),
-        };
-        let [q0, q1, q2, q3] = q;
+        let [q0, q1, q2, q3] = [0, 1, 2, 3].map(|o| vector("ann.q", &c.q.as_ref().map(|q| q[o].clone()), q_default(o)));
         Ok(AnnGains {
             k: [
                 diag("ann.k1", &c.k1, k_default(0))?,

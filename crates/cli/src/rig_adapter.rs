@@ -98,7 +98,7 @@ pub struct RigController<C> {
 impl<C: Controller<2>> RigController<C> {
     /// `controller` tracking `trajectory`, with velocity filters at period `period_s`.
     pub fn new(controller: C, trajectory: PaperTrajectory<2>, period_s: f64) -> Result<Self> {
-        let filter = || RigVelocityFilter::new(RIG_AVERAGE_ORDER, period_s).map_err(|e| anyhow::anyhow!("velocity filter: {e:?}"));
+        let filter = || RigVelocityFilter::new(RIG_AVERAGE_ORDER, period_s).map_err(|e| anyhow::anyhow!("velocity filter: {e}"));
         Ok(Self {
             controller,
             trajectory,

@@ -137,6 +137,8 @@ impl core::fmt::Display for DesignError {
     }
 }
 
+impl core::error::Error for DesignError {}
+
 /// Configurations [`DesignModel::of`] samples M at.
 pub const DESIGN_SAMPLES: usize = 512;
 /// The step \[s\] at which [`DesignModel::of`] samples the reference.

@@ -34,6 +34,18 @@ pub enum FilterError {
     WindowExceedsCapacity,
 }
 
+impl core::fmt::Display for FilterError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::InvalidPeriod => "the sample period T must be finite and positive",
+            Self::InvalidBandwidth => "the filter bandwidth lambda must be finite and positive",
+            Self::WindowExceedsCapacity => "the averaging window p + 1 exceeds the filter's capacity",
+        })
+    }
+}
+
+impl core::error::Error for FilterError {}
+
 /// A moving average over the last `len` vectors, `len ≤ CAP` (a ring buffer).
 ///
 /// The building block of both averages (71) and (73).

@@ -16,7 +16,7 @@ use fjr_robots::{JointJet, RigidDynamics, SignalJet};
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::Measurement;
-use crate::filters::{DerivativeFilter, FilterError, FilterSettings, RIG_PERIOD};
+use crate::filters::{DerivativeFilter, FilterSettings, RIG_PERIOD};
 use crate::params::{positive_scalar, FlexibleParameters, GainError};
 use crate::spd::Ldlt;
 
@@ -85,10 +85,7 @@ impl<const N: usize, const P: usize> Setup<N, P> {
     /// A derivative filter G1^S of [`Setup::filter`] at T, for a controller's
     /// filtered derivative signals.
     pub fn derivative_filter<const S: usize>(&self) -> Result<DerivativeFilter<N, S>, GainError> {
-        self.filter.build(self.period).map_err(|e| match e {
-            FilterError::InvalidBandwidth => GainError::NonPositive("lambda"),
-            FilterError::InvalidPeriod | FilterError::WindowExceedsCapacity => GainError::NonPositive("T"),
-        })
+        Ok(self.filter.build(self.period)?)
     }
 }
 

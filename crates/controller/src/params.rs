@@ -3,6 +3,8 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::filters::FilterError;
+
 /// The flexible-joint (motor side) parameters of eqs (1)–(2): the diagonals of the
 /// joint stiffness K, the rotor inertia J and the rotor viscous friction Fvm.
 ///
@@ -66,6 +68,8 @@ pub enum GainError {
     WrongSize(&'static str),
     /// A lower bound is not below its upper bound (the AJTF projection (82)).
     EmptyInterval(&'static str),
+    /// A filter the controller needs could not be built.
+    Filter(FilterError),
 }
 
 impl core::fmt::Display for GainError {
@@ -78,7 +82,23 @@ impl core::fmt::Display for GainError {
             Self::NotHurwitz(g) => write!(f, "gains {g} do not make the error dynamics Hurwitz"),
             Self::WrongSize(g) => write!(f, "gain {g} has the wrong size"),
             Self::EmptyInterval(g) => write!(f, "bounds {g}: lower bound not below upper bound"),
+            Self::Filter(e) => write!(f, "filter: {e}"),
         }
+    }
+}
+
+impl core::error::Error for GainError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::Filter(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<FilterError> for GainError {
+    fn from(e: FilterError) -> Self {
+        Self::Filter(e)
     }
 }
 

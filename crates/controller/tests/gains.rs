@@ -30,6 +30,7 @@ fn assert_rejected(result: Result<(), GainError>, want: GainError, context: &str
         GainError::NotHurwitz(n) => (n, "Hurwitz"),
         GainError::WrongSize(n) => (n, "wrong size"),
         GainError::EmptyInterval(n) => (n, "lower bound not below upper bound"),
+        GainError::Filter(_) => ("filter", "filter"),
     };
     let msg = want.to_string();
     assert!(msg.contains(name) && msg.contains(says), "{context}: message {msg:?} must name {name:?} and say {says:?}");

@@ -26,6 +26,9 @@ pub enum PlantError {
         /// Joints of the plant.
         expected: usize,
     },
+    /// The rig's velocity filter (71)–(73) could not be built.
+    #[error("velocity filter: {0}")]
+    Filter(#[from] fjr_controller::FilterError),
     /// A robot description does not match the plant (joint count or names).
     #[error("robot description does not match {robot}: {reason}")]
     DescriptionMismatch {

@@ -96,8 +96,7 @@ impl<const N: usize> Sensors<N> {
         let filters = match sensing {
             Sensing::Ideal => None,
             Sensing::Rig => {
-                let f = RigVelocityFilter::new(RIG_AVERAGE_ORDER, period)
-                    .map_err(|_| PlantError::Invalid { what: "period", reason: "must be finite and positive" })?;
+                let f = RigVelocityFilter::new(RIG_AVERAGE_ORDER, period)?;
                 Some((f, f))
             }
         };

@@ -96,6 +96,19 @@ fn average_filter_rejects_bad_configuration() {
     assert_eq!(DerivativeFilter::<1, 2>::new(LAMBDA, -T, Discretization::Tustin).err(), Some(FilterError::InvalidPeriod));
 }
 
+/// A filter error passed on as a controller's error keeps what went wrong: the
+/// window, not a period that was fine.
+#[test]
+fn a_filter_error_keeps_its_reason_through_the_controllers_error() {
+    use std::error::Error;
+    let e = fjr_controller::GainError::from(FilterError::WindowExceedsCapacity);
+    assert_eq!(e, fjr_controller::GainError::Filter(FilterError::WindowExceedsCapacity));
+    assert!(e.to_string().contains("averaging window p + 1 exceeds"), "{e}");
+    let source = e.source().expect("the filter error is the source");
+    assert_eq!(source.to_string(), FilterError::WindowExceedsCapacity.to_string());
+    assert!(FilterError::InvalidBandwidth.to_string().contains("lambda"));
+}
+
 #[test]
 fn average_filter_reset_restarts_from_rest() {
     let mut f = RigVelocityFilter::<1>::new(P, T).unwrap();
