@@ -16,6 +16,9 @@ use std::boxed::Box;
 use std::vec::Vec;
 use std::{io, vec};
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
 /// Fault probabilities for one direction (each in `[0, 1]`, summing to at most 1).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FaultSchedule {
@@ -155,7 +158,7 @@ struct Direction {
 
 impl Direction {
     fn run(mut self, stop: &AtomicBool) -> FaultCounts {
-        let mut rng = SplitMix64(self.schedule.seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.schedule.seed);
         let mut counts = FaultCounts::default();
         let mut delayed: Vec<(Instant, Vec<u8>)> = Vec::new();
         let mut held: Option<Vec<u8>> = None;
@@ -173,7 +176,7 @@ impl Direction {
             let Ok(len) = (self.recv)(&mut buf) else { continue };
             let mut data = buf[..len].to_vec();
             counts.received += 1;
-            let r = rng.unit();
+            let r: f64 = rng.random();
             let mut edge = 0.0;
             let mut pick = |p: f64| {
                 edge += p;
@@ -196,7 +199,7 @@ impl Direction {
                 continue;
             } else if pick(s.corrupt) && !data.is_empty() {
                 counts.corrupted += 1;
-                let bit = (rng.next() % (data.len() as u64 * 8)) as usize;
+                let bit = rng.random_range(0..data.len() * 8);
                 data[bit / 8] ^= 1 << (bit % 8);
             }
             let _ = (self.send)(&data);
@@ -208,20 +211,3 @@ impl Direction {
     }
 }
 
-/// A tiny seeded generator (SplitMix64), enough for fault schedules.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
