@@ -353,9 +353,9 @@ impl<const N: usize> DesignModel<N> {
         }
     }
 
-    /// AJTF (80)–(83): the link loop Λ = ω_c with K_LD = 2 ω_c M̄; the spring-torque
-    /// loop Λτ = ωⱼ with KτD = ωⱼ J / K (the torque dynamics J K⁻¹ τ̈s ≈ τm close
-    /// at ωⱼ); the projection (82) keeps each θ̂ within ±50 % of the nominal β (at
+    /// AJTF (80)–(83): the link loop Λ = ω_c with K_LD = 2 ω_c m; the spring-torque
+    /// loop Λτ = ω_f ([`Self::fast_loop`]) with KτD = ω_f J / K (the torque dynamics
+    /// J K⁻¹ τ̈s ≈ τm close at ω_f); the projection (82) keeps each θ̂ within ±50 % of the nominal β (at
     /// least 1e-6 of the largest |β|); Γ2 = 0.01 and ε2 = 0.001 as on the rig. The
     /// robust term Φτ Δμ of (83) has the size ρ‖Φτ row‖, dominated by the J/K v̇τ
     /// column on a stiff joint: ρ is an uncertainty radius in θτ = [J, Fvm, 1,

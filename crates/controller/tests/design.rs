@@ -328,3 +328,92 @@ fn lag_checks<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
     let d = shipped::<R, N, P>(name).0;
     (d.velocity_lag(controller), d.with_velocity_delay(lag).velocity_lag(controller))
 }
+
+/// What each designed gain is for, as docs/gains.md states it, checked on the loop it
+/// sets rather than on its formula: the rig's joint 2 (ωⱼ ≈ 22 rad/s, ω_c = ωⱼ/5).
+#[test]
+fn each_designed_gain_sets_its_loop_as_documented() {
+    let (k, j, m): (f64, f64, f64) = (4.212811, 0.216776, 0.0091);
+    let w = (k * (1.0 / j + 1.0 / m)).sqrt();
+    let d = DesignModel { link_inertia: SVector::from([m, m]), effective_inertia: SVector::from([m, 0.5 * m]), flexible: FlexibleParameters::uniform(k, j, 0.1), link_friction: SVector::from([0.0, 0.01]), regressor_row_norm2: SVector::from([4.0, 0.0]), velocity_delay: 0.0 };
+    let wc = d.link_bandwidth();
+    // γ of (63): half the slowest link loop; α1 = γβ1 ((63)); γ below α2 (Routh).
+    let gamma = d.output_rate();
+    assert!((gamma - w / 10.0).abs() < 1e-12, "γ = {gamma}, ω_c = {}", w / 5.0);
+    let o = d.output();
+    for i in 0..2 {
+        assert!((o.alpha1[(i, i)] - gamma * o.beta1[(i, i)]).abs() < 1e-15 && gamma < o.alpha2[(i, i)]);
+        // The link factor m s² + (Fvl + K Kd) s + K Kp has a root at −ω_c.
+        let (mi, fvl) = (d.effective_inertia[i], d.link_friction[i]);
+        let s = -wc[i];
+        assert!((mi * s * s + (fvl + k * o.kd[(i, i)]) * s + k * o.kp[(i, i)]).abs() < 1e-12);
+    }
+    // NAC (44): the adaptation adds the stiffness K Γ ‖Yᵢ‖² Kθ = ½ ω_c² m of row i; a row
+    // the reference leaves at zero takes the largest row norm.
+    let nac: NacGains<2, 3, 10> = d.nac(&[(0, 0), (1, 1), (2, 0)]);
+    let stiffness = |row: usize, s: usize, norm2: f64| k * nac.gamma_theta[s] * norm2 * nac.k_theta[(row, row)];
+    assert!((stiffness(0, 0, 4.0) - 0.5 * wc[0] * wc[0] * m).abs() < 1e-12 * m);
+    assert!((stiffness(0, 2, 4.0) - 0.5 * wc[0] * wc[0] * m).abs() < 1e-12 * m, "every column of row 0");
+    assert!((stiffness(1, 1, 4.0) - 0.5 * wc[1] * wc[1] * 0.5 * m).abs() < 1e-12 * m, "row 1 at the largest norm");
+    assert_eq!(nac.gamma, gamma);
+    // Every row zero: ‖Yᵢ‖² = 1.
+    let silent: NacGains<2, 3, 10> = DesignModel { regressor_row_norm2: SVector::zeros(), ..d }.nac(&[(0, 0), (1, 1), (2, 0)]);
+    assert!((k * silent.gamma_theta[0] * silent.k_theta[(0, 0)] - 0.5 * wc[0] * wc[0] * m).abs() < 1e-12 * m);
+    // DC-BD: the deflection loop J s² + Kdζ s + (K + Kpζ) with damping ratio 1.5, Kpζ = K;
+    // the link loop M̄ ṙ = −Ks r at 2 ω_c.
+    let dc = d.dcbd();
+    let zeta = dc.kd_zeta[(0, 0)] / (2.0 * ((k + dc.kp_zeta[(0, 0)]) * j).sqrt());
+    assert!((zeta - 1.5).abs() < 1e-12 && dc.kp_zeta[(0, 0)] == k, "ζ = {zeta}");
+    assert!((dc.ks[(0, 0)] / m - 2.0 * wc[0]).abs() < 1e-12 && dc.lambda[(1, 1)] == wc[1]);
+    // AJTF: each θ̂ projected to β ± 50 %, a zero entry to ± 1e-6 of the largest |β|;
+    // the torque loop at ω_f: KτD K / J = Λτ = ω_f; K_LD / m = 2 ω_c.
+    let beta = SVector::<f64, 3>::from([0.2, -4.0, 0.0]);
+    let a: AjtfGains<2, 3> = d.ajtf(&beta);
+    assert!((a.lower[0] - 0.1).abs() < 1e-15 && (a.upper[0] - 0.3).abs() < 1e-15);
+    assert!((a.lower[1] + 6.0).abs() < 1e-15 && (a.upper[1] + 2.0).abs() < 1e-15);
+    assert!((a.lower[2] + 4e-6).abs() < 1e-18 && (a.upper[2] - 4e-6).abs() < 1e-18);
+    assert!((a.k_tau_d[(0, 0)] * k / j - d.fast_loop()[0]).abs() < 1e-12 && a.lambda_tau[(0, 0)] == d.fast_loop()[0]);
+    assert!((a.k_ld[(1, 1)] / (0.5 * m) - 2.0 * wc[1]).abs() < 1e-12);
+    assert!((a.rho - 0.1 * j / k).abs() < 1e-15);
+    // ANN: γ_ik = 0.01 on the diagonal, 0.05 off it.
+    let ann: AnnGains<2, 10> = d.ann();
+    assert!(ann.gamma_psi[(0, 0)] == 0.01 && ann.gamma_psi[(1, 1)] == 0.01 && ann.gamma_psi[(0, 1)] == 0.05 && ann.gamma_psi[(1, 0)] == 0.05);
+}
+
+/// MB's check adds the link loop to the friction rate: a joint whose Fvl/m alone is
+/// within one rad per sample but Fvl/m + ω_c is not has no MB design.
+#[test]
+fn mbs_check_counts_the_link_loop_with_the_friction_rate() {
+    let (k, j, m) = (4.212811, 0.216776, 0.0091);
+    let base = DesignModel { link_inertia: SVector::from([m]), effective_inertia: SVector::from([m]), flexible: FlexibleParameters::uniform(k, j, 0.1), link_friction: SVector::zeros(), regressor_row_norm2: SVector::from([1.0]), velocity_delay: 0.0 };
+    let wc = base.link_bandwidth()[0];
+    let fvl = |rate: f64| DesignModel { link_friction: SVector::from([rate * m]), ..base };
+    assert!(fvl(1.0 / T - 2.0 * wc).mb().is_ok());
+    assert!(fvl(1.0 / T - 0.5 * wc).mb().is_err());
+}
+
+#[test]
+fn the_first_spread_configuration_is_the_centre_of_the_ranges() {
+    let ranges = [(-1.0, 3.0), (0.0, 0.04), (-std::f64::consts::PI, std::f64::consts::PI)];
+    let q = spread_configuration(0, &ranges);
+    assert!((q[0] - 1.0).abs() < 1e-15 && (q[1] - 0.02).abs() < 1e-15 && q[2].abs() < 1e-15, "{q:?}");
+}
+
+/// ‖Yᵢ‖² is the largest along the whole reference: a reference whose regressor grows
+/// with time has its largest row norm at the end of the run.
+#[test]
+fn the_regressor_row_norms_cover_the_whole_reference() {
+    let reference = PaperTrajectory::new(SVector::from([0.3, 0.2, 0.05, 0.1]), SVector::from([0.2, 0.2, 0.02, 0.3]), SVector::from([1.5, 2.0, 1.5, 2.0]));
+    let beta = ScaraRrpr::nominal_base_parameters();
+    let flexible = FlexibleParameters::uniform(100.0, 0.1, 0.1);
+    let d = DesignModel::of::<ScaraRrpr, 12>(&beta, flexible, &SCARA_RANGES, &reference, 6.0);
+    let fine = (0..=6000).fold(SVector::<f64, 4>::zeros(), |m, k| {
+        let r = fjr_controller::ReferenceTrajectory::jet(&reference, k as f64 * 1e-3);
+        let y = ScaraRrpr::regressor(&r.q, &r.qd, &r.qd, &r.qdd);
+        m.sup(&SVector::from_fn(|i, _| y.row(i).norm_squared()))
+    });
+    for i in 0..4 {
+        let (got, want) = (d.regressor_row_norm2[i], fine[i]);
+        assert!(got <= want * (1.0 + 1e-12) && got > 0.95 * want, "row {i}: {got} against {want} on a 1 ms grid");
+    }
+}
