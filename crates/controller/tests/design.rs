@@ -399,15 +399,17 @@ fn the_first_spread_configuration_is_the_centre_of_the_ranges() {
     assert!((q[0] - 1.0).abs() < 1e-15 && (q[1] - 0.02).abs() < 1e-15 && q[2].abs() < 1e-15, "{q:?}");
 }
 
-/// ‖Yᵢ‖² is the largest along the whole reference: a reference whose regressor grows
-/// with time has its largest row norm at the end of the run.
+/// ‖Yᵢ‖² is the largest along the reference over [0, duration] and no further: over
+/// the first second the envelope 1 − e^{−2t³} is still rising, so the largest row
+/// norms are near its end and later times would give larger ones.
 #[test]
 fn the_regressor_row_norms_cover_the_whole_reference() {
-    let reference = PaperTrajectory::new(SVector::from([0.3, 0.2, 0.05, 0.1]), SVector::from([0.2, 0.2, 0.02, 0.3]), SVector::from([1.5, 2.0, 1.5, 2.0]));
+    // No offsets: the motion grows with the envelope (b ≠ 0 would peak during its rise).
+    let reference = PaperTrajectory::new(SVector::zeros(), SVector::from([0.2, 0.2, 0.02, 0.3]), SVector::from([1.5, 2.0, 1.5, 2.0]));
     let beta = ScaraRrpr::nominal_base_parameters();
     let flexible = FlexibleParameters::uniform(100.0, 0.1, 0.1);
-    let d = DesignModel::of::<ScaraRrpr, 12>(&beta, flexible, &SCARA_RANGES, &reference, 6.0);
-    let fine = (0..=6000).fold(SVector::<f64, 4>::zeros(), |m, k| {
+    let d = DesignModel::of::<ScaraRrpr, 12>(&beta, flexible, &SCARA_RANGES, &reference, 1.0);
+    let fine = (0..=1000).fold(SVector::<f64, 4>::zeros(), |m, k| {
         let r = fjr_controller::ReferenceTrajectory::jet(&reference, k as f64 * 1e-3);
         let y = ScaraRrpr::regressor(&r.q, &r.qd, &r.qd, &r.qdd);
         m.sup(&SVector::from_fn(|i, _| y.row(i).norm_squared()))
