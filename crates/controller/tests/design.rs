@@ -356,6 +356,10 @@ fn each_designed_gain_sets_its_loop_as_documented() {
     assert!((stiffness(0, 2, 4.0) - 0.5 * wc[0] * wc[0] * m).abs() < 1e-12 * m, "every column of row 0");
     assert!((stiffness(1, 1, 4.0) - 0.5 * wc[1] * wc[1] * 0.5 * m).abs() < 1e-12 * m, "row 1 at the largest norm");
     assert_eq!(nac.gamma, gamma);
+    // The network and robust term at the rig's scale (docs/gains.md): α = 10, Δ = 0.01,
+    // κ = 15, N = 0.2.
+    assert!(nac.alpha == SMatrix::<f64, 2, 2>::identity() * 10.0 && nac.delta == SMatrix::<f64, 2, 2>::identity() * 0.01);
+    assert!(nac.kappa == 15.0 && nac.n.iter().all(|&n| n == 0.2));
     // Every row zero: ‖Yᵢ‖² = 1.
     let silent: NacGains<2, 3, 10> = DesignModel { regressor_row_norm2: SVector::zeros(), ..d }.nac(&[(0, 0), (1, 1), (2, 0)]);
     assert!((k * silent.gamma_theta[0] * silent.k_theta[(0, 0)] - 0.5 * wc[0] * wc[0] * m).abs() < 1e-12 * m);
