@@ -360,6 +360,9 @@ fn each_designed_gain_sets_its_loop_as_documented() {
     // κ = 15, N = 0.2.
     assert!(nac.alpha == SMatrix::<f64, 2, 2>::identity() * 10.0 && nac.delta == SMatrix::<f64, 2, 2>::identity() * 0.01);
     assert!(nac.kappa == 15.0 && nac.n.iter().all(|&n| n == 0.2));
+    // A row with its own norm below the largest keeps its own.
+    let own: NacGains<2, 3, 10> = DesignModel { regressor_row_norm2: SVector::from([1.0, 4.0]), ..d }.nac(&[(0, 0), (1, 1), (2, 0)]);
+    assert!((k * own.gamma_theta[0] * 1.0 * own.k_theta[(0, 0)] - 0.5 * wc[0] * wc[0] * m).abs() < 1e-12 * m);
     // Every row zero: ‖Yᵢ‖² = 1.
     let silent: NacGains<2, 3, 10> = DesignModel { regressor_row_norm2: SVector::zeros(), ..d }.nac(&[(0, 0), (1, 1), (2, 0)]);
     assert!((k * silent.gamma_theta[0] * silent.k_theta[(0, 0)] - 0.5 * wc[0] * wc[0] * m).abs() < 1e-12 * m);
