@@ -127,6 +127,23 @@ pub struct Motion {
     pub gravity: bool,
 }
 
+/// P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w))
+/// (`half` is the constant ½). With Ī symmetric, Ī [ω]× = −([ω]× Ī)ᵀ, so
+/// P = A + Aᵀ − [Ī ω']× with ω' = ½ ω and A = [ω']× Ī.
+fn gyroscopic_matrix(g: &mut Graph, inertia: &Mat3, omega: &Vec3, half: Expr) -> Mat3 {
+    let half_omega = vector::scale(g, half, omega);
+    // Column c of A is ω' × (column c of Ī).
+    let a: [Vec3; 3] = std::array::from_fn(|c| vector::cross(g, &half_omega, &inertia[c]));
+    let spin = vector::mat_vec(g, inertia, &half_omega);
+    let spin = vector::skew(g, &spin);
+    std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            let symmetric = g.add(a[c][r], a[r][c]);
+            g.sub(symmetric, spin[r][c])
+        })
+    })
+}
+
 /// One force per joint, τ = M(q) a + C(q, q̇) v + g(q) for the given motion, with C the Christoffel matrix
 /// (Ṁ − 2C skew-symmetric, C(q, x) y = C(q, y) x), and standard parameter k (of 10) of
 /// link i given by `parameter(g, i, k)` — symbols for the regressor, or a
@@ -239,15 +256,18 @@ pub fn torques(
         force.push(vector::add(g, &f, &centrifugal));
         let angular = vector::mat_vec(g, &inertia, &alpha[i]);
         let offset = vector::cross(g, &h, &acc[i]);
-        let i_v = vector::mat_vec(g, &inertia, v);
-        let i_w = vector::mat_vec(g, &inertia, w);
-        let w_v = vector::cross(g, w, v);
-        let i_wv = vector::mat_vec(g, &inertia, &w_v);
-        let first = vector::cross(g, w, &i_v);
-        let second = vector::cross(g, v, &i_w);
-        let sum = vector::add(g, &first, &second);
-        let sum = vector::sub(g, &sum, &i_wv);
-        let gyroscopic = vector::scale(g, half, &sum);
+        let gyroscopic = if motion.velocity == motion.reference_velocity {
+            // v = q̇: ½ (ω × Ī ω + ω × Ī ω − Ī (ω × ω)) = ω × Ī ω.
+            let i_w = vector::mat_vec(g, &inertia, w);
+            vector::cross(g, w, &i_w)
+        } else {
+            // ½ (ω × Ī w + w × Ī ω − Ī (ω × w)) = P w with the matrix, linear in
+            // w and built once per link, P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×): a
+            // derivative in v (C's columns) then costs one matrix–vector product
+            // per link and column instead of three.
+            let gyroscope = gyroscopic_matrix(g, &inertia, w, half);
+            vector::mat_vec(g, &gyroscope, v)
+        };
         let nm = vector::add(g, &angular, &offset);
         moment.push(vector::add(g, &nm, &gyroscopic));
     }

@@ -41,6 +41,13 @@ pub fn cross(g: &mut Graph, a: &Vec3, b: &Vec3) -> Vec3 {
     [component(1, 2), component(2, 0), component(0, 1)]
 }
 
+/// [a]×, the matrix with [a]× b = a × b.
+pub fn skew(g: &mut Graph, a: &Vec3) -> Mat3 {
+    let zero = g.constant(0.0);
+    let minus = a.map(|x| g.neg(x));
+    [[zero, minus[2], a[1]], [a[2], zero, minus[0]], [minus[1], a[0], zero]]
+}
+
 /// a · b.
 pub fn dot(g: &mut Graph, a: &Vec3, b: &Vec3) -> Expr {
     g.dot(a.iter().copied(), b.iter().copied())
@@ -59,9 +66,4 @@ pub fn mat_vec(g: &mut Graph, m: &Mat3, v: &Vec3) -> Vec3 {
 /// mᵀ · v.
 pub fn mat_t_vec(g: &mut Graph, m: &Mat3, v: &Vec3) -> Vec3 {
     [0, 1, 2].map(|i| g.dot((0..3).map(|r| m[r][i]), v.iter().copied()))
-}
-
-/// a − b.
-pub fn sub(g: &mut Graph, a: &Vec3, b: &Vec3) -> Vec3 {
-    [0, 1, 2].map(|i| g.sub(a[i], b[i]))
 }

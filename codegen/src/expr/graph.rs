@@ -3,7 +3,7 @@
 //! Every constructor returns the id of an existing structurally equal node when
 //! there is one. Simplification is cheap and local (constant folding, neutral and
 //! absorbing elements, sign and constant-coefficient normalization, combining
-//! `c1·x + c2·x`); it never searches the graph. Normal form maintained:
+//! `c1·x + c2·x`, factoring `c·x ± c·y = c·(x ± y)`); it never searches the graph. Normal form maintained:
 //! no `Neg(Const)`, no `Neg(Neg(_))`, no `Neg(c·x)` (it becomes `(−c)·x`), no `Neg`
 //! operand of a product (signs are pulled out), and a constant factor of a product
 //! is outermost (`c·(x·y)`, never `x·(c·y)`).
@@ -318,6 +318,12 @@ impl Graph {
                 let ((c1, x), (c2, y)) = (self.coefficient(a), self.coefficient(b));
                 if x == y {
                     return self.scale(c1 + c2, x);
+                }
+                // A common constant factor comes out: c·x ± c·y = c·(x ± y).
+                if c1.abs() == c2.abs() && c1.abs() != 1.0 {
+                    let y = if c1 == c2 { y } else { self.neg(y) };
+                    let s = self.add(x, y);
+                    return self.scale(c1, s);
                 }
             }
         }
