@@ -151,19 +151,87 @@ pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
     /// forming Φ: each of its columns has one entry, so this is S products, not N·S.
     /// With `y` a term of the (Y, Ẏ, Ÿ) jet at v = q̇ this is a term of Φθ's jet,
     /// as q̇md and q̈md after eq (44) need.
+    ///
+    /// A row's consecutive columns (the generated layouts keep them together) are
+    /// summed in four registers and the sum added to `out[row]` once: a sum carried
+    /// in `out[row]` itself would wait for a store and a reload at every term.
     fn split_mul(y: &SMatrix<f64, N, P>, theta: &SVector<f64, S>) -> JointVector<N> {
+        let at = const { storage_indices::<N, S>(&Self::THETA_LAYOUT) };
+        let run_end = const { run_ends(&Self::THETA_LAYOUT) };
+        let (y, theta) = (y.as_slice(), theta.as_slice());
         let mut out = JointVector::zeros();
-        for (s, &(b, row)) in Self::THETA_LAYOUT.iter().enumerate() {
-            out[row] += y[(row, b)] * theta[s];
+        let mut start = 0;
+        while start < S {
+            let end = run_end[start];
+            let (at, theta) = (&at[start..end], &theta[start..end]);
+            let mut sums = [0.0; 4];
+            let (whole, rest) = (at.chunks_exact(4), theta.chunks_exact(4));
+            for (i, t) in whole.clone().zip(rest.clone()) {
+                for k in 0..4 {
+                    sums[k] += y[i[k]] * t[k];
+                }
+            }
+            for (k, (&i, &t)) in whole.remainder().iter().zip(rest.remainder()).enumerate() {
+                sums[k] += y[i] * t;
+            }
+            out[Self::THETA_LAYOUT[start].1] += (sums[0] + sums[1]) + (sums[2] + sums[3]);
+            start = end;
         }
         out
     }
     /// Φᵀ x for the Φ split from `y` (`split_rows(y)ᵀ x`), without forming Φ: entry s
     /// is y[(row, b)] x[row] for (b, row) = `THETA_LAYOUT[s]` (as in the adaptation law (44)).
     fn split_tr_mul(y: &SMatrix<f64, N, P>, x: &JointVector<N>) -> SVector<f64, S> {
-        SVector::from_fn(|s, _| {
-            let (b, row) = Self::THETA_LAYOUT[s];
-            y[(row, b)] * x[row]
-        })
+        let at = const { storage_indices::<N, S>(&Self::THETA_LAYOUT) };
+        let run_end = const { run_ends(&Self::THETA_LAYOUT) };
+        let y = y.as_slice();
+        let mut out = SVector::<f64, S>::zeros();
+        let mut start = 0;
+        while start < S {
+            let end = run_end[start];
+            let x_row = x[Self::THETA_LAYOUT[start].1];
+            for (o, &i) in out.as_mut_slice()[start..end].iter_mut().zip(&at[start..end]) {
+                *o = y[i] * x_row;
+            }
+            start = end;
+        }
+        out
+    }
+}
+
+/// For each position s of a layout, the end (exclusive) of the run of consecutive
+/// entries in the same row that contains s.
+const fn run_ends<const S: usize>(layout: &[(usize, usize); S]) -> [usize; S] {
+    let mut end = [S; S];
+    let mut s = S;
+    while s > 1 {
+        s -= 1;
+        end[s - 1] = if layout[s - 1].1 == layout[s].1 { end[s] } else { s };
+    }
+    end
+}
+
+/// Where each (column b, row) of a layout sits in a column-major N-row matrix's
+/// storage, `row + N · b`: one index per entry instead of two.
+const fn storage_indices<const N: usize, const S: usize>(layout: &[(usize, usize); S]) -> [usize; S] {
+    let mut at = [0; S];
+    let mut s = 0;
+    while s < S {
+        at[s] = layout[s].1 + N * layout[s].0;
+        s += 1;
+    }
+    at
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_and_storage_of_a_layout_whose_rows_come_back() {
+        // (column, row): row 1, row 1, row 0, row 1.
+        let layout = [(0, 1), (3, 1), (2, 0), (1, 1)];
+        assert_eq!(run_ends(&layout), [2, 2, 3, 4]);
+        assert_eq!(storage_indices::<2, 4>(&layout), [1, 7, 4, 3]);
     }
 }
