@@ -127,19 +127,24 @@ pub struct Motion {
     pub gravity: bool,
 }
 
-/// P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w))
-/// (`half` is the constant ½). With Ī symmetric, Ī [ω]× = −([ω]× Ī)ᵀ, so
-/// P = A + Aᵀ − [Ī ω']× with ω' = ½ ω and A = [ω']× Ī.
+/// P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w)),
+/// computed as P = J [ω]× − [Ī ω]× with J = ½ tr(Ī) E − Ī (the link's second moment
+/// of mass about its origin; (S a) × b + a × (S b) = (tr(S) E − S)(a × b) for a
+/// symmetric S gives the identity), which needs no ½ on any product (`half` is the
+/// constant ½).
 fn gyroscopic_matrix(g: &mut Graph, inertia: &Mat3, omega: &Vec3, half: Expr) -> Mat3 {
-    let half_omega = vector::scale(g, half, omega);
-    // Column c of A is ω' × (column c of Ī).
-    let a: [Vec3; 3] = std::array::from_fn(|c| vector::cross(g, &half_omega, &inertia[c]));
-    let spin = vector::mat_vec(g, inertia, &half_omega);
+    let trace = g.sum([inertia[0][0], inertia[1][1], inertia[2][2]]);
+    let half_trace = g.mul(half, trace);
+    let second_moment: Mat3 = std::array::from_fn(|r| {
+        std::array::from_fn(|c| if r == c { g.sub(half_trace, inertia[r][r]) } else { g.neg(inertia[r][c]) })
+    });
+    let omega_skew = vector::skew(g, omega);
+    let spin = vector::mat_vec(g, inertia, omega);
     let spin = vector::skew(g, &spin);
     std::array::from_fn(|r| {
         std::array::from_fn(|c| {
-            let symmetric = g.add(a[c][r], a[r][c]);
-            g.sub(symmetric, spin[r][c])
+            let turned = g.dot((0..3).map(|m| second_moment[r][m]), (0..3).map(|m| omega_skew[m][c]));
+            g.sub(turned, spin[r][c])
         })
     })
 }
