@@ -127,6 +127,28 @@ pub struct Motion {
     pub gravity: bool,
 }
 
+/// P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w)),
+/// computed as P = J [ω]× − [Ī ω]× with J = ½ tr(Ī) E − Ī (the link's second moment
+/// of mass about its origin; (S a) × b + a × (S b) = (tr(S) E − S)(a × b) for a
+/// symmetric S gives the identity), which needs no ½ on any product (`half` is the
+/// constant ½).
+fn gyroscopic_matrix(g: &mut Graph, inertia: &Mat3, omega: &Vec3, half: Expr) -> Mat3 {
+    let trace = g.sum([inertia[0][0], inertia[1][1], inertia[2][2]]);
+    let half_trace = g.mul(half, trace);
+    let second_moment: Mat3 = std::array::from_fn(|r| {
+        std::array::from_fn(|c| if r == c { g.sub(half_trace, inertia[r][r]) } else { g.neg(inertia[r][c]) })
+    });
+    let omega_skew = vector::skew(g, omega);
+    let spin = vector::mat_vec(g, inertia, omega);
+    let spin = vector::skew(g, &spin);
+    std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            let turned = g.dot((0..3).map(|m| second_moment[r][m]), (0..3).map(|m| omega_skew[m][c]));
+            g.sub(turned, spin[r][c])
+        })
+    })
+}
+
 /// One force per joint, τ = M(q) a + C(q, q̇) v + g(q) for the given motion, with C the Christoffel matrix
 /// (Ṁ − 2C skew-symmetric, C(q, x) y = C(q, y) x), and standard parameter k (of 10) of
 /// link i given by `parameter(g, i, k)` — symbols for the regressor, or a
@@ -239,15 +261,18 @@ pub fn torques(
         force.push(vector::add(g, &f, &centrifugal));
         let angular = vector::mat_vec(g, &inertia, &alpha[i]);
         let offset = vector::cross(g, &h, &acc[i]);
-        let i_v = vector::mat_vec(g, &inertia, v);
-        let i_w = vector::mat_vec(g, &inertia, w);
-        let w_v = vector::cross(g, w, v);
-        let i_wv = vector::mat_vec(g, &inertia, &w_v);
-        let first = vector::cross(g, w, &i_v);
-        let second = vector::cross(g, v, &i_w);
-        let sum = vector::add(g, &first, &second);
-        let sum = vector::sub(g, &sum, &i_wv);
-        let gyroscopic = vector::scale(g, half, &sum);
+        let gyroscopic = if motion.velocity == motion.reference_velocity {
+            // v = q̇: ½ (ω × Ī ω + ω × Ī ω − Ī (ω × ω)) = ω × Ī ω.
+            let i_w = vector::mat_vec(g, &inertia, w);
+            vector::cross(g, w, &i_w)
+        } else {
+            // ½ (ω × Ī w + w × Ī ω − Ī (ω × w)) = P w with the matrix, linear in
+            // w and built once per link, P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×): a
+            // derivative in v (C's columns) then costs one matrix–vector product
+            // per link and column instead of three.
+            let gyroscope = gyroscopic_matrix(g, &inertia, w, half);
+            vector::mat_vec(g, &gyroscope, v)
+        };
         let nm = vector::add(g, &angular, &offset);
         moment.push(vector::add(g, &nm, &gyroscopic));
     }
