@@ -13,14 +13,18 @@
 //! The reduction's constants and the kernels' polynomials are fdlibm's (Sun
 //! Microsystems; its notice is in the repository's `NOTICE`, notice E).
 
+// fdlibm's constants as it prints them (21 significant digits), so that each can be
+// checked against its source; the compiler rounds them to the same doubles.
+#![allow(clippy::excessive_precision)]
+
 use core::ops::{Add, Mul, Sub};
 
 /// |x| up to which the three-part reduction is exact; beyond it [`sincos`] defers to
 /// `libm` (no joint angle comes near it: 2²⁰ · π/2 ≈ 1.6 · 10⁶ rad).
 pub const REDUCED_RANGE: f64 = 1.647e6;
 
-/// 2/π.
-const INV_PIO2: f64 = 6.36619772367581382433e-01;
+/// 2/π (fdlibm's `invpio2`, 6.36619772367581382433e-01, is this same double).
+const INV_PIO2: f64 = core::f64::consts::FRAC_2_PI;
 /// π/2 in three parts of 33 significant bits each and the rest (fdlibm's `pio2_1`,
 /// `pio2_2`, `pio2_3`, `pio2_3t`): k times a part is exact for |k| < 2²⁰.
 const PIO2: [f64; 4] = [1.57079632673412561417e+00, 6.07710050630396597660e-11, 2.02226624871116645580e-21, 8.47842766036889956997e-32];
@@ -50,8 +54,8 @@ const C: [f64; 6] = [
 pub fn sincos<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
     let mut sin = [0.0; K];
     let mut cos = [0.0; K];
-    // `!(a <= b)` is also true for NaN.
-    if x.iter().any(|v| !(libm::fabs(*v) <= REDUCED_RANGE)) {
+    // NaN and the arguments beyond the reduced range go to libm.
+    if x.iter().any(|v| v.is_nan() || libm::fabs(*v) > REDUCED_RANGE) {
         for i in 0..K {
             (sin[i], cos[i]) = libm::sincos(x[i]);
         }
