@@ -312,7 +312,7 @@ impl<R: SimulatedRig<N>, const N: usize> Emulator<R, N> {
         if t == Transition::Activate {
             // A limit-switch latch alone clears here: the directional limit keeps the
             // joint from being driven further onto a switch still pressed.
-            if s.faults.without(RigFaults::LIMIT_SWITCH) != RigFaults::NONE {
+            if s.faults.difference(RigFaults::LIMIT_SWITCH) != RigFaults::NONE {
                 return false;
             }
             s.faults = RigFaults::NONE;

@@ -19,42 +19,16 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::thread::{self, JoinHandle};
 use std::vec::Vec;
 
-/// Per-cycle flags, as a bit set.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct LogFlags(u8);
-
-impl LogFlags {
-    /// Nothing to note.
-    pub const NONE: Self = Self(0);
-    /// The cycle started after its deadline had been missed.
-    pub const DEADLINE_MISSED: Self = Self(1 << 0);
-    /// The safety layer clipped the torque at its limit.
-    pub const CLIPPED: Self = Self(1 << 1);
-    /// The safety layer is tripped: zero was commanded.
-    pub const TRIPPED: Self = Self(1 << 2);
-
-    /// The bits.
-    pub const fn bits(self) -> u8 {
-        self.0
-    }
-
-    /// The union of two sets.
-    pub const fn union(self, other: Self) -> Self {
-        Self(self.0 | other.0)
-    }
-
-    /// `flag` if `on`, else nothing.
-    pub const fn when(on: bool, flag: Self) -> Self {
-        if on {
-            flag
-        } else {
-            Self::NONE
-        }
-    }
-
-    /// Whether every flag in `other` is set here.
-    pub const fn contains(self, other: Self) -> bool {
-        self.0 & other.0 == other.0
+bitflags::bitflags! {
+    /// Per-cycle flags, as a bit set (the CSV's `flags` column holds its bits).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+    pub struct LogFlags: u8 {
+        /// The cycle started after its deadline had been missed.
+        const DEADLINE_MISSED = 1 << 0;
+        /// The safety layer clipped the torque at its limit.
+        const CLIPPED = 1 << 1;
+        /// The safety layer is tripped: zero was commanded.
+        const TRIPPED = 1 << 2;
     }
 }
 
@@ -274,7 +248,7 @@ mod tests {
             link_angle: [0.0],
             motor_angle: [0.0],
             torque: [0.0],
-            flags: LogFlags::NONE,
+            flags: LogFlags::empty(),
         };
         for _ in 0..20_000 {
             log.log(&r);

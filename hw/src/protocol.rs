@@ -126,49 +126,23 @@ pub const fn max_frame_len(n: usize) -> usize {
     }
 }
 
-/// Latched rig-side faults carried in sensor frames, as a bit set.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct RigFaults(u8);
+bitflags::bitflags! {
+    /// Latched rig-side faults carried in sensor frames, as a bit set: `bits()` as
+    /// carried on the wire, `from_bits` refuses an unknown bit.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+    pub struct RigFaults: u8 {
+        /// The rig's own watchdog expired (command frames stopped arriving).
+        const WATCHDOG = 1 << 0;
+        /// A limit switch cut the outputs.
+        const LIMIT_SWITCH = 1 << 1;
+        /// The amplifier reported a fault.
+        const AMPLIFIER = 1 << 2;
+    }
+}
 
 impl RigFaults {
     /// No fault.
-    pub const NONE: Self = Self(0);
-    /// The rig's own watchdog expired (command frames stopped arriving).
-    pub const WATCHDOG: Self = Self(1 << 0);
-    /// A limit switch cut the outputs.
-    pub const LIMIT_SWITCH: Self = Self(1 << 1);
-    /// The amplifier reported a fault.
-    pub const AMPLIFIER: Self = Self(1 << 2);
-    const KNOWN: u8 = 0b111;
-
-    /// The bits, as carried on the wire.
-    pub const fn bits(self) -> u8 {
-        self.0
-    }
-
-    /// The set for `bits`, or `None` if an unknown bit is set.
-    pub const fn from_bits(bits: u8) -> Option<Self> {
-        if bits & !Self::KNOWN == 0 {
-            Some(Self(bits))
-        } else {
-            None
-        }
-    }
-
-    /// The union of two sets.
-    pub const fn union(self, other: Self) -> Self {
-        Self(self.0 | other.0)
-    }
-
-    /// Whether every fault in `other` is set here.
-    pub const fn contains(self, other: Self) -> bool {
-        self.0 & other.0 == other.0
-    }
-
-    /// These faults less those in `other`.
-    pub const fn without(self, other: Self) -> Self {
-        Self(self.0 & !other.0)
-    }
+    pub const NONE: Self = Self::empty();
 }
 
 impl fmt::Display for RigFaults {

@@ -217,12 +217,10 @@ impl<D: Daq<N>, const N: usize> Run<D, N> {
                 missed += 1;
             }
             self.misses = self.misses.saturating_add(missed);
-            let flags = LogFlags::when(missed > 0, LogFlags::DEADLINE_MISSED)
-                .union(LogFlags::when(
-                    self.safe.layer().saturations() != clipped_before,
-                    LogFlags::CLIPPED,
-                ))
-                .union(LogFlags::when(self.safe.trip().is_some(), LogFlags::TRIPPED));
+            let mut flags = LogFlags::empty();
+            flags.set(LogFlags::DEADLINE_MISSED, missed > 0);
+            flags.set(LogFlags::CLIPPED, self.safe.layer().saturations() != clipped_before);
+            flags.set(LogFlags::TRIPPED, self.safe.trip().is_some());
             log.log(&LogRecord {
                 t,
                 link_angle,

@@ -42,7 +42,7 @@ pub fn sim_trajectory(amplitude: [f64; 2], ms: u64) -> Vec<LogRecord<2>> {
 pub fn untimed(log: &[LogRecord<2>]) -> Vec<LogRecord<2>> {
     log.iter()
         .map(|r| LogRecord {
-            flags: LogFlags::NONE,
+            flags: LogFlags::empty(),
             ..*r
         })
         .collect()
