@@ -8,47 +8,37 @@ use core::fmt;
 
 use crate::lifecycle::{LifecycleState, Transition};
 
-/// The two limit switches of one joint, as a bit set.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct LimitSwitches(u8);
+bitflags::bitflags! {
+    /// The two limit switches of one joint, as a bit set: `bits()` as carried on the
+    /// wire (bit 0 negative, bit 1 positive), `from_bits` refuses any other bit.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+    pub struct LimitSwitches: u8 {
+        /// The switch at the negative end of travel.
+        const NEGATIVE = 0b01;
+        /// The switch at the positive end of travel.
+        const POSITIVE = 0b10;
+        /// Both switches (a wiring fault if ever seen).
+        const BOTH = 0b11;
+    }
+}
 
 impl LimitSwitches {
     /// Neither switch pressed.
-    pub const NONE: Self = Self(0);
-    /// The switch at the negative end of travel.
-    pub const NEGATIVE: Self = Self(0b01);
-    /// The switch at the positive end of travel.
-    pub const POSITIVE: Self = Self(0b10);
-    /// Both switches (a wiring fault if ever seen).
-    pub const BOTH: Self = Self(0b11);
-
-    /// The bits, as carried on the wire (bit 0 negative, bit 1 positive).
-    pub const fn bits(self) -> u8 {
-        self.0
-    }
-
-    /// The set for `bits`, or `None` if any bit other than 0 and 1 is set.
-    pub const fn from_bits(bits: u8) -> Option<Self> {
-        if bits & !Self::BOTH.0 == 0 {
-            Some(Self(bits))
-        } else {
-            None
-        }
-    }
+    pub const NONE: Self = Self::empty();
 
     /// Whether the negative-end switch is pressed.
     pub const fn negative(self) -> bool {
-        self.0 & Self::NEGATIVE.0 != 0
+        self.contains(Self::NEGATIVE)
     }
 
     /// Whether the positive-end switch is pressed.
     pub const fn positive(self) -> bool {
-        self.0 & Self::POSITIVE.0 != 0
+        self.contains(Self::POSITIVE)
     }
 
     /// Whether either switch is pressed.
     pub const fn any(self) -> bool {
-        self.0 != 0
+        !self.is_empty()
     }
 }
 
