@@ -344,8 +344,8 @@ pub fn markdown<const N: usize, const P: usize>(
     s
 }
 
-/// `--log-every`'s default: one CSV row per 10 samples (10 ms at 1 kHz; 1.6 MB per
-/// 50 s rig run instead of 16 MB, 8 MB for the whole experiment).
+/// `--log-every`'s default: one CSV row per 10 samples (10 ms at 1 kHz): the whole
+/// experiment writes 12 MB of CSV instead of 90 MB.
 pub const DEFAULT_LOG_EVERY: usize = 10;
 
 /// `--log-every K`: writes one CSV row per K samples (K ≥ 1; the clap value parser).
