@@ -11,6 +11,7 @@ use anyhow::{anyhow, Result};
 use fjr_controller::{
     Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DesignModel, FlexibleParameters, Mb, MbGains, Nac,
     NacGains, OutputGains, RandomWeights, Setup, WeightDistribution,
+    design::DesignError,
 };
 use fjr_plant::PerJoint;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
@@ -79,6 +80,16 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
 /// The error a missing default gives.
 fn no_default(key: &str) -> anyhow::Error {
     anyhow!("gain `{key}` has no default for this robot (the paper's gains are for the 2-joint rig quanser_2dof): set it in the configuration")
+}
+
+/// The design's refusal `check` (MB's friction pole, AJTF's and ANN's velocity lag),
+/// unless the configuration gives every gain the design would default (`complete`):
+/// a configured gain always wins over its default.
+fn refuse_unless_complete(check: Option<Result<(), DesignError>>, complete: bool) -> Result<()> {
+    match check {
+        Some(Err(e)) if !complete => Err(anyhow!("{e}")),
+        _ => Ok(()),
+    }
 }
 
 /// A vector of D entries: configured, or the default.
@@ -219,11 +230,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         config.mb.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
-        if let Some(Err(e)) = ctx.design.map(|m| m.mb()) {
-            if !config.mb.output.complete() {
-                return Err(anyhow!("{e}"));
-            }
-        }
+        refuse_unless_complete(ctx.design.map(|m| m.mb().map(|_| ())), config.mb.output.complete())?;
         output_gains("mb", &config.mb.output, ctx)
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -413,7 +420,8 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         // The paper's bounds sit around the nominal β (see `AjtfGains::paper_rig`).
         let p = (rig && P == 5).then(|| AjtfGains::paper_rig(&SVector::from_column_slice(ctx.beta.as_slice())));
         let pv = |f: fn(&AjtfGains<2, 5>) -> Vec<f64>| p.as_ref().map(f).unwrap_or_default();
-        let designed = ctx.design.map(|m| m.velocity_lag("AJTF").map(|()| m.ajtf(&ctx.beta))).transpose().map_err(|e| anyhow!("{e}"))?;
+        refuse_unless_complete(ctx.design.map(|m| m.velocity_lag("AJTF")), c.complete())?;
+        let designed = ctx.design.map(|m| m.ajtf(&ctx.beta));
         let dd = |f: fn(&AjtfGains<N, P>) -> SMatrix<f64, N, N>| designed.as_ref().map(|g| f(g).diagonal());
         let dv = |f: fn(&AjtfGains<N, P>) -> SVector<f64, P>| designed.as_ref().map(f);
         Ok(AjtfGains {
@@ -478,7 +486,8 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         let (c, rig, p) = (&config.ann, ctx.rig, AnnGains::paper_rig());
-        let designed: Option<AnnGains<N, NEURONS>> = ctx.design.map(|m| m.velocity_lag("ANN").map(|()| m.ann())).transpose().map_err(|e| anyhow!("{e}"))?;
+        refuse_unless_complete(ctx.design.map(|m| m.velocity_lag("ANN")), c.complete())?;
+        let designed: Option<AnnGains<N, NEURONS>> = ctx.design.map(|m| m.ann());
         let q_default = |o: usize| paper::<N>(rig, p.q[o].as_slice()).or(designed.map(|g| g.q[o]));
         let k_default = |o: usize| paper(rig, &d(&p.k[o])).or(designed.map(|g| g.k[o].diagonal()));
         let [q0, q1, q2, q3] = [0, 1, 2, 3].map(|o| vector("ann.q", &c.q.as_ref().map(|q| q[o].clone()), q_default(o)));

@@ -264,6 +264,15 @@ pub struct AjtfConfig {
     pub eps2: Option<f64>,
 }
 
+impl AjtfConfig {
+    /// Whether every gain the design would default is given (then no design is needed).
+    pub fn complete(&self) -> bool {
+        [&self.k_ld, &self.k_tau_d, &self.lambda, &self.lambda_tau, &self.gamma2, &self.lower, &self.upper].iter().all(|g| g.is_some())
+            && self.rho.is_some()
+            && self.eps2.is_some()
+    }
+}
+
 /// ANN gains (84)–(88).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -290,4 +299,12 @@ pub struct AnnConfig {
     pub width2: Option<f64>,
     /// δ.
     pub delta: Option<f64>,
+}
+
+impl AnnConfig {
+    /// Whether every gain the design would default is given (then no design is needed;
+    /// μ, σ² and δ default to the rig's values, not the design's).
+    pub fn complete(&self) -> bool {
+        [&self.k1, &self.k2, &self.k3, &self.k4, &self.gamma_phi, &self.gamma_psi].iter().all(|g| g.is_some()) && self.q.is_some()
+    }
 }

@@ -310,6 +310,14 @@ fn the_design_leaves_room_for_the_rigs_velocity_filter() {
         assert!(e.contains(&format!("no {controller} gains can be designed with this velocity signal")) && e.contains("joint 7") && e.contains("4.5 ms lag"), "{e}");
         assert!(simulate_arm_with(dir.path(), "iiwa14", controller, 0.01, "").is_ok(), "{controller} on iiwa14 with exact velocities");
     }
+    // Given every gain the design would default, the refusal does not stand (as MB's).
+    let ajtf = "[ajtf]\nk_ld = 1.0\nk_tau_d = 0.001\nlambda = 1.0\nlambda_tau = 10.0\ngamma2 = 0.01\nlower = -1e3\nupper = 1e3\nrho = 0.001\neps2 = 0.001\n";
+    let ann = "[ann]\nk1 = 1e4\nk2 = 4e3\nk3 = 600.0\nk4 = 40.0\nq = [1000.0, 10.0, 10.0, 10.0]\ngamma_phi = 5.0\ngamma_psi = 0.01\n";
+    for (controller, gains) in [("AJTF", ajtf), ("ANN", ann)] {
+        let run = simulate_arm_with(dir.path(), "iiwa14", controller, 0.01, &format!("{RIG_SENSING}{gains}"));
+        // It runs (a run that ends in divergence prints its result line; an error, "error: …").
+        assert!(run.is_ok() || run.as_ref().is_err_and(|e| e.starts_with(&format!("{controller} on iiwa14: "))), "{controller}: {run:?}");
+    }
 }
 
 /// The table of docs/gains.md: 20 s, RMS over 10–20 s, every arm × controller.

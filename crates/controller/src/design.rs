@@ -128,7 +128,7 @@ impl core::fmt::Display for DesignError {
                  effective inertia is a rate of {rate:.0} rad/s, {:.1} rad over the measured velocity's {:.1} ms lag (the \
                  design needs at most {VELOCITY_LAG_MAX}): {controller}'s link loop acts on the measured link velocity \
                  through the model, and a lag that long against the link's own friction rate destabilizes the wrist \
-                 within a tenth of a second (docs/gains.md); with exact velocities ([effects] sensing = \"ideal\") it has a design",
+                 within a tenth of a second (docs/gains.md); with exact velocities ([effects] sensing = \"ideal\") it has a design (or give every {controller} gain)",
                 joint + 1,
                 rate * lag,
                 lag * 1e3
@@ -138,6 +138,12 @@ impl core::fmt::Display for DesignError {
 }
 
 impl core::error::Error for DesignError {}
+
+/// The first joint whose `rates` entry times `delay` is more than `max` rad (a NaN
+/// rate counts as beyond), with that rate.
+fn first_beyond<const N: usize>(rates: &SVector<f64, N>, delay: f64, max: f64) -> Option<(usize, f64)> {
+    rates.iter().copied().enumerate().find(|&(_, rate)| rate.is_nan() || rate * delay > max)
+}
 
 /// Configurations [`DesignModel::of`] samples M at.
 pub const DESIGN_SAMPLES: usize = 512;
@@ -279,10 +285,16 @@ impl<const N: usize> DesignModel<N> {
     pub fn mb(&self) -> Result<OutputGains<N>, DesignError> {
         let wc = self.link_bandwidth();
         let delay = self.loop_delay();
-        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i] + wc[i])).find(|&(_, rate)| rate.is_nan() || rate * delay > MB_POLE_PER_SAMPLE_MAX) {
+        let rates = self.link_friction_rate() + wc;
+        match first_beyond(&rates, delay, MB_POLE_PER_SAMPLE_MAX) {
             Some((joint, rate)) => Err(DesignError::MbLinkPoleTooFast { joint, rate, delay }),
             None => Ok(self.output()),
         }
+    }
+
+    /// Fvlᵢ/mᵢ per joint (rad/s): the link's own friction rate, which no gain moves.
+    fn link_friction_rate(&self) -> SVector<f64, N> {
+        self.link_friction.component_div(&self.effective_inertia)
     }
 
     /// AJTF's and ANN's check of the velocity signal against the link's friction: every
@@ -295,7 +307,7 @@ impl<const N: usize> DesignModel<N> {
     /// velocities always pass: their lag is 0.
     pub fn velocity_lag(&self, controller: &'static str) -> Result<(), DesignError> {
         let lag = self.velocity_delay;
-        match (0..N).map(|i| (i, self.link_friction[i] / self.effective_inertia[i])).find(|&(_, rate)| rate.is_nan() || rate * lag > VELOCITY_LAG_MAX) {
+        match first_beyond(&self.link_friction_rate(), lag, VELOCITY_LAG_MAX) {
             Some((joint, rate)) => Err(DesignError::VelocityLagsLinkFriction { controller, joint, rate, lag }),
             None => Ok(()),
         }
