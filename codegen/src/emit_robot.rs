@@ -1,6 +1,7 @@
 //! Emission of one robot's module: the derived dynamics as allocation-free `no_std`
 //! Rust implementing `fjr_robots::RigidDynamics` and `fjr_robots::ScaledRegressor`.
 
+use fjr_description::Joint;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -207,12 +208,48 @@ pub fn module_name(robot: &str) -> String {
     out
 }
 
+/// A coordinate's `JointData` literal: its limits and flexible-joint data.
+fn joint_data(joint: &Joint) -> TokenStream {
+    let optional = |x: Option<f64>| match x {
+        Some(x) => {
+            let x = emit::constant(x);
+            quote!(Some(#x))
+        }
+        None => quote!(None),
+    };
+    let limits = match joint.limits {
+        Some(l) => {
+            let (lower, upper) = (emit::constant(l.lower), emit::constant(l.upper));
+            let (velocity, effort) = (optional(l.velocity), optional(l.effort));
+            quote!(Some(Limits { lower: #lower, upper: #upper, velocity: #velocity, effort: #effort }))
+        }
+        None => quote!(None),
+    };
+    let flexible = match joint.flexible {
+        Some(f) => {
+            let [k, j, fvm, gear, link] =
+                [f.stiffness, f.rotor_inertia, f.rotor_friction, f.gear_ratio, f.link_encoder_ratio].map(emit::constant);
+            let counts = Literal::u32_unsuffixed(f.encoder_counts_per_rev);
+            quote!(Some(FlexibleData {
+                stiffness: #k,
+                rotor_inertia: #j,
+                rotor_friction: #fvm,
+                gear_ratio: #gear,
+                link_encoder_ratio: #link,
+                encoder_counts_per_rev: #counts,
+            }))
+        }
+        None => quote!(None),
+    };
+    quote!(JointData { limits: #limits, flexible: #flexible })
+}
+
 /// What the emitted module needs to know beyond the derived dynamics.
 pub struct ModuleInfo<'a> {
     /// Robot name.
     pub robot: &'a str,
-    /// Joint names in tree order.
-    pub joint_names: Vec<&'a str>,
+    /// The joints that are coordinates (not mimic joints), in tree order.
+    pub coordinates: Vec<&'a Joint>,
     /// Names of the full parameter vector (10 per link, then friction), for docs.
     pub full_parameter_names: &'a [String],
     /// The description the module was generated from, relative to the workspace.
@@ -267,7 +304,18 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
     let total = stats.iter().map(|f| f.operations.total()).sum::<usize>();
 
     let robot = info.robot;
-    let joint_names = &info.joint_names;
+    let joint_names = info.coordinates.iter().map(|j| j.name.as_str());
+    let joint_data = info.coordinates.iter().map(|j| joint_data(j));
+    let imports = {
+        let with_limits = info.coordinates.iter().any(|j| j.limits.is_some());
+        let with_flexible = info.coordinates.iter().any(|j| j.flexible.is_some());
+        let mut names = vec!["Jet", "JointData", "JointJet", "JointMatrix", "JointVector", "ParameterVector"];
+        names.extend(with_flexible.then_some("FlexibleData"));
+        names.extend(with_limits.then_some("Limits"));
+        names.extend(["RigidDynamics", "ScaledRegressor", "SignalJet"]);
+        names.sort_unstable();
+        names.into_iter().map(|name| format_ident!("{name}"))
+    };
     let base_names = &dynamics.base.names;
     let nominal = dynamics.nominal.iter().map(|&x| emit::constant(x));
     let layout = dynamics.scaled_layout.iter().map(|&(b, row)| {
@@ -290,10 +338,7 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
         #(#![doc = #header])*
         #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 
-        use crate::traits::{
-            Jet, JointJet, JointMatrix, JointVector, ParameterVector, RigidDynamics, ScaledRegressor,
-            SignalJet,
-        };
+        use crate::traits::{#(#imports),*};
         use nalgebra::SMatrix;
 
         #(#[doc = #struct_doc])*
@@ -304,6 +349,7 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
             const NAME: &'static str = #robot;
             const JOINT_NAMES: [&'static str; #n_lit] = [#(#joint_names),*];
             const BASE_PARAMETER_NAMES: [&'static str; #p_lit] = [#(#base_names),*];
+            const JOINTS: [JointData; #n_lit] = [#(#joint_data),*];
 
             fn nominal_base_parameters() -> ParameterVector<#p_lit> {
                 ParameterVector::from_column_slice(&[#(#nominal),*])

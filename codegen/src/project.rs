@@ -146,7 +146,7 @@ pub fn generate_file(root: &Path, path: &Path) -> Result<GeneratedModule, Genera
     let names = derive::full_parameter_names(&model);
     let info = ModuleInfo {
         robot: &model.name,
-        joint_names: model.joint_names(),
+        coordinates: model.coordinate_joints().collect(),
         full_parameter_names: &names,
         description: &shown,
     };

@@ -4,8 +4,9 @@
 //! `MISPRINTS.md` names tests that exist and run.
 
 use fjr_controller::{lyapunov_companion, AjtfGains, AnnGains, Measurement, RobotModel};
+use fjr_plant::sensing::DEFAULT_QUADRATURE;
 use fjr_plant::{Encoder, FlexibleJointModel, PlantParameters, PlantState};
-use fjr_robots::JointJet;
+use fjr_robots::{JointJet, RigidDynamics};
 use fjr_verification::rig::{beta, flexible, Rig};
 use fjr_verification::rounds_to;
 use nalgebra::{SMatrix, SVector, Vector4};
@@ -177,7 +178,8 @@ fn ajtf_torque_regressor_needs_link_accelerations() {
 fn sample_period_is_one_millisecond() {
     // "T = 0.001 [ms]": at 1 µs one link-encoder count per averaging window (p + 1 = 5
     // samples) reads as ~12 rad/s, above sup‖q̇ld‖ = 2.13 rad/s; at 1 ms it is 0.012 rad/s.
-    let res = Encoder::rig_link().resolution();
+    let link = Rig::JOINTS[0].flexible.expect("the rig's description has its encoders");
+    let res = Encoder::new(link.encoder_counts_per_rev, DEFAULT_QUADRATURE, link.link_encoder_ratio).unwrap().resolution();
     let quantum = |t: f64| res / (5.0 * t);
     assert!(rounds_to(quantum(1e-6), "12") && rounds_to(quantum(1e-3), "0.012"), "{} {}", quantum(1e-6), quantum(1e-3));
     assert!(quantum(1e-6) > 2.13);

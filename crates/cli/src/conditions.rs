@@ -76,13 +76,12 @@ fn robot_conditions<R, const N: usize, const P: usize, const S: usize, const X: 
 where
     R: ScaledRegressor<N, P, S>,
 {
-    let model = simulate::description(R::NAME)?;
-    let context = simulate::context::<R, N, P, S>(config, &model, false)?;
+    let context = simulate::context::<R, N, P, S>(config)?;
     let (beta, flexible) = (context.beta, context.flexible);
     let gains = <NacKind<X> as Kind<R, N, P, S>>::gains(config, &context)?;
-    let reference = simulate::trajectory::<N>(&model, false)?;
+    let reference = simulate::trajectory::<R, N, P>();
     let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
-    let sampled = sampled_constants::<R, N, P>(&beta, &simulate::joint_ranges::<N>(&model), &reference, duration, SAMPLES);
+    let sampled = sampled_constants::<R, N, P>(&beta, &simulate::joint_ranges::<R, N, P>(), &reference, duration, SAMPLES);
     let c = sampled.constants;
     println!(
         "Constants of {} (sampled at {} configurations over the joint ranges; the default reference over [0, {duration}] s):",

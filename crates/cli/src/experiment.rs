@@ -79,7 +79,7 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
 
     // Files first, then standard output: a reader that leaves early (`| head`) ends
     // the process at its next print (SIGPIPE, see `main`), never before the results.
-    let effects = report::effects_lines(&env);
+    let effects = report::effects_lines::<Quanser2dof, 2, 5>(&env)?;
     for outcome in runs.iter().flat_map(|s| std::iter::once(&s.configured).chain(&s.nearest)) {
         report::write_run_csv(&dir, outcome, args.log_every)?;
     }

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use fjr_plant::{PerJoint, Sensing};
+use fjr_robots::RigidDynamics;
 
 use crate::divergence::{self, Anatomy, ENVELOPE_WINDOW_S, GROWTH_FACTOR, PHASE_SPAN, SMOOTHING_S};
 use crate::plots::Figure;
@@ -29,18 +30,26 @@ fn per_joint(v: &PerJoint) -> String {
     }
 }
 
-/// One line per effect of the simulated plant, on or off.
-pub fn effects_lines<const N: usize, const P: usize>(env: &Env<N, P>) -> Vec<String> {
+/// One line per effect of the simulated plant on robot `R`, on or off.
+pub fn effects_lines<R: RigidDynamics<N, P>, const N: usize, const P: usize>(env: &Env<N, P>) -> Result<Vec<String>> {
     let e = &env.simulator.effects;
     let mut lines = Vec::new();
     lines.push(match &e.quantization {
-        Some(q) => format!(
-            "encoder quantization: ON ({} counts/rev × {}, link encoders {}:1, motor encoders {}:1)",
-            q.counts_per_rev,
-            q.quadrature,
-            per_joint(&q.link_ratio),
-            per_joint(&q.motor_ratio)
-        ),
+        Some(q) => {
+            let q = q.resolve::<R, N, P>()?;
+            let counts = if q.counts_per_rev.iter().all(|&c| c == q.counts_per_rev[0]) {
+                q.counts_per_rev[0].to_string()
+            } else {
+                format!("{:?}", q.counts_per_rev)
+            };
+            let ratios = |r: &nalgebra::SVector<f64, N>| per_joint(&PerJoint::Each(r.iter().copied().collect()));
+            format!(
+                "encoder quantization: ON ({counts} counts/rev × {}, link encoders {}:1, motor encoders {}:1)",
+                q.quadrature,
+                ratios(&q.link_ratio),
+                ratios(&q.motor_ratio)
+            )
+        }
         None => "encoder quantization: off (exact positions)".into(),
     });
     lines.push(match e.sensing {
@@ -79,7 +88,7 @@ pub fn effects_lines<const N: usize, const P: usize>(env: &Env<N, P>) -> Vec<Str
         "plant integration: {:?} per T = {} s; run {} s; RMS window {:?} s",
         env.simulator.integrator, env.simulator.period, env.duration, env.run.rms_window
     ));
-    lines
+    Ok(lines)
 }
 
 /// Largest |true/nominal − 1| over the parameters.

@@ -1,22 +1,22 @@
 //! `fjr simulate`: one closed-loop run of one controller on any generated robot.
 //!
-//! The robot's flexible-joint data come from its description `robots/<name>.toml`
-//! (only the rig has them) or the configuration's `[flexible]`; the reference is the
+//! The robot's flexible-joint data come from its description (only the rig's has them;
+//! the generated module carries them, no file is read at run time) or the
+//! configuration's `[flexible]`; the reference is the
 //! paper's (76)–(77) on the rig; on other robots the same form with b_i = m_i + 0.2 h_i,
 //! c_i = 0.08 h_i for a joint with limits m_i ± h_i (±π without limits) and w
 //! alternating 1.5, 2 rad/s (gentler than the rig's b = 0.4 h, c = 0.22 h, with which
 //! the default NAC gains diverge on the SCARA). Sensing is exact and the
 //! derivatives analytic unless the configuration says otherwise.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory};
-use fjr_description::RobotModel;
 use fjr_plant::{PlantParameters, SimulatorConfig};
 use fjr_robots::generated::ROBOTS;
-use fjr_robots::ScaledRegressor;
+use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::SVector;
 
 use crate::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
@@ -95,30 +95,21 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     bail!("unknown robot \"{}\": the generated robots are {}", args.robot, ROBOTS.join(", "))
 }
 
-/// Where robot descriptions are looked for: `./robots`, then the workspace's.
-pub(crate) fn description(robot: &str) -> Result<RobotModel> {
-    let file = format!("{robot}.toml");
-    let candidates = [Path::new("robots").join(&file), Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(&file)];
-    let path = candidates
-        .iter()
-        .find(|p| p.is_file())
-        .ok_or_else(|| anyhow!("robot {robot}: no description found (looked for {} and {})", candidates[0].display(), candidates[1].display()))?;
-    Ok(fjr_description::load(path)?)
+/// Whether `R` is the paper's rig, whose defaults are the paper's (gains, reference).
+pub(crate) fn is_paper_rig<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> bool {
+    R::NAME == "quanser_2dof"
 }
 
-/// K, J, Fvm: from the configuration, else from the description.
-fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
-    config: &Config,
-    model: &RobotModel,
-) -> Result<FlexibleParameters<N>> {
+/// K, J, Fvm: from the configuration, else from the description (as generated).
+fn flexible<R: RigidDynamics<N, P>, const N: usize, const P: usize>(config: &Config) -> Result<FlexibleParameters<N>> {
     match &config.flexible {
         Some(f) => Ok(FlexibleParameters {
             k: f.stiffness.resolve::<N>("flexible.stiffness")?,
             j: f.rotor_inertia.resolve::<N>("flexible.rotor_inertia")?,
             fvm: f.rotor_friction.resolve::<N>("flexible.rotor_friction")?,
         }),
-        None => PlantParameters::<N, P>::from_description::<R>(model).map(|p| p.flexible).map_err(|e| {
-            anyhow!("robot {}: {e}; give its flexible-joint data in the configuration: [flexible] stiffness, rotor_inertia, rotor_friction", R::NAME)
+        None => PlantParameters::<N, P>::described::<R>().map(|p| p.flexible).map_err(|e| {
+            anyhow!("{e}; give its flexible-joint data in the configuration: [flexible] stiffness, rotor_inertia, rotor_friction")
         }),
     }
 }
@@ -128,51 +119,42 @@ fn flexible<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S
 /// the configured sensing's velocity delay).
 pub(crate) fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
     config: &Config,
-    model: &RobotModel,
-    rig: bool,
 ) -> Result<RobotContext<N, P>> {
-    let flexible = flexible::<R, N, P, S>(config, model)?;
+    let rig = is_paper_rig::<R, N, P>();
+    let flexible = flexible::<R, N, P>(config)?;
     let beta = R::nominal_base_parameters();
     let design = if rig {
         None
     } else {
-        let reference = settings::configured_trajectory(config, trajectory(model, rig)?)?;
+        let reference = settings::configured_trajectory(config, trajectory::<R, N, P>())?;
         let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
         let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
-        Some(DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<N>(model), &reference, duration).with_velocity_delay(velocity_delay))
+        Some(DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<R, N, P>(), &reference, duration).with_velocity_delay(velocity_delay))
     };
     Ok(RobotContext { rig, beta, flexible, design })
 }
 
 /// Each coordinate's range: its limits, or ±π for a joint without limits.
-pub(crate) fn joint_ranges<const N: usize>(model: &RobotModel) -> [(f64, f64); N] {
-    let ranges: Vec<(f64, f64)> = model
-        .coordinate_joints()
-        .map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper)))
-        .collect();
-    core::array::from_fn(|i| ranges[i])
+pub(crate) fn joint_ranges<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> [(f64, f64); N] {
+    R::JOINTS.map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper)))
 }
 
 /// The default reference: the paper's on the rig, its form scaled to the joint limits
 /// elsewhere.
-pub(crate) fn trajectory<const N: usize>(model: &RobotModel, rig: bool) -> Result<PaperTrajectory<N>> {
-    if model.dof() != N {
-        bail!("robot {}: the description has {} coordinates, the generated robot {N}", model.name, model.dof());
-    }
-    if rig && N == 2 {
+pub(crate) fn trajectory<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> PaperTrajectory<N> {
+    if is_paper_rig::<R, N, P>() && N == 2 {
         let p = paper_rig();
         let v = |x: SVector<f64, 2>| SVector::from_column_slice(x.as_slice());
-        return Ok(PaperTrajectory::new(v(p.b), v(p.c), v(p.w)));
+        return PaperTrajectory::new(v(p.b), v(p.c), v(p.w));
     }
     let (mut b, mut c) = (SVector::zeros(), SVector::zeros());
-    for (i, joint) in model.coordinate_joints().enumerate() {
-        let (lo, hi) = joint.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper));
+    for (i, (lo, hi)) in joint_ranges::<R, N, P>().into_iter().enumerate() {
         let (m, h) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
         b[i] = m + 0.2 * h;
         c[i] = 0.08 * h;
     }
     let w = SVector::from_fn(|i, _| if i % 2 == 0 { 1.5 } else { 2.0 });
-    Ok(PaperTrajectory::new(b, c, w))
+    PaperTrajectory::new(b, c, w)
 }
 
 /// One run of controller `name` on robot `R`.
@@ -184,10 +166,8 @@ fn simulate<R, const N: usize, const P: usize, const S: usize, const X: usize>(
 where
     R: ScaledRegressor<N, P, S>,
 {
-    let model = description(R::NAME)?;
-    let rig = R::NAME == "quanser_2dof";
-    let nominal = context::<R, N, P, S>(config, &model, rig)?;
-    let env = Env::from_config(config, nominal, trajectory(&model, rig)?, SensingMode::Ideal, DerivativePolicy::Configured)?;
+    let nominal = context::<R, N, P, S>(config)?;
+    let env = Env::from_config(config, nominal, trajectory::<R, N, P>(), SensingMode::Ideal, DerivativePolicy::Configured)?;
     let progress = progress_bar(samples_per_run(&env));
     let outcome = match name {
         Name::Mb => run_configured::<MbKind, R, N, P, S>(config, &env, &progress),
@@ -214,7 +194,7 @@ where
         }
         None => println!("RMS of q̃l over {w0}–{w1} s: n/a (the run does not cover the window)"),
     }
-    for line in report::effects_lines(&env) {
+    for line in report::effects_lines::<R, N, P>(&env)? {
         println!("  - {line}");
     }
     println!("wrote {}", dir.display());

@@ -247,8 +247,10 @@ fn simulate_arm(dir: &Path, robot: &str, controller: &str, duration: f64) -> Res
 }
 
 /// The rig's sensing on an arm: the average velocity filter (71)–(73) and the rig's
-/// encoders, every motor at 100:1.
-const RIG_SENSING: &str = "[effects]\nsensing = \"rig\"\n[effects.quantization]\nmotor_ratio = 100.0\n";
+/// encoders (4096 lines ×4, links 6.4:1), every motor at 100:1 — the arms' descriptions
+/// have no encoder data, so the configuration gives them.
+const RIG_SENSING: &str =
+    "[effects]\nsensing = \"rig\"\n[effects.quantization]\ncounts_per_rev = 4096\nlink_ratio = 6.4\nmotor_ratio = 100.0\n";
 
 /// [`simulate_arm`] with `extra` appended to the arm's configuration.
 fn simulate_arm_with(dir: &Path, robot: &str, controller: &str, duration: f64, extra: &str) -> Result<f64, String> {

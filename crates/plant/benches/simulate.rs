@@ -22,9 +22,7 @@ mod pd;
 const SECONDS: f64 = 50.0;
 
 fn rig() -> FlexibleJointModel<Quanser2dof, 2, 5> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/quanser_2dof.toml");
-    let description = fjr_description::load(&path).expect("rig description");
-    FlexibleJointModel::new(PlantParameters::from_description::<Quanser2dof>(&description).expect("flexible rig"))
+    FlexibleJointModel::new(PlantParameters::described::<Quanser2dof>().expect("flexible rig"))
 }
 
 fn bench_config(c: &mut Criterion, name: &str, config: SimulatorConfig, samples: usize) {

@@ -7,7 +7,7 @@
 //! [coulomb]                       # Coulomb friction Fc·sgn(q̇)
 //! link = 0.01
 //! rotor = [0.02, 0.03]
-//! [quantization]                  # the rig's encoders (docs/equations.md §4) unless overridden
+//! [quantization]                  # the description's encoders (docs/equations.md §4) unless overridden
 //! [noise]
 //! seed = 7
 //! position = 1e-5                 # σ on q_l, q_m [rad]
@@ -21,9 +21,11 @@ use fjr_controller::filters::{average_filter_delay, RIG_AVERAGE_ORDER};
 use nalgebra::SVector;
 use serde::Deserialize;
 
+use fjr_robots::RigidDynamics;
+
 use crate::error::{nonnegative, positive, PlantError};
+use crate::sensing::DEFAULT_QUADRATURE;
 use crate::model::CoulombFriction;
-use crate::sensing::{RIG_COUNTS_PER_REV, RIG_LINK_RATIO, RIG_MOTOR_RATIOS, RIG_QUADRATURE};
 use crate::stops::JointLimitsConfig;
 
 /// A per-joint value: one for every joint, or a list of n.
@@ -101,29 +103,68 @@ impl CoulombConfig {
 }
 
 /// Encoder quantization of the measured positions (docs/equations.md §4, [`crate::Encoder`]).
-/// The defaults are the rig's: 4096 counts/rev ×4, links geared 6.4:1, motors
-/// 100:1 (shoulder) and 50:1 (elbow) — the motor default fits 2-joint plants only.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+/// What is left out comes from each joint's description (its encoder lines, link-encoder
+/// ratio and motor gear ratio: `fjr_robots::FlexibleData`), the quadrature from
+/// [`crate::sensing::DEFAULT_QUADRATURE`]; a robot whose description has no such data
+/// must give them here.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EncoderConfig {
-    /// Lines per encoder revolution (> 0).
-    pub counts_per_rev: u32,
+    /// Lines per encoder revolution (> 0), every encoder.
+    pub counts_per_rev: Option<u32>,
     /// Quadrature factor (> 0).
-    pub quadrature: u32,
+    pub quadrature: Option<u32>,
     /// Link-encoder turns per link turn.
-    pub link_ratio: PerJoint,
+    pub link_ratio: Option<PerJoint>,
     /// Motor-encoder turns per turn of q_m (the motor gear ratio).
-    pub motor_ratio: PerJoint,
+    pub motor_ratio: Option<PerJoint>,
 }
 
-impl Default for EncoderConfig {
-    fn default() -> Self {
-        Self {
-            counts_per_rev: RIG_COUNTS_PER_REV,
-            quadrature: RIG_QUADRATURE,
-            link_ratio: PerJoint::All(RIG_LINK_RATIO),
-            motor_ratio: PerJoint::Each(RIG_MOTOR_RATIOS.to_vec()),
+/// Every joint's encoders as a run uses them: [`EncoderConfig`] with what it leaves
+/// out taken from the robot's description.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EncoderData<const N: usize> {
+    /// Lines per revolution of each joint's encoders.
+    pub counts_per_rev: [u32; N],
+    /// Quadrature factor.
+    pub quadrature: u32,
+    /// Link-encoder turns per link turn, per joint.
+    pub link_ratio: SVector<f64, N>,
+    /// Motor-encoder turns per turn of q_m, per joint.
+    pub motor_ratio: SVector<f64, N>,
+}
+
+impl EncoderConfig {
+    /// The encoders of robot `R`: each value configured here, else its description's.
+    ///
+    /// Errors: a list of the wrong length, or a value neither configured nor described
+    /// ([`PlantError::NoEncoderData`] names the robot, the joint and the key).
+    pub fn resolve<R: RigidDynamics<N, P>, const N: usize, const P: usize>(&self) -> Result<EncoderData<N>, PlantError> {
+        let configured = |ratio: &Option<PerJoint>, what| ratio.as_ref().map(|r| r.resolve::<N>(what)).transpose();
+        let link_ratio = configured(&self.link_ratio, "quantization.link_ratio")?;
+        let motor_ratio = configured(&self.motor_ratio, "quantization.motor_ratio")?;
+        let mut data = EncoderData {
+            counts_per_rev: [0; N],
+            quadrature: self.quadrature.unwrap_or(DEFAULT_QUADRATURE),
+            link_ratio: SVector::zeros(),
+            motor_ratio: SVector::zeros(),
+        };
+        for (i, (joint, name)) in R::JOINTS.iter().zip(R::JOINT_NAMES).enumerate() {
+            let described = |what| joint.flexible.ok_or(PlantError::NoEncoderData { robot: R::NAME, joint: name, what });
+            data.counts_per_rev[i] = match self.counts_per_rev {
+                Some(c) => c,
+                None => described("counts_per_rev")?.encoder_counts_per_rev,
+            };
+            data.link_ratio[i] = match link_ratio {
+                Some(r) => r[i],
+                None => described("link_ratio")?.link_encoder_ratio,
+            };
+            data.motor_ratio[i] = match motor_ratio {
+                Some(r) => r[i],
+                None => described("motor_ratio")?.gear_ratio,
+            };
         }
+        Ok(data)
     }
 }
 

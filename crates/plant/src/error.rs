@@ -29,19 +29,24 @@ pub enum PlantError {
     /// The rig's velocity filter (71)–(73) could not be built.
     #[error("velocity filter: {0}")]
     Filter(#[from] fjr_controller::FilterError),
-    /// A robot description does not match the plant (joint count or names).
-    #[error("robot description does not match {robot}: {reason}")]
-    DescriptionMismatch {
+    /// A joint of the robot's description carries no flexible data (eqs (1)–(2) need
+    /// k, J, Fvm).
+    #[error("robot {robot}: joint \"{joint}\" has no flexible-joint data (stiffness, rotor inertia, rotor friction) in its description")]
+    NotFlexible {
         /// The generated robot's name.
         robot: &'static str,
-        /// What differs.
-        reason: String,
-    },
-    /// A joint of the description carries no flexible data (eqs (1)–(2) need k, J, Fvm).
-    #[error("joint \"{joint}\" has no flexible-joint data (stiffness, rotor inertia, rotor friction)")]
-    NotFlexible {
         /// The joint's name.
-        joint: String,
+        joint: &'static str,
+    },
+    /// A joint's encoder data are neither configured nor in the robot's description.
+    #[error("robot {robot}: joint \"{joint}\" has no {what} in its description: give `[effects.quantization] {what}`")]
+    NoEncoderData {
+        /// The generated robot's name.
+        robot: &'static str,
+        /// The joint's name.
+        joint: &'static str,
+        /// The missing quantity (a key of `[effects.quantization]`).
+        what: &'static str,
     },
     /// M(q_l) is not symmetric positive definite (its Cholesky factorization failed),
     /// e.g. after a parameter error that made the base parameters physically impossible.

@@ -22,7 +22,7 @@ pub mod sensor;
 pub mod simulator;
 pub mod stops;
 
-pub use effects::{CoulombConfig, EncoderConfig, NoiseConfig, PerJoint, PlantEffects, Sensing};
+pub use effects::{CoulombConfig, EncoderConfig, EncoderData, NoiseConfig, PerJoint, PlantEffects, Sensing};
 pub use error::PlantError;
 pub use integrate::{
     dopri5, integrate_fixed, rk4_step, Dopri5Options, Dopri5Stats, IntegrateError,

@@ -18,7 +18,6 @@ use core::marker::PhantomData;
 
 use fjr_controller::spd::Ldlt;
 use fjr_controller::{FlexibleParameters, GainError};
-use fjr_description::RobotModel;
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 use rand::{Rng, SeedableRng};
@@ -122,22 +121,14 @@ impl<const N: usize, const P: usize> PlantParameters<N, P> {
         Self::new(R::nominal_base_parameters(), flexible)
     }
 
-    /// The nominal β of `R` and K, J, Fvm from each joint's
-    /// [`fjr_description::FlexibleJoint`] (stiffness, rotor inertia, rotor friction).
+    /// The nominal β of `R` and K, J, Fvm from its description's flexible-joint data
+    /// ([`RigidDynamics::JOINTS`]: stiffness, rotor inertia, rotor friction).
     ///
-    /// Errors: the description's joints differ from `R`'s (count or names), or a
-    /// joint has no flexible data ([`PlantError::NotFlexible`]).
-    pub fn from_description<R: RigidDynamics<N, P>>(model: &RobotModel) -> Result<Self, PlantError> {
-        let names: Vec<&str> = model.joint_names();
-        if names != R::JOINT_NAMES {
-            return Err(PlantError::DescriptionMismatch {
-                robot: R::NAME,
-                reason: format!("joints {names:?}, expected {:?}", R::JOINT_NAMES),
-            });
-        }
+    /// Errors: a joint has no flexible data ([`PlantError::NotFlexible`] names it).
+    pub fn described<R: RigidDynamics<N, P>>() -> Result<Self, PlantError> {
         let mut f = FlexibleParameters::uniform(0.0, 0.0, 0.0);
-        for (i, joint) in model.coordinate_joints().enumerate() {
-            let flex = joint.flexible.ok_or_else(|| PlantError::NotFlexible { joint: joint.name.clone() })?;
+        for (i, (joint, name)) in R::JOINTS.iter().zip(R::JOINT_NAMES).enumerate() {
+            let flex = joint.flexible.ok_or(PlantError::NotFlexible { robot: R::NAME, joint: name })?;
             f.k[i] = flex.stiffness;
             f.j[i] = flex.rotor_inertia;
             f.fvm[i] = flex.rotor_friction;

@@ -1,9 +1,11 @@
 //! The rig's sensors (docs/equations.md §4, paper Sec. 5.1): quadrature encoders and noise.
 //!
-//! The rig has four optical encoders of 4096 counts/rev read in quadrature (×4).
-//! Each sits on a shaft geared to the quantity it measures: the link encoders turn
-//! 6.4 times per link revolution, the motor encoders sit on the motor shafts, which
-//! turn 100 (shoulder) and 50 (elbow) times per revolution of the gear output q_m.
+//! Each joint has a link and a motor encoder, with the lines per revolution and the
+//! gearing its description gives (`fjr_robots::FlexibleData`), read in quadrature.
+//! The rig's four optical encoders have 4096 lines read ×4; each sits on a shaft geared
+//! to the quantity it measures: the link encoders turn 6.4 times per link revolution,
+//! the motor encoders sit on the motor shafts, which turn 100 (shoulder) and 50
+//! (elbow) times per revolution of the gear output q_m.
 //!
 //! Direction of the ratio: a rotation θ of the measured quantity turns the encoder
 //! shaft by ratio·θ, so the resolution at the quantity is 2π / (counts·quadrature·ratio):
@@ -16,14 +18,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::Normal;
 
-/// The rig's encoder counts per revolution.
-pub const RIG_COUNTS_PER_REV: u32 = 4096;
-/// The rig's quadrature factor.
-pub const RIG_QUADRATURE: u32 = 4;
-/// The rig's link encoder ratio (encoder turns per link turn).
-pub const RIG_LINK_RATIO: f64 = 6.4;
-/// The rig's motor gear ratios (motor-shaft turns per q_m turn): shoulder, elbow.
-pub const RIG_MOTOR_RATIOS: [f64; 2] = [100.0, 50.0];
+/// The quadrature decoding of the encoder inputs when the configuration gives none:
+/// ×4 (both edges of both channels, as the rig's Q8-USB decodes). Descriptions give
+/// an encoder's lines per revolution before decoding.
+pub const DEFAULT_QUADRATURE: u32 = 4;
 
 /// Why a sensor model (encoder or noise) could not be built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -70,18 +68,6 @@ impl Encoder {
             ratio,
             resolution: std::f64::consts::TAU / per_rev,
         }
-    }
-
-    /// The rig's link encoder: 4096 × 4 counts, 6.4:1.
-    pub fn rig_link() -> Self {
-        Self::build(RIG_COUNTS_PER_REV, RIG_QUADRATURE, RIG_LINK_RATIO)
-    }
-
-    /// The rig's motor encoder of joint `joint` (0: shoulder 100:1, 1: elbow 50:1;
-    /// other indices: the elbow's).
-    pub fn rig_motor(joint: usize) -> Self {
-        let ratio = RIG_MOTOR_RATIOS[joint.min(RIG_MOTOR_RATIOS.len() - 1)];
-        Self::build(RIG_COUNTS_PER_REV, RIG_QUADRATURE, ratio)
     }
 
     /// Lines per encoder revolution.

@@ -11,10 +11,12 @@ use fjr_controller::filters::{RigVelocityFilter, RIG_AVERAGE_ORDER};
 use fjr_controller::Measurement;
 use nalgebra::SVector;
 
+use fjr_robots::RigidDynamics;
+
 use crate::effects::{EncoderConfig, NoiseConfig, Sensing};
 use crate::error::PlantError;
 use crate::model::PlantState;
-use crate::sensing::{Encoder, GaussianNoise};
+use crate::sensing::{Encoder, GaussianNoise, SensorError};
 
 /// What the simulated rig reports at one sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,17 +36,15 @@ struct Encoders<const N: usize> {
 }
 
 impl<const N: usize> Encoders<N> {
-    fn new(config: &EncoderConfig) -> Result<Self, PlantError> {
-        let link_ratio = config.link_ratio.resolve::<N>("quantization.link_ratio")?;
-        let motor_ratio = config.motor_ratio.resolve::<N>("quantization.motor_ratio")?;
-        let build = |ratio: &SVector<f64, N>| -> Result<[Encoder; N], PlantError> {
-            let mut out = [Encoder::rig_link(); N];
-            for (e, r) in out.iter_mut().zip(ratio.iter()) {
-                *e = Encoder::new(config.counts_per_rev, config.quadrature, *r)?;
-            }
-            Ok(out)
+    /// The configured encoders, what the configuration leaves out from `R`'s description.
+    fn new<R: RigidDynamics<N, P>, const P: usize>(config: &EncoderConfig) -> Result<Self, PlantError> {
+        let data = config.resolve::<R, N, P>()?;
+        let build = |ratio: &SVector<f64, N>| -> Result<[Encoder; N], SensorError> {
+            let encoders: Vec<Encoder> =
+                (0..N).map(|i| Encoder::new(data.counts_per_rev[i], data.quadrature, ratio[i])).collect::<Result<_, _>>()?;
+            Ok(core::array::from_fn(|i| encoders[i]))
         };
-        Ok(Self { link: build(&link_ratio)?, motor: build(&motor_ratio)? })
+        Ok(Self { link: build(&data.link_ratio)?, motor: build(&data.motor_ratio)? })
     }
 
     fn quantize(encoders: &[Encoder; N], q: &SVector<f64, N>) -> SVector<f64, N> {
@@ -79,13 +79,13 @@ pub(crate) struct Sensors<const N: usize> {
 
 impl<const N: usize> Sensors<N> {
     /// Sensors sampled every `period` seconds.
-    pub(crate) fn new(
+    pub(crate) fn new<R: RigidDynamics<N, P>, const P: usize>(
         quantization: Option<&EncoderConfig>,
         noise: Option<&NoiseConfig>,
         sensing: Sensing,
         period: f64,
     ) -> Result<Self, PlantError> {
-        let encoders = quantization.map(Encoders::new).transpose()?;
+        let encoders = quantization.map(Encoders::new::<R, P>).transpose()?;
         let noise = match noise {
             Some(c) => {
                 c.validate()?;

@@ -125,7 +125,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         };
         let saturation = fx.saturation.as_ref().map(torque_limits).transpose()?;
         let stops = fx.joint_limits.as_ref().map(HardStops::new).transpose()?;
-        let mut sensors = Sensors::new(fx.quantization.as_ref(), fx.noise.as_ref(), fx.sensing, period)?;
+        let mut sensors = Sensors::new::<R, P>(fx.quantization.as_ref(), fx.noise.as_ref(), fx.sensing, period)?;
         let switches = stops.map_or([false; N], |s| s.switches(&initial.ql));
         let reading = sensors.read(0.0, &initial, switches);
         Ok(Self {

@@ -47,6 +47,48 @@ pub struct SignalJet<const N: usize> {
     pub d2: JointVector<N>,
 }
 
+/// A coordinate's range and rate limits, as its description gives them (URDF `<limit>`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Lower position limit (rad or m).
+    pub lower: f64,
+    /// Upper position limit (rad or m).
+    pub upper: f64,
+    /// Velocity limit magnitude (rad/s or m/s), if given.
+    pub velocity: Option<f64>,
+    /// Effort limit magnitude (N·m or N), if given.
+    pub effort: Option<f64>,
+}
+
+/// A joint's flexible-joint and encoder data, as its description gives them: the
+/// diagonal entries of K, J and Fvm of eqs (1)–(2), the gearing and the encoders
+/// (docs/equations.md §4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlexibleData {
+    /// Joint stiffness k, N·m/rad.
+    pub stiffness: f64,
+    /// Rotor inertia reflected to the link side, kg·m².
+    pub rotor_inertia: f64,
+    /// Rotor viscous friction, N·m·s/rad.
+    pub rotor_friction: f64,
+    /// Motor gear ratio (motor turns per rotor-side output turn): the motor encoder's ratio.
+    pub gear_ratio: f64,
+    /// Link-encoder turns per link turn.
+    pub link_encoder_ratio: f64,
+    /// Encoder lines per revolution, before quadrature decoding.
+    pub encoder_counts_per_rev: u32,
+}
+
+/// What a robot's description says about one coordinate beyond its rigid dynamics,
+/// emitted with the dynamics so that a consumer needs no description file at run time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointData {
+    /// Its limits; `None` for a continuous joint.
+    pub limits: Option<Limits>,
+    /// Its flexible-joint data; `None` when the description gives none.
+    pub flexible: Option<FlexibleData>,
+}
+
 /// Rigid link-side dynamics of an N-joint robot in its P base parameters β
 /// (docs/equations.md §1–§2; Property 3 and Assumption 1 of the paper).
 ///
@@ -59,6 +101,8 @@ pub trait RigidDynamics<const N: usize, const P: usize> {
     const JOINT_NAMES: [&'static str; N];
     /// Names of the base parameters β (the description's own names where it has them).
     const BASE_PARAMETER_NAMES: [&'static str; P];
+    /// Each coordinate's limits and flexible-joint data, in the order of `JOINT_NAMES`.
+    const JOINTS: [JointData; N];
 
     /// β of the description's nominal values.
     fn nominal_base_parameters() -> ParameterVector<P>;

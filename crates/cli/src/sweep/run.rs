@@ -10,7 +10,6 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{anyhow, bail, Context, Result};
-use fjr_description::RobotModel;
 use fjr_robots::ScaledRegressor;
 use indicatif::ProgressBar;
 use rayon::prelude::*;
@@ -122,12 +121,12 @@ impl<const N: usize> From<&Outcome<N>> for RunResult {
 /// The configuration without the sweep with every default a run of `K` would take
 /// written out (its gains, V's seed, the derivative filters): what a scale axis
 /// multiplies and where the configuration's own setting is marked.
-pub fn effective<K, R, const N: usize, const P: usize, const S: usize>(base: &Table, config: &Config, model: &RobotModel) -> Result<Table>
+pub fn effective<K, R, const N: usize, const P: usize, const S: usize>(base: &Table, config: &Config) -> Result<Table>
 where
     K: Kind<R, N, P, S>,
     R: ScaledRegressor<N, P, S>,
 {
-    let ctx = simulate::context::<R, N, P, S>(config, model, R::NAME == "quanser_2dof")?;
+    let ctx = simulate::context::<R, N, P, S>(config)?;
     let mut table = base.clone();
     for (key, value) in K::settings(&K::gains(config, &ctx)?) {
         KeyPath::parse(key)?.set(&mut table, value, N)?;
@@ -147,8 +146,7 @@ where
     R: ScaledRegressor<N, P, S>,
 {
     let config = parse(base.clone()).context("the configuration without [sweep]")?;
-    let model = simulate::description(R::NAME)?;
-    let effective = effective::<K, R, N, P, S>(base, &config, &model)?;
+    let effective = effective::<K, R, N, P, S>(base, &config)?;
     if spec.axis.len() > 2 || (spec.axis.is_empty() && spec.monte_carlo.is_none()) {
         bail!("[sweep]: give one or two [[sweep.axis]] (or none with [sweep.monte_carlo]), got {}", spec.axis.len());
     }
@@ -173,11 +171,10 @@ where
         }
         None => (None, Vec::new()),
     };
-    let rig = R::NAME == "quanser_2dof";
     let build = |table: Table, what: &dyn Fn() -> String| -> Result<(Config, Env<N, P>)> {
         let config = parse(table).with_context(what)?;
-        let ctx = simulate::context::<R, N, P, S>(&config, &model, rig).with_context(what)?;
-        let trajectory = simulate::trajectory(&model, rig)?;
+        let ctx = simulate::context::<R, N, P, S>(&config).with_context(what)?;
+        let trajectory = simulate::trajectory::<R, N, P>();
         let env = Env::from_config(&config, ctx, trajectory, SensingMode::Ideal, DerivativePolicy::Configured).with_context(what)?;
         check_configured::<K, R, N, P, S>(&config, &env).with_context(what)?;
         Ok((config, env))
@@ -285,10 +282,8 @@ mod tests {
     {
         let base: toml::Table = config_text.parse().unwrap();
         let config: Config = base.clone().try_into().unwrap();
-        let model = simulate::description(R::NAME).unwrap();
-        let rig = R::NAME == "quanser_2dof";
-        let ctx = simulate::context::<R, N, P, S>(&config, &model, rig).unwrap();
-        let table = effective::<K, R, N, P, S>(&base, &config, &model).unwrap();
+        let ctx = simulate::context::<R, N, P, S>(&config).unwrap();
+        let table = effective::<K, R, N, P, S>(&base, &config).unwrap();
         let written: Config = table.clone().try_into().unwrap_or_else(|e| panic!("{} on {}: {e}\n{table}", K::NAME, R::NAME));
         assert_eq!(K::gains(&written, &ctx).unwrap(), K::gains(&config, &ctx).unwrap(), "{} on {}", K::NAME, R::NAME);
         assert_eq!(written.filter, Some(config.filter.unwrap_or_default()));

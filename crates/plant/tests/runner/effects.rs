@@ -8,7 +8,7 @@ use fjr_plant::{
 };
 use nalgebra::{SVector, Vector2};
 
-use crate::support::{rig, simulator, Rig};
+use crate::support::{rig, scara, simulator, Rig};
 
 fn with(effects: PlantEffects) -> SimulatorConfig {
     SimulatorConfig { effects, ..Default::default() }
@@ -100,10 +100,10 @@ fn bad_effects_are_clear_errors() {
     println!("{e}");
     let e = err(PlantEffects { saturation: Some(PerJoint::All(0.0)), ..Default::default() });
     assert!(matches!(e, PlantError::Invalid { what: "saturation", .. }));
-    let motor3 = EncoderConfig { motor_ratio: PerJoint::Each(vec![1.0; 3]), ..Default::default() };
+    let motor3 = EncoderConfig { motor_ratio: Some(PerJoint::Each(vec![1.0; 3])), ..Default::default() };
     let e = err(PlantEffects { quantization: Some(motor3), ..Default::default() });
     assert!(matches!(e, PlantError::WrongLength { what: "quantization.motor_ratio", .. }));
-    let zero = EncoderConfig { counts_per_rev: 0, ..Default::default() };
+    let zero = EncoderConfig { counts_per_rev: Some(0), ..Default::default() };
     assert!(matches!(err(PlantEffects { quantization: Some(zero), ..Default::default() }), PlantError::Sensor(_)));
     let noisy = NoiseConfig { velocity: -1.0, ..Default::default() };
     assert!(matches!(err(PlantEffects { noise: Some(noisy), ..Default::default() }), PlantError::Invalid { .. }));
@@ -132,8 +132,10 @@ fn saturation_clips_the_applied_torque() {
 fn quantization_gives_the_encoder_resolution() {
     let config = with(PlantEffects { quantization: Some(EncoderConfig::default()), ..Default::default() });
     let (readings, states) = run(&config, moving([0.1, -0.3], [0.7, 0.9]), 0.5, wave);
-    let link = Encoder::rig_link().resolution();
-    let motor = [Encoder::rig_motor(0).resolution(), Encoder::rig_motor(1).resolution()];
+    // The rig's encoders as its description gives them: 4096 lines ×4, links 6.4:1,
+    // motors 100:1 and 50:1.
+    let link = Encoder::new(4096, 4, 6.4).unwrap().resolution();
+    let motor = [100.0, 50.0].map(|ratio| Encoder::new(4096, 4, ratio).unwrap().resolution());
     let mut worst = [0.0f64; 2];
     for (r, x) in readings.iter().zip(&states) {
         let m = r.measurement;
@@ -149,6 +151,37 @@ fn quantization_gives_the_encoder_resolution() {
     }
     println!("quantization: resolution link {link:.3e}, motors {:.3e} {:.3e} rad; worst error/resolution {worst:.3?}", motor[0], motor[1]);
     assert!(worst.iter().all(|w| *w > 0.4), "errors should span the half count");
+}
+
+#[test]
+fn encoders_default_to_the_description_and_the_configuration_overrides_them() {
+    // The SCARA's description has no encoder data: each missing quantity is named.
+    let x0 = PlantState::at_rest(SVector::zeros());
+    let scara_with = |q: EncoderConfig| {
+        let config = with(PlantEffects { quantization: Some(q), ..Default::default() });
+        Simulator::new(scara(), x0, &config).err()
+    };
+    let missing = |what| Some(PlantError::NoEncoderData { robot: "scara_rrpr", joint: "shoulder", what });
+    assert_eq!(scara_with(EncoderConfig::default()), missing("counts_per_rev"));
+    let counts = EncoderConfig { counts_per_rev: Some(1000), ..Default::default() };
+    assert_eq!(scara_with(counts.clone()), missing("link_ratio"));
+    let linked = EncoderConfig { link_ratio: Some(PerJoint::All(1.0)), ..counts };
+    assert_eq!(scara_with(linked.clone()), missing("motor_ratio"));
+    let message = missing("motor_ratio").unwrap().to_string();
+    assert!(message.contains("[effects.quantization] motor_ratio"), "{message}");
+    assert_eq!(scara_with(EncoderConfig { motor_ratio: Some(PerJoint::All(20.0)), ..linked }), None);
+    // On the rig a configured value replaces the description's: 1000 lines ×2 on the link.
+    let config = with(PlantEffects {
+        quantization: Some(EncoderConfig { counts_per_rev: Some(1000), quadrature: Some(2), ..Default::default() }),
+        ..Default::default()
+    });
+    let (readings, _) = run(&config, moving([0.1, -0.3], [0.7, 0.9]), 0.05, wave);
+    let coarse = Encoder::new(1000, 2, 6.4).unwrap().resolution();
+    for r in &readings {
+        for q in r.measurement.ql.iter() {
+            assert!((q / coarse - (q / coarse).round()).abs() < 1e-6, "{q} is not on the 1000×2 grid");
+        }
+    }
 }
 
 #[test]

@@ -9,7 +9,7 @@ use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_robots::RigidDynamics;
 use nalgebra::{SVector, Vector2};
 
-use crate::support::{deflected, description, frictionless_rig, rig, rig_parameters, simulator};
+use crate::support::{deflected, frictionless_rig, rig, rig_parameters, simulator};
 
 #[test]
 fn rig_parameters_are_table_1() {
@@ -23,14 +23,10 @@ fn rig_parameters_are_table_1() {
 }
 
 #[test]
-fn description_errors_are_clear() {
-    let scara = description("scara_rrpr");
-    let err = PlantParameters::from_description::<ScaraRrpr>(&scara).unwrap_err();
-    assert_eq!(err, PlantError::NotFlexible { joint: "shoulder".into() });
-    println!("{err}");
-    let err = PlantParameters::from_description::<ScaraRrpr>(&description("quanser_2dof")).unwrap_err();
-    assert!(matches!(err, PlantError::DescriptionMismatch { robot: "scara_rrpr", .. }), "{err}");
-    println!("{err}");
+fn a_description_without_flexible_data_is_a_clear_error() {
+    let err = PlantParameters::described::<ScaraRrpr>().unwrap_err();
+    assert_eq!(err, PlantError::NotFlexible { robot: "scara_rrpr", joint: "shoulder" });
+    assert!(err.to_string().contains("scara_rrpr") && err.to_string().contains("\"shoulder\""), "{err}");
 }
 
 #[test]

@@ -1,22 +1,24 @@
 //! Tests of the encoder model and the seeded noise (docs/equations.md §4).
 
-use fjr_plant::sensing::{Encoder, GaussianNoise, SensorError, RIG_LINK_RATIO, RIG_MOTOR_RATIOS};
+use fjr_plant::sensing::{Encoder, GaussianNoise, SensorError};
 use std::f64::consts::TAU;
+
+/// The rig's link encoder: 4096 lines ×4, 6.4:1.
+fn rig_link() -> Encoder {
+    Encoder::new(4096, 4, 6.4).unwrap()
+}
+
+/// The rig's motor encoder of joint `joint`: on the motor shaft, 100:1 (shoulder) or 50:1 (elbow).
+fn rig_motor(joint: usize) -> Encoder {
+    Encoder::new(4096, 4, [100.0, 50.0][joint]).unwrap()
+}
 
 #[test]
 fn resolution_applies_the_ratio_on_the_encoder_side() {
-    let link = Encoder::rig_link();
-    assert_eq!(
-        (link.counts_per_rev(), link.quadrature(), link.ratio()),
-        (4096, 4, RIG_LINK_RATIO)
-    );
+    let (link, shoulder, elbow) = (rig_link(), rig_motor(0), rig_motor(1));
+    assert_eq!((link.counts_per_rev(), link.quadrature(), link.ratio()), (4096, 4, 6.4));
     assert!((link.resolution() - TAU / (4096.0 * 4.0 * 6.4)).abs() < 1e-20);
-    let shoulder = Encoder::rig_motor(0);
-    let elbow = Encoder::rig_motor(1);
-    assert_eq!(
-        (shoulder.ratio(), elbow.ratio()),
-        (RIG_MOTOR_RATIOS[0], RIG_MOTOR_RATIOS[1])
-    );
+    assert_eq!((shoulder.ratio(), elbow.ratio()), (100.0, 50.0));
     assert!((shoulder.resolution() - TAU / (16384.0 * 100.0)).abs() < 1e-22);
     assert!((elbow.resolution() - TAU / (16384.0 * 50.0)).abs() < 1e-22);
     println!(
@@ -34,7 +36,7 @@ fn resolution_applies_the_ratio_on_the_encoder_side() {
 
 #[test]
 fn quantization_error_is_within_half_a_count() {
-    let e = Encoder::rig_link();
+    let e = rig_link();
     let r = e.resolution();
     for i in -5000..5000 {
         let a = f64::from(i) * 1.234_567e-4 + 1e-7;
@@ -47,9 +49,9 @@ fn quantization_error_is_within_half_a_count() {
 #[test]
 fn counts_round_trip() {
     for e in [
-        Encoder::rig_link(),
-        Encoder::rig_motor(0),
-        Encoder::rig_motor(1),
+        rig_link(),
+        rig_motor(0),
+        rig_motor(1),
     ] {
         for c in [
             -1_000_000_000_000i64,
@@ -64,7 +66,7 @@ fn counts_round_trip() {
             assert_eq!(e.to_counts(e.from_counts(c)), c);
         }
     }
-    let e = Encoder::rig_link();
+    let e = rig_link();
     assert_eq!(e.to_counts(f64::NAN), 0);
     assert_eq!(e.to_counts(f64::INFINITY), i64::MAX);
     assert_eq!(e.to_counts(f64::NEG_INFINITY), i64::MIN);

@@ -1,7 +1,5 @@
 //! Shared fixtures: the rig (Table 1 via its description) and a made-up flexible SCARA.
 
-use std::path::PathBuf;
-
 use fjr_plant::{FlexibleJointModel, PlantParameters, PlantState, Simulator, SimulatorConfig};
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_controller::FlexibleParameters;
@@ -12,15 +10,9 @@ pub type Rig = FlexibleJointModel<Quanser2dof, 2, 5>;
 /// The SCARA's plant type.
 pub type Scara = FlexibleJointModel<ScaraRrpr, 4, 12>;
 
-/// A description shipped in `robots/`.
-pub fn description(name: &str) -> fjr_description::RobotModel {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(format!("{name}.toml"));
-    fjr_description::load(&path).expect("shipped description loads")
-}
-
-/// The rig's true parameters: Table 1 from `robots/quanser_2dof.toml`.
+/// The rig's true parameters: Table 1, from `robots/quanser_2dof.toml` as generated.
 pub fn rig_parameters() -> PlantParameters<2, 5> {
-    PlantParameters::from_description::<Quanser2dof>(&description("quanser_2dof")).expect("rig is flexible")
+    PlantParameters::described::<Quanser2dof>().expect("rig is flexible")
 }
 
 /// The rig's model.

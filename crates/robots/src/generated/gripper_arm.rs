@@ -4,8 +4,8 @@
 //!Rigid link dynamics of `gripper_arm`: n = 4 joints, P = 33 base parameters, S = 94 columns of Φ; 8281 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointJet, JointMatrix, JointVector, ParameterVector, RigidDynamics,
-    ScaledRegressor, SignalJet,
+    Jet, JointData, JointJet, JointMatrix, JointVector, Limits, ParameterVector,
+    RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
 ///The `gripper_arm` robot. Base parameters β:
@@ -87,6 +87,44 @@ impl RigidDynamics<4, 33> for GripperArm {
         "fv.shoulder",
         "fv.elbow",
         "fv.finger_left_joint",
+    ];
+    const JOINTS: [JointData; 4] = [
+        JointData {
+            limits: Some(Limits {
+                lower: (-3.0),
+                upper: 3.0,
+                velocity: Some(3.0),
+                effort: Some(20.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-2.0),
+                upper: 2.0,
+                velocity: Some(3.0),
+                effort: Some(20.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-2.5),
+                upper: 2.5,
+                velocity: Some(3.0),
+                effort: Some(10.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: 0.0,
+                upper: 0.6,
+                velocity: Some(2.0),
+                effort: Some(2.0),
+            }),
+            flexible: None,
+        },
     ];
     fn nominal_base_parameters() -> ParameterVector<33> {
         ParameterVector::from_column_slice(

@@ -4,8 +4,8 @@
 //!Rigid link dynamics of `quanser_2dof`: n = 2 joints, P = 5 base parameters, S = 7 columns of Φ; 173 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointJet, JointMatrix, JointVector, ParameterVector, RigidDynamics,
-    ScaledRegressor, SignalJet,
+    FlexibleData, Jet, JointData, JointJet, JointMatrix, JointVector, Limits,
+    ParameterVector, RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
 ///The `quanser_2dof` robot. Base parameters β:
@@ -26,6 +26,40 @@ impl RigidDynamics<2, 5> for Quanser2dof {
         "theta3",
         "fv.shoulder",
         "fv.elbow",
+    ];
+    const JOINTS: [JointData; 2] = [
+        JointData {
+            limits: Some(Limits {
+                lower: (-1.5707963267948966),
+                upper: 1.5707963267948966,
+                velocity: None,
+                effort: None,
+            }),
+            flexible: Some(FlexibleData {
+                stiffness: 9.35873,
+                rotor_inertia: 0.216776,
+                rotor_friction: 0.002959,
+                gear_ratio: 100.0,
+                link_encoder_ratio: 6.4,
+                encoder_counts_per_rev: 4096,
+            }),
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-1.5707963267948966),
+                upper: 1.5707963267948966,
+                velocity: None,
+                effort: None,
+            }),
+            flexible: Some(FlexibleData {
+                stiffness: 4.212811,
+                rotor_inertia: 0.216776,
+                rotor_friction: 0.135564,
+                gear_ratio: 50.0,
+                link_encoder_ratio: 6.4,
+                encoder_counts_per_rev: 4096,
+            }),
+        },
     ];
     fn nominal_base_parameters() -> ParameterVector<5> {
         ParameterVector::from_column_slice(

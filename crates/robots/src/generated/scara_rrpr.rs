@@ -4,8 +4,8 @@
 //!Rigid link dynamics of `scara_rrpr`: n = 4 joints, P = 12 base parameters, S = 23 columns of Φ; 966 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointJet, JointMatrix, JointVector, ParameterVector, RigidDynamics,
-    ScaledRegressor, SignalJet,
+    Jet, JointData, JointJet, JointMatrix, JointVector, Limits, ParameterVector,
+    RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
 ///The `scara_rrpr` robot. Base parameters β:
@@ -40,6 +40,44 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         "fv.elbow",
         "fv.quill",
         "fv.wrist",
+    ];
+    const JOINTS: [JointData; 4] = [
+        JointData {
+            limits: Some(Limits {
+                lower: (-2.5),
+                upper: 2.5,
+                velocity: Some(6.0),
+                effort: Some(80.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-2.5),
+                upper: 2.5,
+                velocity: Some(6.0),
+                effort: Some(40.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: 0.0,
+                upper: 0.2,
+                velocity: Some(1.0),
+                effort: Some(200.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-3.141592653589793),
+                upper: 3.141592653589793,
+                velocity: Some(10.0),
+                effort: Some(5.0),
+            }),
+            flexible: None,
+        },
     ];
     fn nominal_base_parameters() -> ParameterVector<12> {
         ParameterVector::from_column_slice(

@@ -4,8 +4,8 @@
 //!Rigid link dynamics of `ur5`: n = 6 joints, P = 42 base parameters, S = 147 columns of Φ; 14173 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointJet, JointMatrix, JointVector, ParameterVector, RigidDynamics,
-    ScaledRegressor, SignalJet,
+    Jet, JointData, JointJet, JointMatrix, JointVector, Limits, ParameterVector,
+    RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
 ///The `ur5` robot. Base parameters β:
@@ -107,6 +107,62 @@ impl RigidDynamics<6, 42> for Ur5 {
         "fv.wrist_1_joint",
         "fv.wrist_2_joint",
         "fv.wrist_3_joint",
+    ];
+    const JOINTS: [JointData; 6] = [
+        JointData {
+            limits: Some(Limits {
+                lower: (-6.283185307179586),
+                upper: 6.283185307179586,
+                velocity: Some(3.15),
+                effort: Some(150.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-6.283185307179586),
+                upper: 6.283185307179586,
+                velocity: Some(3.15),
+                effort: Some(150.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-6.283185307179586),
+                upper: 6.283185307179586,
+                velocity: Some(3.15),
+                effort: Some(150.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-6.283185307179586),
+                upper: 6.283185307179586,
+                velocity: Some(3.2),
+                effort: Some(28.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-6.283185307179586),
+                upper: 6.283185307179586,
+                velocity: Some(3.2),
+                effort: Some(28.0),
+            }),
+            flexible: None,
+        },
+        JointData {
+            limits: Some(Limits {
+                lower: (-6.283185307179586),
+                upper: 6.283185307179586,
+                velocity: Some(3.2),
+                effort: Some(28.0),
+            }),
+            flexible: None,
+        },
     ];
     fn nominal_base_parameters() -> ParameterVector<42> {
         ParameterVector::from_column_slice(
