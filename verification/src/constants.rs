@@ -26,7 +26,7 @@
 //! tensor grid in n − 1 angles is too large).
 
 use fjr_controller::ReferenceTrajectory;
-use fjr_robots::{JointJet, RigidDynamics};
+use fjr_robots::{JointJet, RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::{DMatrix, SMatrix, SVector, SymmetricEigen};
 
 use crate::search::{maximize, minimize, Extremum};
@@ -193,6 +193,28 @@ pub struct CoriolisSurvey<const N: usize> {
     pub frobenius: f64,
     /// min over the evaluated q of ‖c(q)‖_F − the gain at q (≥ 0: the bound holds there).
     pub bound_margin: f64,
+}
+
+/// [`coriolis_gain_survey`] of the robot it visits at its nominal β:
+/// (the tight kC1 found, the largest ‖c(q)‖_F seen, the bound margin).
+#[derive(Debug, Clone, Copy)]
+pub struct NominalCoriolisSurvey {
+    /// Random configurations, then refinement sweeps.
+    pub budget: (usize, usize),
+    /// Seed of the configurations.
+    pub seed: u64,
+}
+
+impl RobotVisitor for NominalCoriolisSurvey {
+    type Output = (f64, f64, f64);
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self) -> (f64, f64, f64)
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        let s = coriolis_gain_survey::<R, N, P>(&R::nominal_base_parameters(), self.budget, self.seed);
+        (s.tight, s.frobenius, s.bound_margin)
+    }
 }
 
 /// [`coriolis_gain_at_any`] (4 restarts) over `samples` reproducible random

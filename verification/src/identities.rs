@@ -2,7 +2,7 @@
 //! docs/equations.md §2) as relative residuals of the generated code of any robot, and the
 //! Christoffel structure of C (C(q, x)_ij = Σ_k c_ijk x_k with c from ∂M/∂q).
 
-use fjr_robots::{JointJet, RigidDynamics, ScaledRegressor};
+use fjr_robots::{JointJet, RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::{SMatrix, SVector};
 
 /// Relative residuals (max-entry norms, divided by the scale of the terms) at one state.
@@ -111,4 +111,44 @@ pub fn worst_mass_definiteness<R: RigidDynamics<N, P>, const N: usize, const P: 
             lo / hi
         })
         .fold(f64::INFINITY, f64::min)
+}
+
+/// [`worst_residuals`] of the robot it visits, over `cases` states from `seed`.
+#[derive(Debug, Clone, Copy)]
+pub struct WorstResiduals {
+    /// States tried.
+    pub cases: usize,
+    /// Seed of the states.
+    pub seed: u64,
+}
+
+impl RobotVisitor for WorstResiduals {
+    type Output = Residuals;
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self) -> Residuals
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        worst_residuals::<R, N, P, S>(self.cases, self.seed)
+    }
+}
+
+/// [`worst_mass_definiteness`] of the robot it visits, over `cases` configurations from `seed`.
+#[derive(Debug, Clone, Copy)]
+pub struct WorstMassDefiniteness {
+    /// Configurations tried.
+    pub cases: usize,
+    /// Seed of the configurations.
+    pub seed: u64,
+}
+
+impl RobotVisitor for WorstMassDefiniteness {
+    type Output = f64;
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self) -> f64
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        worst_mass_definiteness::<R, N, P>(self.cases, self.seed)
+    }
 }

@@ -8,12 +8,13 @@
 
 use fjr_controller::NacGains;
 use fjr_plant::PlantState;
+use fjr_robots::visit_every_robot;
 use nalgebra::SVector;
 
 use crate::closed_loop::{mb_normal_form, nac_run};
 use crate::conditions::{evaluate, radius, Config};
-use crate::constants::{christoffel_bound_range, coriolis_gain, mass_eigenvalue_range, reference_speed, rig_constants};
-use crate::identities::{worst_mass_definiteness, worst_residuals};
+use crate::constants::{christoffel_bound_range, coriolis_gain, mass_eigenvalue_range, reference_speed, rig_constants, NominalCoriolisSurvey};
+use crate::identities::{WorstMassDefiniteness, WorstResiduals};
 use crate::output_dynamics::{OutputLoop, OutputState, Weights};
 use crate::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, PRINTED_KD_MIN, RUN_END};
 use crate::rig_output::{analyse, record};
@@ -66,17 +67,9 @@ impl Outcome {
     }
 }
 
-macro_rules! robot_names {
-    () => {{
-        let mut names = Vec::new();
-        macro_rules! name {
-            ($m:ident, $t:ident, $n:literal, $p:literal, $s:literal) => {
-                names.push(stringify!($m));
-            };
-        }
-        fjr_robots::for_each_robot!(name);
-        names.join(", ")
-    }};
+/// The robots this build has, for an outcome's "cases".
+fn robot_names() -> String {
+    fjr_robots::generated::ENABLED.join(", ")
 }
 
 /// Property 1 (eq (8)): M symmetric positive definite on every generated robot; margin
@@ -85,15 +78,11 @@ pub fn property1(budget: Budget) -> Outcome {
     let cases = budget.pick(64, 4096);
     let mut worst = f64::INFINITY;
     let mut details = Vec::new();
-    macro_rules! each {
-        ($m:ident, $t:ident, $n:literal, $p:literal, $s:literal) => {
-            let r = worst_mass_definiteness::<fjr_robots::generated::$t, $n, $p>(cases, 1);
-            details.push(format!("{}: min λmin/λmax {r:.3e}", stringify!($m)));
-            worst = worst.min(r);
-        };
+    for (robot, r) in visit_every_robot(&mut WorstMassDefiniteness { cases, seed: 1 }) {
+        details.push(format!("{robot}: min λmin/λmax {r:.3e}"));
+        worst = worst.min(r);
     }
-    fjr_robots::for_each_robot!(each);
-    let mut o = Outcome::new("Property 1 (8): M = Mᵀ > 0", format!("{} × {cases} q", robot_names!()), worst, true);
+    let mut o = Outcome::new("Property 1 (8): M = Mᵀ > 0", format!("{} × {cases} q", robot_names()), worst, true);
     o.holds = worst > 0.0;
     o.details = details;
     o
@@ -152,18 +141,13 @@ pub fn property2_all(budget: Budget) -> Outcome {
     let (samples, sweeps) = budget.pick((8, 1), (512, 3));
     let mut worst = f64::INFINITY;
     let mut details = Vec::new();
-    macro_rules! each {
-        ($m:ident, $t:ident, $n:literal, $p:literal, $s:literal) => {
-            let beta = <fjr_robots::generated::$t as fjr_robots::RigidDynamics<$n, $p>>::nominal_base_parameters();
-            let s = crate::constants::coriolis_gain_survey::<fjr_robots::generated::$t, $n, $p>(&beta, (samples, sweeps), 1);
-            details.push(format!("{}: kC1 ≥ {:.5} (sampled sup), max ‖c(q)‖_F at the q tried {:.5}", stringify!($m), s.tight, s.frobenius));
-            worst = worst.min(s.bound_margin / s.frobenius);
-        };
+    for (robot, (tight, frobenius, bound_margin)) in visit_every_robot(&mut NominalCoriolisSurvey { budget: (samples, sweeps), seed: 1 }) {
+        details.push(format!("{robot}: kC1 ≥ {tight:.5} (sampled sup), max ‖c(q)‖_F at the q tried {frobenius:.5}"));
+        worst = worst.min(bound_margin / frobenius);
     }
-    fjr_robots::for_each_robot!(each);
     let mut o = Outcome::new(
         "Property 2 (9): sup ‖C(q,x)y‖ ≤ ‖c(q)‖_F (any n)",
-        format!("{} × {samples} q + {sweeps} refinement sweeps", robot_names!()),
+        format!("{} × {samples} q + {sweeps} refinement sweeps", robot_names()),
         worst,
         true,
     );
@@ -176,15 +160,12 @@ fn identities_claim(budget: Budget, claim: &str, pick: fn(&crate::identities::Re
     let cases = budget.pick(48, 2000);
     let mut worst = 0.0f64;
     let mut details = Vec::new();
-    macro_rules! each {
-        ($m:ident, $t:ident, $n:literal, $p:literal, $s:literal) => {
-            let r = pick(&worst_residuals::<fjr_robots::generated::$t, $n, $p, $s>(cases, 1));
-            details.push(format!("{}: worst relative residual {r:.2e}", stringify!($m)));
-            worst = worst.max(r);
-        };
+    for (robot, residuals) in visit_every_robot(&mut WorstResiduals { cases, seed: 1 }) {
+        let r = pick(&residuals);
+        details.push(format!("{robot}: worst relative residual {r:.2e}"));
+        worst = worst.max(r);
     }
-    fjr_robots::for_each_robot!(each);
-    let mut o = Outcome::new(claim, format!("{} × {cases} states", robot_names!()), 1e-9 - worst, true);
+    let mut o = Outcome::new(claim, format!("{} × {cases} states", robot_names()), 1e-9 - worst, true);
     o.details = details;
     o
 }

@@ -5,12 +5,12 @@
 use fjr_codegen::derive::derive;
 use fjr_codegen::numeric::NumericDynamics;
 use fjr_reference::testing::{robot_model, state};
-use fjr_robots::RigidDynamics;
+use fjr_robots::{visit_every_robot, RigidDynamics};
 use fjr_verification::constants::{
     christoffel_bound_range, christoffel_bounds, coriolis_gain, coriolis_gain_at_any, coriolis_gain_survey, mass_eigenvalue_range,
     frobenius_certificate, reference_speed,
 };
-use fjr_verification::identities::{is_symmetric_positive_definite_dyn, worst_mass_definiteness};
+use fjr_verification::identities::{is_symmetric_positive_definite_dyn, WorstMassDefiniteness};
 use fjr_verification::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, RUN_END};
 use fjr_verification::rounds_to;
 use nalgebra::{DMatrix, SVector};
@@ -21,14 +21,10 @@ const WS: (f64, f64) = (-JOINT_LIMIT, JOINT_LIMIT);
 
 #[test]
 fn mass_is_spd_on_every_shipped_robot() {
-    macro_rules! check {
-        ($m:ident, $t:ident, $n:literal, $p:literal, $s:literal) => {
-            let ratio = worst_mass_definiteness::<fjr_robots::generated::$t, $n, $p>(64, 1);
-            println!("{:<14} min λmin{{M}}/λmax{{M}} over 64 random q: {ratio:.3e}", stringify!($m));
-            assert!(ratio > 0.0, "{}: M not SPD (or not symmetric)", stringify!($m));
-        };
+    for (robot, ratio) in visit_every_robot(&mut WorstMassDefiniteness { cases: 64, seed: 1 }) {
+        println!("{robot:<14} min λmin{{M}}/λmax{{M}} over 64 random q: {ratio:.3e}");
+        assert!(ratio > 0.0, "{robot}: M not SPD (or not symmetric)");
     }
-    fjr_robots::for_each_robot!(check);
 }
 
 proptest! {

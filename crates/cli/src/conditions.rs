@@ -10,11 +10,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
 use fjr_controller::FlexibleParameters;
-use fjr_robots::generated::{Quanser2dof, ROBOTS};
-use fjr_robots::{RigidDynamics, ScaledRegressor};
+use fjr_robots::generated::{visit_robot, Quanser2dof};
+use fjr_robots::{RigidDynamics, RobotVisitor, ScaledRegressor};
 use fjr_verification::conditions::{self, ConditionRow};
 use fjr_verification::constants::{rig_constants, sampled_constants};
 use fjr_verification::rig::Constants;
@@ -43,15 +43,8 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
         None => settings::Config::default(),
     };
     if let Some(robot) = args.robot.as_deref().filter(|r| *r != "quanser_2dof") {
-        macro_rules! dispatch {
-            ($module:ident, $ty:ident, $n:tt, $p:tt, $s:tt) => {
-                if robot == stringify!($module) {
-                    return robot_conditions::<fjr_robots::generated::$ty, $n, $p, $s, { 6 * $n + 1 }>(&config);
-                }
-            };
-        }
-        fjr_robots::for_each_robot!(dispatch);
-        bail!("unknown robot \"{robot}\": the generated robots are {}", ROBOTS.join(", "));
+        let mut conditions = RobotConditions(&config);
+        return visit_robot(robot, &mut conditions).unwrap_or_else(|| Err(simulate::unknown_robot(robot)));
     }
     let context = RobotContext {
         rig: true,
@@ -69,6 +62,20 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
         println!();
     }
     Ok(())
+}
+
+/// `fjr conditions --robot` for the robot it visits, with this configuration.
+struct RobotConditions<'a>(&'a settings::Config);
+
+impl RobotVisitor for RobotConditions<'_> {
+    type Output = Result<()>;
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self) -> Result<()>
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        robot_conditions::<R, N, P, S, X>(self.0)
+    }
 }
 
 /// The conditions for robot `R` with its sampled constants.

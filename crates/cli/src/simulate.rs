@@ -15,8 +15,8 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory};
 use fjr_plant::{PlantParameters, SimulatorConfig};
-use fjr_robots::generated::ROBOTS;
-use fjr_robots::{RigidDynamics, ScaledRegressor};
+use fjr_robots::generated::{visit_robot, ENABLED};
+use fjr_robots::{RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::SVector;
 
 use crate::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
@@ -84,15 +84,31 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         config.duration = Some(d);
     }
     let name = Name::parse(&args.controller)?;
-    macro_rules! dispatch {
-        ($module:ident, $ty:ident, $n:tt, $p:tt, $s:tt) => {
-            if args.robot == stringify!($module) {
-                return simulate::<fjr_robots::generated::$ty, $n, $p, $s, { 6 * $n + 1 }>(args, &config, name);
-            }
-        };
+    let mut run = Simulate { args, config: &config, name };
+    visit_robot(&args.robot, &mut run).unwrap_or_else(|| Err(unknown_robot(&args.robot)))
+}
+
+/// The error for a robot name no enabled robot has.
+pub(crate) fn unknown_robot(name: &str) -> anyhow::Error {
+    anyhow!("unknown robot \"{name}\": the generated robots are {}", ENABLED.join(", "))
+}
+
+/// `fjr simulate` for the robot it visits.
+struct Simulate<'a> {
+    args: &'a SimulateArgs,
+    config: &'a Config,
+    name: Name,
+}
+
+impl RobotVisitor for Simulate<'_> {
+    type Output = Result<()>;
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self) -> Result<()>
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        simulate::<R, N, P, S, X>(self.args, self.config, self.name)
     }
-    fjr_robots::for_each_robot!(dispatch);
-    bail!("unknown robot \"{}\": the generated robots are {}", args.robot, ROBOTS.join(", "))
 }
 
 /// Whether `R` is the paper's rig, whose defaults are the paper's (gains, reference).

@@ -12,3 +12,11 @@ pub mod trig;
 
 pub use traits::*;
 pub mod generated;
+
+/// Runs `visitor` for every enabled robot in turn ([`generated::ENABLED`]), yielding
+/// each robot's name with its output.
+pub fn visit_every_robot<V: RobotVisitor>(visitor: &mut V) -> impl Iterator<Item = (&'static str, V::Output)> + '_ {
+    generated::ENABLED
+        .iter()
+        .map(move |&name| (name, generated::visit_robot(name, visitor).expect("ENABLED lists only enabled robots")))
+}

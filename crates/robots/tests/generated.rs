@@ -7,7 +7,7 @@ use fjr_codegen::derive::derive;
 use fjr_codegen::emit_robot::module_name;
 use fjr_codegen::numeric::NumericDynamics;
 use fjr_description::RobotModel;
-use fjr_robots::{FlexibleData, JointData, JointJet, JointVector, Limits, ScaledRegressor, SignalJet};
+use fjr_robots::{visit_every_robot, FlexibleData, JointData, JointJet, JointVector, Limits, RobotVisitor, ScaledRegressor, SignalJet};
 use nalgebra::{SMatrix, SVector};
 
 /// The description whose generated module is `module`.
@@ -167,14 +167,24 @@ where
     }
 }
 
-macro_rules! every_robot {
-    ($module:ident, $ty:ident, $n:literal, $p:literal, $s:literal) => {
-        compiled_matches_interpreter::<fjr_robots::generated::$ty, $n, $p, $s>(stringify!($module));
-        jets_match_finite_differences::<fjr_robots::generated::$ty, $n, $p, $s>(stringify!($module));
-    };
+/// Both checks on the robot it visits.
+struct EveryCheck;
+
+impl RobotVisitor for EveryCheck {
+    type Output = ();
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self)
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        let module = module_name(R::NAME);
+        compiled_matches_interpreter::<R, N, P, S>(&module);
+        jets_match_finite_differences::<R, N, P, S>(&module);
+    }
 }
 
 #[test]
 fn every_generated_robot_matches_the_engine_and_its_jets_are_derivatives() {
-    fjr_robots::for_each_robot!(every_robot);
+    let checked: Vec<&str> = visit_every_robot(&mut EveryCheck).map(|(robot, ())| robot).collect();
+    assert_eq!(checked, fjr_robots::generated::ROBOTS, "the tests build every robot");
 }

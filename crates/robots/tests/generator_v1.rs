@@ -9,7 +9,7 @@
 
 use std::collections::BTreeMap;
 
-use fjr_robots::{JointVector, RigidDynamics};
+use fjr_robots::{visit_every_robot, JointVector, RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::SMatrix;
 
 #[derive(serde::Deserialize)]
@@ -64,20 +64,30 @@ fn check<R: RigidDynamics<N, P>, const N: usize, const P: usize>(states: &[State
 /// reference and interpreter tests cover them, the fixture cannot.
 const NEWER_THAN_THE_FIRST_GENERATOR: [&str; 1] = ["gripper_arm"];
 
+/// Checks the robot it visits against its recorded states, taking them out of the map.
+struct AgainstFixture(BTreeMap<String, Vec<State>>);
+
+impl RobotVisitor for AgainstFixture {
+    type Output = ();
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self)
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        let name = R::NAME;
+        match (self.0.remove(name), NEWER_THAN_THE_FIRST_GENERATOR.contains(&name)) {
+            (Some(recorded), false) => check::<R, N, P>(&recorded),
+            (None, true) => {}
+            (Some(_), true) => panic!("{name}: in the fixture but listed as newer than the first generator"),
+            (None, false) => panic!("{name}: not in the fixture"),
+        }
+    }
+}
+
 #[test]
 fn every_robot_reproduces_the_first_generators_values() {
-    let mut states = fixture();
-    macro_rules! against_fixture {
-        ($module:ident, $ty:ident, $n:literal, $p:literal, $s:literal) => {
-            let name = <fjr_robots::generated::$ty as RigidDynamics<$n, $p>>::NAME;
-            match (states.remove(name), NEWER_THAN_THE_FIRST_GENERATOR.contains(&name)) {
-                (Some(recorded), false) => check::<fjr_robots::generated::$ty, $n, $p>(&recorded),
-                (None, true) => {}
-                (Some(_), true) => panic!("{name}: in the fixture but listed as newer than the first generator"),
-                (None, false) => panic!("{name}: not in the fixture"),
-            }
-        };
-    }
-    fjr_robots::for_each_robot!(against_fixture);
+    let mut against = AgainstFixture(fixture());
+    visit_every_robot(&mut against).for_each(drop);
+    let states = against.0;
     assert!(states.is_empty(), "recorded robots no longer compiled: {:?}", states.keys().collect::<Vec<_>>());
 }

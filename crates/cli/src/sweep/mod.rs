@@ -18,13 +18,13 @@ use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use fjr_robots::generated::ROBOTS;
-use fjr_robots::ScaledRegressor;
+use fjr_robots::generated::visit_robot;
+use fjr_robots::{RobotVisitor, ScaledRegressor};
 use toml::Table;
 
 use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
 use crate::experiment::progress_bar;
-use crate::simulate::Name;
+use crate::simulate::{self, Name};
 use output::About;
 use spec::SweepTable;
 
@@ -60,22 +60,35 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
     let (spec, base) = load(&args.config)?;
     let name = Name::parse(&args.controller)?;
-    macro_rules! dispatch {
-        ($module:ident, $ty:ident, $n:tt, $p:tt, $s:tt) => {
-            if args.robot == stringify!($module) {
-                type R = fjr_robots::generated::$ty;
-                return match name {
-                    Name::Mb => sweep::<MbKind, R, $n, $p, $s>(args, &spec, &base, &stop),
-                    Name::Nac => sweep::<NacKind<{ 6 * $n + 1 }>, R, $n, $p, $s>(args, &spec, &base, &stop),
-                    Name::Dcbd => sweep::<DcbdKind, R, $n, $p, $s>(args, &spec, &base, &stop),
-                    Name::Ajtf => sweep::<AjtfKind, R, $n, $p, $s>(args, &spec, &base, &stop),
-                    Name::Ann => sweep::<AnnKind, R, $n, $p, $s>(args, &spec, &base, &stop),
-                };
-            }
-        };
+    let mut sweep = Sweep { args, spec: &spec, base: &base, stop: &stop, name };
+    visit_robot(&args.robot, &mut sweep).unwrap_or_else(|| Err(simulate::unknown_robot(&args.robot)))
+}
+
+/// `fjr sweep` of one controller on the robot it visits.
+struct Sweep<'a> {
+    args: &'a SweepArgs,
+    spec: &'a SweepTable,
+    base: &'a Table,
+    stop: &'a AtomicBool,
+    name: Name,
+}
+
+impl RobotVisitor for Sweep<'_> {
+    type Output = Result<()>;
+
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self) -> Result<()>
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        let (args, spec, base, stop) = (self.args, self.spec, self.base, self.stop);
+        match self.name {
+            Name::Mb => sweep::<MbKind, R, N, P, S>(args, spec, base, stop),
+            Name::Nac => sweep::<NacKind<X>, R, N, P, S>(args, spec, base, stop),
+            Name::Dcbd => sweep::<DcbdKind, R, N, P, S>(args, spec, base, stop),
+            Name::Ajtf => sweep::<AjtfKind, R, N, P, S>(args, spec, base, stop),
+            Name::Ann => sweep::<AnnKind, R, N, P, S>(args, spec, base, stop),
+        }
     }
-    fjr_robots::for_each_robot!(dispatch);
-    bail!("unknown robot \"{}\": the generated robots are {}", args.robot, ROBOTS.join(", "))
 }
 
 /// The `[sweep]` table and the rest of the configuration file.
