@@ -19,8 +19,8 @@ use fjr_verification::conditions::{self, ConditionRow};
 use fjr_verification::constants::{rig_constants, sampled_constants};
 use fjr_verification::rig::Constants;
 
-use crate::controllers::{Kind, NacKind, RobotContext};
-use crate::{settings, simulate};
+use fjr_experiment::controllers::{Kind, NacKind, RobotContext};
+use fjr_experiment::{robot, settings};
 
 /// Arguments of `fjr conditions`.
 #[derive(Args)]
@@ -44,7 +44,7 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
     };
     if let Some(robot) = args.robot.as_deref().filter(|r| *r != "quanser_2dof") {
         let mut conditions = RobotConditions(&config);
-        return visit_robot(robot, &mut conditions).unwrap_or_else(|| Err(simulate::unknown_robot(robot)));
+        return visit_robot(robot, &mut conditions).unwrap_or_else(|| Err(robot::unknown_robot(robot)));
     }
     let context = RobotContext {
         rig: true,
@@ -83,12 +83,12 @@ fn robot_conditions<R, const N: usize, const P: usize, const S: usize, const X: 
 where
     R: ScaledRegressor<N, P, S>,
 {
-    let context = simulate::context::<R, N, P, S>(config)?;
+    let context = robot::context::<R, N, P, S>(config)?;
     let (beta, flexible) = (context.beta, context.flexible);
     let gains = <NacKind<X> as Kind<R, N, P, S>>::gains(config, &context)?;
-    let reference = simulate::trajectory::<R, N, P>();
+    let reference = robot::trajectory::<R, N, P>();
     let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
-    let sampled = sampled_constants::<R, N, P>(&beta, &simulate::joint_ranges::<R, N, P>(), &reference, duration, SAMPLES);
+    let sampled = sampled_constants::<R, N, P>(&beta, &robot::joint_ranges::<R, N, P>(), &reference, duration, SAMPLES);
     let c = sampled.constants;
     println!(
         "Constants of {} (sampled at {} configurations over the joint ranges; the default reference over [0, {duration}] s):",

@@ -33,10 +33,10 @@ use fjr_robots::generated::Quanser2dof;
 use fjr_robots::RigidDynamics;
 use indicatif::ProgressBar;
 
-use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind, RobotContext};
-use crate::rig_adapter::{PlantRig, RigController};
-use crate::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
-use crate::settings::{self, Config, Derivatives};
+use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind, RobotContext};
+use fjr_experiment::rig_adapter::{PlantRig, RigController};
+use fjr_experiment::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
+use fjr_experiment::settings::{self, Config, Derivatives};
 use backend::{identity, with_daq, BackendArgs};
 use gate::{default_report, require_bring_up, rig_file};
 

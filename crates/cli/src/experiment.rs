@@ -16,11 +16,11 @@ use clap::Args;
 use fjr_controller::{paper_rig, FlexibleParameters};
 use fjr_robots::generated::Quanser2dof;
 use fjr_robots::RigidDynamics;
-use indicatif::{ProgressBar, ProgressStyle};
+use fjr_experiment::progress_bar;
 
-use crate::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
-use crate::runner::{run_searched, samples_per_run, DerivativePolicy, Env, Searched, SensingMode};
-use crate::{plots, report, settings};
+use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
+use fjr_experiment::runner::{run_searched, samples_per_run, DerivativePolicy, Env, Searched, SensingMode};
+use fjr_experiment::{plots, report, settings};
 
 /// Arguments of `fjr experiment`.
 #[derive(Args)]
@@ -90,17 +90,4 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     print!("{}", report::table_text(&runs, &env, &effects));
     println!("wrote {} (CSV logs, {} figures)", path.display(), figures.len());
     Ok(())
-}
-
-/// A progress bar on standard error, hidden when it is not a terminal.
-pub fn progress_bar(len: u64) -> ProgressBar {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(len);
-    if let Ok(style) = ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent}% ({eta} left)") {
-        bar.set_style(style);
-    }
-    bar
 }

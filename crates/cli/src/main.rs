@@ -1,16 +1,10 @@
-//! `fjr`: the command line of the workspace.
+//! `fjr`: the command line of the workspace. Each subcommand parses its arguments,
+//! calls `fjr-experiment` (or `fjr-hw`, `fjr-codegen`) and prints.
 
 mod conditions;
-mod controllers;
 mod deploy;
-mod divergence;
 mod dynamics;
 mod experiment;
-mod plots;
-mod report;
-mod rig_adapter;
-mod runner;
-mod settings;
 mod simulate;
 mod sweep;
 

@@ -11,19 +11,17 @@
 
 use std::path::PathBuf;
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
-use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory};
-use fjr_plant::{PlantParameters, SimulatorConfig};
-use fjr_robots::generated::{visit_robot, ENABLED};
-use fjr_robots::{RigidDynamics, RobotVisitor, ScaledRegressor};
-use nalgebra::SVector;
+use fjr_robots::generated::visit_robot;
+use fjr_robots::{RobotVisitor, ScaledRegressor};
 
-use crate::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
-use crate::experiment::progress_bar;
-use crate::runner::{run_configured, samples_per_run, DerivativePolicy, Env, SensingMode};
-use crate::settings::{self, Config};
-use crate::{plots, report};
+use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind};
+use fjr_experiment::robot::{context, trajectory, unknown_robot, Name};
+use fjr_experiment::progress_bar;
+use fjr_experiment::runner::{run_configured, samples_per_run, DerivativePolicy, Env, SensingMode};
+use fjr_experiment::settings::{self, Config};
+use fjr_experiment::{plots, report};
 
 /// Arguments of `fjr simulate`.
 #[derive(Args)]
@@ -50,30 +48,6 @@ pub struct SimulateArgs {
     log_every: usize,
 }
 
-/// The controllers by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Name {
-    Mb,
-    Nac,
-    Dcbd,
-    Ajtf,
-    Ann,
-}
-
-impl Name {
-    /// The controller named `s` (case-insensitive, `-` and `_` ignored).
-    pub(crate) fn parse(s: &str) -> Result<Self> {
-        Ok(match s.to_ascii_lowercase().replace(['-', '_'], "").as_str() {
-            "mb" => Self::Mb,
-            "nac" => Self::Nac,
-            "dcbd" => Self::Dcbd,
-            "ajtf" => Self::Ajtf,
-            "ann" => Self::Ann,
-            _ => bail!("unknown controller \"{s}\": expected one of MB, NAC, DC-BD, AJTF, ANN"),
-        })
-    }
-}
-
 /// Runs `fjr simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let mut config = match &args.config {
@@ -86,11 +60,6 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let name = Name::parse(&args.controller)?;
     let mut run = Simulate { args, config: &config, name };
     visit_robot(&args.robot, &mut run).unwrap_or_else(|| Err(unknown_robot(&args.robot)))
-}
-
-/// The error for a robot name no enabled robot has.
-pub(crate) fn unknown_robot(name: &str) -> anyhow::Error {
-    anyhow!("unknown robot \"{name}\": the generated robots are {}", ENABLED.join(", "))
 }
 
 /// `fjr simulate` for the robot it visits.
@@ -109,68 +78,6 @@ impl RobotVisitor for Simulate<'_> {
     {
         simulate::<R, N, P, S, X>(self.args, self.config, self.name)
     }
-}
-
-/// Whether `R` is the paper's rig, whose defaults are the paper's (gains, reference).
-pub(crate) fn is_paper_rig<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> bool {
-    R::NAME == "quanser_2dof"
-}
-
-/// K, J, Fvm: from the configuration, else from the description (as generated).
-fn flexible<R: RigidDynamics<N, P>, const N: usize, const P: usize>(config: &Config) -> Result<FlexibleParameters<N>> {
-    match &config.flexible {
-        Some(f) => Ok(FlexibleParameters {
-            k: f.stiffness.resolve::<N>("flexible.stiffness")?,
-            j: f.rotor_inertia.resolve::<N>("flexible.rotor_inertia")?,
-            fvm: f.rotor_friction.resolve::<N>("flexible.rotor_friction")?,
-        }),
-        None => PlantParameters::<N, P>::described::<R>().map(|p| p.flexible).map_err(|e| {
-            anyhow!("{e}; give its flexible-joint data in the configuration: [flexible] stiffness, rotor_inertia, rotor_friction")
-        }),
-    }
-}
-
-/// What `R`'s controllers default from: its nominal β, K, J, Fvm (configuration, else
-/// description) and, off the rig, the model the default gains are designed from (with
-/// the configured sensing's velocity delay).
-pub(crate) fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
-    config: &Config,
-) -> Result<RobotContext<N, P>> {
-    let rig = is_paper_rig::<R, N, P>();
-    let flexible = flexible::<R, N, P>(config)?;
-    let beta = R::nominal_base_parameters();
-    let design = if rig {
-        None
-    } else {
-        let reference = settings::configured_trajectory(config, trajectory::<R, N, P>())?;
-        let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
-        let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
-        Some(DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<R, N, P>(), &reference, duration).with_velocity_delay(velocity_delay))
-    };
-    Ok(RobotContext { rig, beta, flexible, design })
-}
-
-/// Each coordinate's range: its limits, or ±π for a joint without limits.
-pub(crate) fn joint_ranges<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> [(f64, f64); N] {
-    R::JOINTS.map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper)))
-}
-
-/// The default reference: the paper's on the rig, its form scaled to the joint limits
-/// elsewhere.
-pub(crate) fn trajectory<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> PaperTrajectory<N> {
-    if is_paper_rig::<R, N, P>() && N == 2 {
-        let p = paper_rig();
-        let v = |x: SVector<f64, 2>| SVector::from_column_slice(x.as_slice());
-        return PaperTrajectory::new(v(p.b), v(p.c), v(p.w));
-    }
-    let (mut b, mut c) = (SVector::zeros(), SVector::zeros());
-    for (i, (lo, hi)) in joint_ranges::<R, N, P>().into_iter().enumerate() {
-        let (m, h) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
-        b[i] = m + 0.2 * h;
-        c[i] = 0.08 * h;
-    }
-    let w = SVector::from_fn(|i, _| if i % 2 == 0 { 1.5 } else { 2.0 });
-    PaperTrajectory::new(b, c, w)
 }
 
 /// One run of controller `name` on robot `R`.

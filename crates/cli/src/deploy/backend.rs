@@ -12,7 +12,7 @@ use fjr_hw::sim::SimDaq;
 use fjr_hw::udp::{UdpConfig, UdpDaq};
 use fjr_hw::{Daq, RigCalibration};
 
-use crate::rig_adapter::PlantRig;
+use fjr_experiment::rig_adapter::PlantRig;
 
 /// Why `--daq quanser://…` cannot run in a build without the `quanser` feature.
 #[cfg(not(feature = "quanser"))]

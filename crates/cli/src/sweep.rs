@@ -3,13 +3,7 @@
 //! its configuration, in parallel, into a CSV, a Markdown summary and PNG maps
 //! (docs/sweep.md).
 //!
-//! [`spec`] reads the `[sweep]` table, [`run`] plans, checks and runs the sweep,
-//! [`output`] writes the CSV and the summary, [`maps`] the figures.
-
-pub mod maps;
-pub mod output;
-pub mod run;
-pub mod spec;
+//! The sweep itself is `fjr_experiment::sweep`.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -22,11 +16,12 @@ use fjr_robots::generated::visit_robot;
 use fjr_robots::{RobotVisitor, ScaledRegressor};
 use toml::Table;
 
-use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
-use crate::experiment::progress_bar;
-use crate::simulate::{self, Name};
-use output::About;
-use spec::SweepTable;
+use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
+use fjr_experiment::progress_bar;
+use fjr_experiment::robot::{self, Name};
+use fjr_experiment::sweep::output::{self, About};
+use fjr_experiment::sweep::spec::SweepTable;
+use fjr_experiment::sweep::{maps, run};
 
 /// Arguments of `fjr sweep`.
 #[derive(Args)]
@@ -61,7 +56,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let (spec, base) = load(&args.config)?;
     let name = Name::parse(&args.controller)?;
     let mut sweep = Sweep { args, spec: &spec, base: &base, stop: &stop, name };
-    visit_robot(&args.robot, &mut sweep).unwrap_or_else(|| Err(simulate::unknown_robot(&args.robot)))
+    visit_robot(&args.robot, &mut sweep).unwrap_or_else(|| Err(robot::unknown_robot(&args.robot)))
 }
 
 /// `fjr sweep` of one controller on the robot it visits.

@@ -19,7 +19,7 @@ use super::spec::{Axis, Draw, KeyPath, SweepTable};
 use crate::controllers::Kind;
 use crate::runner::{check_configured, run_configured, samples_per_run, DerivativePolicy, Env, Outcome, SensingMode};
 use crate::settings::Config;
-use crate::simulate;
+use crate::robot;
 
 /// The configuration tables that belong to one controller each.
 const CONTROLLER_TABLES: [&str; 5] = ["mb", "nac", "dcbd", "ajtf", "ann"];
@@ -126,7 +126,7 @@ where
     K: Kind<R, N, P, S>,
     R: ScaledRegressor<N, P, S>,
 {
-    let ctx = simulate::context::<R, N, P, S>(config)?;
+    let ctx = robot::context::<R, N, P, S>(config)?;
     let mut table = base.clone();
     for (key, value) in K::settings(&K::gains(config, &ctx)?) {
         KeyPath::parse(key)?.set(&mut table, value, N)?;
@@ -173,8 +173,8 @@ where
     };
     let build = |table: Table, what: &dyn Fn() -> String| -> Result<(Config, Env<N, P>)> {
         let config = parse(table).with_context(what)?;
-        let ctx = simulate::context::<R, N, P, S>(&config).with_context(what)?;
-        let trajectory = simulate::trajectory::<R, N, P>();
+        let ctx = robot::context::<R, N, P, S>(&config).with_context(what)?;
+        let trajectory = robot::trajectory::<R, N, P>();
         let env = Env::from_config(&config, ctx, trajectory, SensingMode::Ideal, DerivativePolicy::Configured).with_context(what)?;
         check_configured::<K, R, N, P, S>(&config, &env).with_context(what)?;
         Ok((config, env))
@@ -267,7 +267,7 @@ mod tests {
     use super::effective;
     use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
     use crate::settings::Config;
-    use crate::simulate;
+    use crate::robot;
     use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
     use fjr_robots::ScaledRegressor;
 
@@ -282,7 +282,7 @@ mod tests {
     {
         let base: toml::Table = config_text.parse().unwrap();
         let config: Config = base.clone().try_into().unwrap();
-        let ctx = simulate::context::<R, N, P, S>(&config).unwrap();
+        let ctx = robot::context::<R, N, P, S>(&config).unwrap();
         let table = effective::<K, R, N, P, S>(&base, &config).unwrap();
         let written: Config = table.clone().try_into().unwrap_or_else(|e| panic!("{} on {}: {e}\n{table}", K::NAME, R::NAME));
         assert_eq!(K::gains(&written, &ctx).unwrap(), K::gains(&config, &ctx).unwrap(), "{} on {}", K::NAME, R::NAME);
