@@ -34,6 +34,7 @@ use fjr_robots::RigidDynamics;
 use indicatif::ProgressBar;
 
 use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind, RobotContext};
+use fjr_experiment::robot::ControllerName;
 use fjr_experiment::rig_adapter::{PlantRig, RigController};
 use fjr_experiment::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
 use fjr_experiment::settings::{self, Config, Derivatives};
@@ -49,9 +50,9 @@ pub struct RunArgs {
     /// The backend: `sim`, `udp://HOST:PORT` or `quanser://CARD_TYPE/ID`.
     #[arg(long)]
     daq: DaqUrl,
-    /// The controller: MB, DC-BD, AJTF, ANN or NAC.
-    #[arg(long)]
-    controller: String,
+    /// The controller: MB, NAC, DC-BD, AJTF or ANN (case-insensitive).
+    #[arg(long, value_enum, ignore_case = true)]
+    controller: ControllerName,
     /// TOML configuration as for `fjr experiment` (gains, derivatives, trajectory).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -241,13 +242,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
         loop_config: LoopConfig { period, duration, realtime: true, ..LoopConfig::default() },
         log: args.log.clone(),
     };
-    match args.controller.to_ascii_lowercase().as_str() {
-        "mb" => with_kind::<MbKind>(args, &config, &env, &plan),
-        "dc-bd" | "dcbd" => with_kind::<DcbdKind>(args, &config, &env, &plan),
-        "ajtf" => with_kind::<AjtfKind>(args, &config, &env, &plan),
-        "ann" => with_kind::<AnnKind>(args, &config, &env, &plan),
-        "nac" => with_kind::<NacKind<13>>(args, &config, &env, &plan),
-        other => bail!("unknown controller '{other}' (expected MB, DC-BD, AJTF, ANN or NAC)"),
+    match args.controller {
+        ControllerName::Mb => with_kind::<MbKind>(args, &config, &env, &plan),
+        ControllerName::Dcbd => with_kind::<DcbdKind>(args, &config, &env, &plan),
+        ControllerName::Ajtf => with_kind::<AjtfKind>(args, &config, &env, &plan),
+        ControllerName::Ann => with_kind::<AnnKind>(args, &config, &env, &plan),
+        ControllerName::Nac => with_kind::<NacKind<13>>(args, &config, &env, &plan),
     }
 }
 

@@ -17,7 +17,7 @@ use fjr_robots::generated::visit_robot;
 use fjr_robots::{RobotVisitor, ScaledRegressor};
 
 use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind};
-use fjr_experiment::robot::{context, trajectory, unknown_robot, Name};
+use fjr_experiment::robot::{context, trajectory, unknown_robot, ControllerName};
 use fjr_experiment::progress_bar;
 use fjr_experiment::runner::{run_configured, samples_per_run, DerivativePolicy, Env, SensingMode};
 use fjr_experiment::settings::{self, Config};
@@ -29,9 +29,9 @@ pub struct SimulateArgs {
     /// A generated robot (`quanser_2dof`, `scara_rrpr`, …).
     #[arg(long)]
     robot: String,
-    /// MB, NAC, DC-BD, AJTF or ANN (case-insensitive).
-    #[arg(long)]
-    controller: String,
+    /// The controller: MB, NAC, DC-BD, AJTF or ANN (case-insensitive).
+    #[arg(long, value_enum, ignore_case = true)]
+    controller: ControllerName,
     /// TOML configuration (as for `fjr experiment`).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -57,7 +57,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if let Some(d) = args.duration {
         config.duration = Some(d);
     }
-    let name = Name::parse(&args.controller)?;
+    let name = args.controller;
     let mut run = Simulate { args, config: &config, name };
     visit_robot(&args.robot, &mut run).unwrap_or_else(|| Err(unknown_robot(&args.robot)))
 }
@@ -66,7 +66,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
 struct Simulate<'a> {
     args: &'a SimulateArgs,
     config: &'a Config,
-    name: Name,
+    name: ControllerName,
 }
 
 impl RobotVisitor for Simulate<'_> {
@@ -84,7 +84,7 @@ impl RobotVisitor for Simulate<'_> {
 fn simulate<R, const N: usize, const P: usize, const S: usize, const X: usize>(
     args: &SimulateArgs,
     config: &Config,
-    name: Name,
+    name: ControllerName,
 ) -> Result<()>
 where
     R: ScaledRegressor<N, P, S>,
@@ -93,11 +93,11 @@ where
     let env = Env::from_config(config, nominal, trajectory::<R, N, P>(), SensingMode::Ideal, DerivativePolicy::Configured)?;
     let progress = progress_bar(samples_per_run(&env));
     let outcome = match name {
-        Name::Mb => run_configured::<MbKind, R, N, P, S>(config, &env, &progress),
-        Name::Nac => run_configured::<NacKind<X>, R, N, P, S>(config, &env, &progress),
-        Name::Dcbd => run_configured::<DcbdKind, R, N, P, S>(config, &env, &progress),
-        Name::Ajtf => run_configured::<AjtfKind, R, N, P, S>(config, &env, &progress),
-        Name::Ann => run_configured::<AnnKind, R, N, P, S>(config, &env, &progress),
+        ControllerName::Mb => run_configured::<MbKind, R, N, P, S>(config, &env, &progress),
+        ControllerName::Nac => run_configured::<NacKind<X>, R, N, P, S>(config, &env, &progress),
+        ControllerName::Dcbd => run_configured::<DcbdKind, R, N, P, S>(config, &env, &progress),
+        ControllerName::Ajtf => run_configured::<AjtfKind, R, N, P, S>(config, &env, &progress),
+        ControllerName::Ann => run_configured::<AnnKind, R, N, P, S>(config, &env, &progress),
     }
     .with_context(|| format!("{} on {}", args.controller, R::NAME))?;
     progress.finish_and_clear();

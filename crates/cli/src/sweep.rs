@@ -18,7 +18,7 @@ use toml::Table;
 
 use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
 use fjr_experiment::progress_bar;
-use fjr_experiment::robot::{self, Name};
+use fjr_experiment::robot::{self, ControllerName};
 use fjr_experiment::sweep::output::{self, About};
 use fjr_experiment::sweep::spec::SweepTable;
 use fjr_experiment::sweep::{maps, run};
@@ -29,9 +29,9 @@ pub struct SweepArgs {
     /// A generated robot (`quanser_2dof`, `scara_rrpr`, …).
     #[arg(long)]
     robot: String,
-    /// MB, NAC, DC-BD, AJTF or ANN (case-insensitive).
-    #[arg(long)]
-    controller: String,
+    /// The controller: MB, NAC, DC-BD, AJTF or ANN (case-insensitive).
+    #[arg(long, value_enum, ignore_case = true)]
+    controller: ControllerName,
     /// A configuration with a `[sweep]` table (docs/sweep.md).
     #[arg(long)]
     config: PathBuf,
@@ -54,7 +54,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let flag = Arc::clone(&stop);
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
     let (spec, base) = load(&args.config)?;
-    let name = Name::parse(&args.controller)?;
+    let name = args.controller;
     let mut sweep = Sweep { args, spec: &spec, base: &base, stop: &stop, name };
     visit_robot(&args.robot, &mut sweep).unwrap_or_else(|| Err(robot::unknown_robot(&args.robot)))
 }
@@ -65,7 +65,7 @@ struct Sweep<'a> {
     spec: &'a SweepTable,
     base: &'a Table,
     stop: &'a AtomicBool,
-    name: Name,
+    name: ControllerName,
 }
 
 impl RobotVisitor for Sweep<'_> {
@@ -77,11 +77,11 @@ impl RobotVisitor for Sweep<'_> {
     {
         let (args, spec, base, stop) = (self.args, self.spec, self.base, self.stop);
         match self.name {
-            Name::Mb => sweep::<MbKind, R, N, P, S>(args, spec, base, stop),
-            Name::Nac => sweep::<NacKind<X>, R, N, P, S>(args, spec, base, stop),
-            Name::Dcbd => sweep::<DcbdKind, R, N, P, S>(args, spec, base, stop),
-            Name::Ajtf => sweep::<AjtfKind, R, N, P, S>(args, spec, base, stop),
-            Name::Ann => sweep::<AnnKind, R, N, P, S>(args, spec, base, stop),
+            ControllerName::Mb => sweep::<MbKind, R, N, P, S>(args, spec, base, stop),
+            ControllerName::Nac => sweep::<NacKind<X>, R, N, P, S>(args, spec, base, stop),
+            ControllerName::Dcbd => sweep::<DcbdKind, R, N, P, S>(args, spec, base, stop),
+            ControllerName::Ajtf => sweep::<AjtfKind, R, N, P, S>(args, spec, base, stop),
+            ControllerName::Ann => sweep::<AnnKind, R, N, P, S>(args, spec, base, stop),
         }
     }
 }

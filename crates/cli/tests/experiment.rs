@@ -127,7 +127,13 @@ fn simulate_unknown_robot_or_controller_is_a_clear_error() {
     assert!(!o.status.success() && stderr.contains("unknown robot \"nope\"") && stderr.contains("quanser_2dof"), "{stderr}");
     let o = fjr(&["simulate", "--robot", "quanser_2dof", "--controller", "PID"]);
     let stderr = text(&o.stderr);
-    assert!(!o.status.success() && stderr.contains("unknown controller \"PID\""), "{stderr}");
+    assert!(!o.status.success() && stderr.contains("invalid value 'PID' for '--controller") && stderr.contains("mb, nac, dc-bd, ajtf, ann"), "{stderr}");
+    // Any case, and DC-BD with or without its hyphen.
+    let d = tempfile::tempdir().unwrap();
+    for name in ["dcbd", "DC-BD", "Dc-Bd"] {
+        let o = fjr(&["simulate", "--robot", "quanser_2dof", "--controller", name, "--duration", "0.01", "--out", d.path().to_str().unwrap()]);
+        assert!(o.status.success() && text(&o.stdout).contains("DC-BD on quanser_2dof"), "{name}: {}", text(&o.stderr));
+    }
 }
 
 /// The full default experiment (50 s, the rig's sensing) completes, reports the

@@ -7,7 +7,7 @@
 //! without limits) and w alternating 1.5, 2 rad/s (gentler than the rig's b = 0.4 h,
 //! c = 0.22 h, with which the default NAC gains diverge on the SCARA).
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, Result};
 use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory};
 use fjr_plant::{PlantParameters, SimulatorConfig};
 use fjr_robots::generated::ENABLED;
@@ -17,14 +17,17 @@ use nalgebra::SVector;
 use crate::controllers::RobotContext;
 use crate::settings::{self, Config};
 
-/// The controllers by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Name {
+/// The five controllers of the comparison by name, as every command line option
+/// that takes one parses it (case-insensitive: `MB`, `NAC`, `DC-BD` or `dcbd`, `AJTF`,
+/// `ANN`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ControllerName {
     /// The model-based controller (20), (31).
     Mb,
     /// The paper's adaptive neural network and regressor controller (38)–(44).
     Nac,
     /// DC-BD (78)–(79).
+    #[value(name = "dc-bd", alias = "dcbd")]
     Dcbd,
     /// AJTF (80)–(83).
     Ajtf,
@@ -32,16 +35,15 @@ pub enum Name {
     Ann,
 }
 
-impl Name {
-    /// The controller named `s` (case-insensitive, `-` and `_` ignored).
-    pub fn parse(s: &str) -> Result<Self> {
-        Ok(match s.to_ascii_lowercase().replace(['-', '_'], "").as_str() {
-            "mb" => Self::Mb,
-            "nac" => Self::Nac,
-            "dcbd" => Self::Dcbd,
-            "ajtf" => Self::Ajtf,
-            "ann" => Self::Ann,
-            _ => bail!("unknown controller \"{s}\": expected one of MB, NAC, DC-BD, AJTF, ANN"),
+impl core::fmt::Display for ControllerName {
+    /// The paper's label: MB, NAC, DC-BD, AJTF, ANN.
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::Mb => "MB",
+            Self::Nac => "NAC",
+            Self::Dcbd => "DC-BD",
+            Self::Ajtf => "AJTF",
+            Self::Ann => "ANN",
         })
     }
 }
