@@ -250,6 +250,8 @@ pub struct ModuleInfo<'a> {
     pub robot: &'a str,
     /// The joints that are coordinates (not mimic joints), in tree order.
     pub coordinates: Vec<&'a Joint>,
+    /// The text of the configuration the description names, if any.
+    pub default_configuration: Option<&'a str>,
     /// Names of the full parameter vector (10 per link, then friction), for docs.
     pub full_parameter_names: &'a [String],
     /// The description the module was generated from, relative to the workspace.
@@ -306,6 +308,10 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
     let robot = info.robot;
     let joint_names = info.coordinates.iter().map(|j| j.name.as_str());
     let joint_data = info.coordinates.iter().map(|j| joint_data(j));
+    let default_configuration = match info.default_configuration {
+        Some(text) => quote!(Some(#text)),
+        None => quote!(None),
+    };
     let imports = {
         let with_limits = info.coordinates.iter().any(|j| j.limits.is_some());
         let with_flexible = info.coordinates.iter().any(|j| j.flexible.is_some());
@@ -350,6 +356,7 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
             const JOINT_NAMES: [&'static str; #n_lit] = [#(#joint_names),*];
             const BASE_PARAMETER_NAMES: [&'static str; #p_lit] = [#(#base_names),*];
             const JOINTS: [JointData; #n_lit] = [#(#joint_data),*];
+            const DEFAULT_CONFIGURATION: Option<&'static str> = #default_configuration;
 
             fn nominal_base_parameters() -> ParameterVector<#p_lit> {
                 ParameterVector::from_column_slice(&[#(#nominal),*])

@@ -147,6 +147,7 @@ pub fn generate_file(root: &Path, path: &Path) -> Result<GeneratedModule, Genera
     let info = ModuleInfo {
         robot: &model.name,
         coordinates: model.coordinate_joints().collect(),
+        default_configuration: model.default_configuration.as_deref(),
         full_parameter_names: &names,
         description: &shown,
     };

@@ -58,7 +58,7 @@ impl Config {
     pub fn paper() -> Self {
         Self {
             gains: NacGains::paper_rig(),
-            flexible: FlexibleParameters::paper_rig(),
+            flexible: crate::rig::flexible(),
             constants: Constants::printed(),
             epsilon: 0.0,
             ideal_weight_norm: 0.0,

@@ -70,7 +70,7 @@ impl OutputLoop {
         let raw: Weights = RandomWeights { seed: 7, distribution: WeightDistribution::Normal, scale: 1.0 }.draw();
         Self {
             gains: NacGains::paper_rig(),
-            j: fjr_controller::FlexibleParameters::paper_rig().j,
+            j: crate::rig::flexible().j,
             ideal: raw * (norm / raw.norm()),
             v: RandomWeights { seed: 3, distribution: WeightDistribution::Uniform, scale: 1.0 }.draw(),
         }

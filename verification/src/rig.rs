@@ -25,7 +25,7 @@ pub fn beta() -> SVector<f64, P> {
 
 /// Table 1's K = diag(θ10, θ11), J = diag(θ4, θ5), Fvm = diag(θ8, θ9).
 pub fn flexible() -> FlexibleParameters<2> {
-    FlexibleParameters::paper_rig()
+    FlexibleParameters::described::<Quanser2dof, 5>().expect("the rig's description has its flexible data")
 }
 
 /// The rig's configuration with elbow angle `q2` (q1 does not enter M or C).

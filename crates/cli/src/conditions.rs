@@ -12,14 +12,13 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use fjr_controller::FlexibleParameters;
 use fjr_robots::generated::{visit_robot, Quanser2dof};
 use fjr_robots::{RigidDynamics, RobotVisitor, ScaledRegressor};
 use fjr_verification::conditions::{self, ConditionRow};
 use fjr_verification::constants::{rig_constants, sampled_constants};
 use fjr_verification::rig::Constants;
 
-use fjr_experiment::controllers::{Kind, NacKind, RobotContext};
+use fjr_experiment::controllers::{Kind, NacKind};
 use fjr_experiment::{robot, settings};
 
 /// Arguments of `fjr conditions`.
@@ -38,20 +37,12 @@ const SAMPLES: usize = 512;
 
 /// Runs `fjr conditions`.
 pub fn run(args: &ConditionsArgs) -> Result<()> {
-    let config = match &args.config {
-        Some(path) => settings::load(path)?,
-        None => settings::Config::default(),
-    };
-    if let Some(robot) = args.robot.as_deref().filter(|r| *r != "quanser_2dof") {
-        let mut conditions = RobotConditions(&config);
+    if let Some(robot) = args.robot.as_deref().filter(|r| *r != Quanser2dof::NAME) {
+        let own = settings::load_table(args.config.as_deref())?;
+        let mut conditions = RobotConditions(&own);
         return visit_robot(robot, &mut conditions).unwrap_or_else(|| Err(robot::unknown_robot(robot)));
     }
-    let context = RobotContext {
-        rig: true,
-        beta: Quanser2dof::nominal_base_parameters(),
-        flexible: FlexibleParameters::paper_rig(),
-        design: None,
-    };
+    let (config, context) = crate::experiment::rig_setup(args.config.as_deref())?;
     // x̄f of (38) has 6n + 1 = 13 entries for the rig.
     let gains = <NacKind<13> as Kind<Quanser2dof, 2, 5, 7>>::gains(&config, &context)?;
     let computed = rig_constants();
@@ -64,8 +55,9 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
     Ok(())
 }
 
-/// `fjr conditions --robot` for the robot it visits, with this configuration.
-struct RobotConditions<'a>(&'a settings::Config);
+/// `fjr conditions --robot` for the robot it visits, with this configuration (over the
+/// robot's defaults).
+struct RobotConditions<'a>(&'a toml::Table);
 
 impl RobotVisitor for RobotConditions<'_> {
     type Output = Result<()>;
@@ -74,7 +66,7 @@ impl RobotVisitor for RobotConditions<'_> {
     where
         R: ScaledRegressor<N, P, S>,
     {
-        robot_conditions::<R, N, P, S, X>(self.0)
+        robot_conditions::<R, N, P, S, X>(&settings::for_robot::<R, N, P>(self.0)?)
     }
 }
 

@@ -22,7 +22,7 @@ use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use fjr_controller::{paper_rig, Controller, DerivativeSource, FlexibleParameters, Setup};
+use fjr_controller::{Controller, DerivativeSource, Setup};
 use fjr_hw::bring_up::{BringUpConfig, LimitCheck, ReportFile};
 use fjr_hw::control_loop::{install_ctrlc_handler, run_loop, LoopConfig};
 use fjr_hw::daq_url::DaqUrl;
@@ -30,14 +30,13 @@ use fjr_hw::emulator::{Emulator, EmulatorConfig, EmulatorReport};
 use fjr_hw::log::CsvLog;
 use fjr_hw::{Daq, RigCalibration, SafetyConfig};
 use fjr_robots::generated::Quanser2dof;
-use fjr_robots::RigidDynamics;
 use indicatif::ProgressBar;
 
-use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind, RobotContext};
-use fjr_experiment::robot::ControllerName;
+use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
+use fjr_experiment::robot::{self, ControllerName};
 use fjr_experiment::rig_adapter::{PlantRig, RigController};
 use fjr_experiment::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
-use fjr_experiment::settings::{self, Config, Derivatives};
+use fjr_experiment::settings::{Config, Derivatives};
 use backend::{identity, with_daq, BackendArgs};
 use gate::{default_report, require_bring_up, rig_file};
 
@@ -190,7 +189,7 @@ pub fn emulator(args: &RigEmulatorArgs) -> Result<()> {
         bail!("--timeout-ms must be positive");
     }
     let config = EmulatorConfig { timeout: Duration::from_millis(args.timeout_ms), ..EmulatorConfig::default() };
-    let rig = PlantRig::new(calibration(args.rig.as_deref())?, config.period.as_secs_f64())?;
+    let rig = PlantRig::<Quanser2dof, 5>::new(calibration(args.rig.as_deref())?, config.period.as_secs_f64())?;
     install_ctrlc_handler(&STOP).context("installing the Ctrl-C handler")?;
     let emulator = Emulator::bind(&args.listen, rig, config).with_context(|| format!("binding {}", args.listen))?;
     println!("rig emulator listening on {}", emulator.local_addr()?);
@@ -225,12 +224,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if !matches!(args.daq, DaqUrl::Sim) {
         require_bring_up(args, &calibration)?;
     }
-    let config = match &args.config {
-        Some(path) => settings::load(path)?,
-        None => Config::default(),
-    };
-    let nominal = RobotContext { rig: true, beta: Quanser2dof::nominal_base_parameters(), flexible: FlexibleParameters::paper_rig(), design: None };
-    let env = Env::from_config(&config, nominal, paper_rig(), SensingMode::Rig, DerivativePolicy::Paper)?;
+    let (config, nominal) = crate::experiment::rig_setup(args.config.as_deref())?;
+    let env = Env::from_config(&config, nominal, robot::trajectory::<Quanser2dof, 2, 5>(), SensingMode::Rig, DerivativePolicy::Paper)?;
     let duration = match args.duration.or(config.duration) {
         Some(d) if d.is_finite() && d > 0.0 => Some(Duration::from_secs_f64(d)),
         Some(d) => bail!("--duration must be finite and positive, got {d}"),

@@ -9,18 +9,15 @@
 //! other source on a rig); MB uses its model-based (analytic) q̇md, q̈md; DC-BD needs
 //! none. `--ideal`: exact sensing and analytic derivatives everywhere.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use fjr_controller::{paper_rig, FlexibleParameters};
-use fjr_robots::generated::Quanser2dof;
-use fjr_robots::RigidDynamics;
-use fjr_experiment::progress_bar;
-
 use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind, RobotContext};
 use fjr_experiment::runner::{run_searched, samples_per_run, DerivativePolicy, Env, Searched, SensingMode};
-use fjr_experiment::{plots, report, settings};
+use fjr_experiment::settings::{self, Config};
+use fjr_experiment::{plots, progress_bar, report, robot};
+use fjr_robots::generated::Quanser2dof;
 
 /// Arguments of `fjr experiment`.
 #[derive(Args)]
@@ -42,27 +39,26 @@ pub struct ExperimentArgs {
     log_every: usize,
 }
 
+/// The rig's configuration and the controllers' context: the configuration file at
+/// `path` (if any) over the rig's default configuration, the paper's.
+pub(crate) fn rig_setup(path: Option<&Path>) -> Result<(Config, RobotContext<2, 5>)> {
+    let config = settings::for_robot::<Quanser2dof, 2, 5>(&settings::load_table(path)?)?;
+    let context = robot::context::<Quanser2dof, 2, 5, 7>(&config)?;
+    Ok((config, context))
+}
+
 /// The rig's runs, in the order of Table 2's columns.
 pub type RigRuns = Vec<Searched<2>>;
 
 /// Runs `fjr experiment`.
 pub fn run(args: &ExperimentArgs) -> Result<()> {
-    let config = match &args.config {
-        Some(path) => settings::load(path)?,
-        None => settings::Config::default(),
-    };
-    let nominal = RobotContext {
-        rig: true,
-        beta: Quanser2dof::nominal_base_parameters(),
-        flexible: FlexibleParameters::paper_rig(),
-        design: None,
-    };
+    let (config, nominal) = rig_setup(args.config.as_deref())?;
     let (mode, policy) = if args.ideal {
         (SensingMode::Ideal, DerivativePolicy::Analytic)
     } else {
         (SensingMode::Rig, DerivativePolicy::Paper)
     };
-    let env = Env::from_config(&config, nominal, paper_rig(), mode, policy)?;
+    let env = Env::from_config(&config, nominal, robot::trajectory::<Quanser2dof, 2, 5>(), mode, policy)?;
     let dir = args.out.join("experiment");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
 

@@ -1,13 +1,11 @@
 //! `fjr simulate`: one closed-loop run of one controller on any generated robot.
 //!
-//! The robot's flexible-joint data come from its description (only the rig's has them;
-//! the generated module carries them, no file is read at run time) or the
-//! configuration's `[flexible]`; the reference is the
-//! paper's (76)–(77) on the rig; on other robots the same form with b_i = m_i + 0.2 h_i,
-//! c_i = 0.08 h_i for a joint with limits m_i ± h_i (±π without limits) and w
-//! alternating 1.5, 2 rad/s (gentler than the rig's b = 0.4 h, c = 0.22 h, with which
-//! the default NAC gains diverge on the SCARA). Sensing is exact and the
-//! derivatives analytic unless the configuration says otherwise.
+//! The configuration is layered over the robot's default configuration (the rig's: the
+//! paper's gains and reference); the robot's flexible-joint data come from its
+//! description (only the rig's has them) or the configuration's `[flexible]`, and the
+//! defaults of the reference and of the gains neither sets are in
+//! `fjr_experiment::robot` and `docs/gains.md`. Sensing is exact and the derivatives
+//! analytic unless the configuration says otherwise.
 
 use std::path::PathBuf;
 
@@ -18,10 +16,10 @@ use fjr_robots::{RobotVisitor, ScaledRegressor};
 
 use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind};
 use fjr_experiment::robot::{context, trajectory, unknown_robot, ControllerName};
-use fjr_experiment::progress_bar;
 use fjr_experiment::runner::{run_configured, samples_per_run, DerivativePolicy, Env, SensingMode};
 use fjr_experiment::settings::{self, Config};
-use fjr_experiment::{plots, report};
+use fjr_experiment::{plots, progress_bar, report};
+use toml::Table;
 
 /// Arguments of `fjr simulate`.
 #[derive(Args)]
@@ -50,22 +48,19 @@ pub struct SimulateArgs {
 
 /// Runs `fjr simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
-    let mut config = match &args.config {
-        Some(path) => settings::load(path)?,
-        None => Config::default(),
-    };
+    let mut own = settings::load_table(args.config.as_deref())?;
     if let Some(d) = args.duration {
-        config.duration = Some(d);
+        own.insert("duration".into(), d.into());
     }
-    let name = args.controller;
-    let mut run = Simulate { args, config: &config, name };
+    let mut run = Simulate { args, own: &own, name: args.controller };
     visit_robot(&args.robot, &mut run).unwrap_or_else(|| Err(unknown_robot(&args.robot)))
 }
 
 /// `fjr simulate` for the robot it visits.
 struct Simulate<'a> {
     args: &'a SimulateArgs,
-    config: &'a Config,
+    /// The run's own configuration (over the robot's defaults).
+    own: &'a Table,
     name: ControllerName,
 }
 
@@ -76,7 +71,8 @@ impl RobotVisitor for Simulate<'_> {
     where
         R: ScaledRegressor<N, P, S>,
     {
-        simulate::<R, N, P, S, X>(self.args, self.config, self.name)
+        let config = settings::for_robot::<R, N, P>(self.own)?;
+        simulate::<R, N, P, S, X>(self.args, &config, self.name)
     }
 }
 

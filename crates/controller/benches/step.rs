@@ -28,7 +28,7 @@ fn bench_step(c: &mut Criterion, name: &str, controller: &mut impl Controller<2>
 fn controllers(c: &mut Criterion) {
     let beta = Quanser2dof::nominal_base_parameters();
     for (label, source) in [("analytic", DerivativeSource::Analytic), ("filtered", DerivativeSource::Filtered)] {
-        let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig()).with_derivatives(source);
+        let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap()).with_derivatives(source);
         let mut mb = Mb::<Quanser2dof, 2, 5>::new(MbGains::paper_rig(), setup).expect("paper gains");
         bench_step(c, &format!("MB step ({label})"), &mut mb);
         let mut nac = Nac::<Quanser2dof, 2, 5, 7, 10, 13>::new(NacGains::paper_rig(), setup).expect("paper gains");
@@ -38,7 +38,7 @@ fn controllers(c: &mut Criterion) {
         let mut ann = Ann::<Quanser2dof, 2, 5, 10>::new(AnnGains::paper_rig(), setup).expect("paper gains");
         bench_step(c, &format!("ANN step ({label})"), &mut ann);
     }
-    let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig());
+    let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap());
     let mut dcbd = Dcbd::<Quanser2dof, 2, 5>::new(DcbdGains::paper_rig(), setup).expect("paper gains");
     bench_step(c, "DC-BD step (backward difference)", &mut dcbd);
 }

@@ -71,7 +71,8 @@ impl NacGains<2, 7, 10> {
     /// simulated loop diverges (the output loop (38)–(39) first; see the tests).
     pub fn paper_rig() -> Self {
         let d = |a: f64, b: f64| SMatrix::from_diagonal(&SVector::from([a, b]));
-        let k = crate::params::FlexibleParameters::paper_rig().k;
+        // The paper sets the gain Kθ to the rig's stiffness K of Table 1.
+        let k = SVector::from([9.358730, 4.212811]);
         Self {
             output: OutputGains::paper_rig(),
             alpha: d(45.0, 40.0),

@@ -1,6 +1,7 @@
 //! Flexible-joint parameters a controller may use, and the gain-validation machinery
 //! every `…Gains::validate` shares.
 
+use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
 use crate::filters::FilterError;
@@ -21,18 +22,19 @@ pub struct FlexibleParameters<const N: usize> {
     pub fvm: SVector<f64, N>,
 }
 
-impl FlexibleParameters<2> {
-    /// Table 1 of the paper: K = diag(θ10, θ11), J = diag(θ4, θ5), Fvm = diag(θ8, θ9).
-    pub fn paper_rig() -> Self {
-        Self {
-            k: SVector::from([9.358730, 4.212811]),
-            j: SVector::from([0.216776, 0.216776]),
-            fvm: SVector::from([0.002959, 0.135564]),
-        }
-    }
-}
-
 impl<const N: usize> FlexibleParameters<N> {
+    /// K, J, Fvm of robot `R` as its description gives them
+    /// ([`RigidDynamics::JOINTS`]); `Err` names the first joint without flexible-joint
+    /// data.
+    pub fn described<R: RigidDynamics<N, P>, const P: usize>() -> Result<Self, &'static str> {
+        let mut f = Self::uniform(0.0, 0.0, 0.0);
+        for (i, (joint, name)) in R::JOINTS.iter().zip(R::JOINT_NAMES).enumerate() {
+            let data = joint.flexible.ok_or(name)?;
+            (f.k[i], f.j[i], f.fvm[i]) = (data.stiffness, data.rotor_inertia, data.rotor_friction);
+        }
+        Ok(f)
+    }
+
     /// The same `k`, `j`, `fvm` on every joint (e.g. the made-up SCARA parameters).
     pub fn uniform(k: f64, j: f64, fvm: f64) -> Self {
         Self { k: SVector::repeat(k), j: SVector::repeat(j), fvm: SVector::repeat(fvm) }

@@ -47,7 +47,7 @@ fn allocations_in_steps<C: Controller<2>>(mut c: C) -> usize {
 fn no_controller_allocates_in_step() {
     let beta = Quanser2dof::nominal_base_parameters();
     for source in [DerivativeSource::Analytic, DerivativeSource::Filtered] {
-        let s = Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig()).with_derivatives(source);
+        let s = Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap()).with_derivatives(source);
         let counts = [
             allocations_in_steps(Mb::<Quanser2dof, 2, 5>::new(MbGains::paper_rig(), s).unwrap()),
             allocations_in_steps(Nac::<Quanser2dof, 2, 5, 7, 10, 13>::new(NacGains::paper_rig(), s).unwrap()),

@@ -16,7 +16,7 @@ type Rig = Quanser2dof;
 type RigNac = Nac<Rig, 2, 5, 7, 10, 13>;
 
 fn setup() -> Setup<2, 5> {
-    Setup::nominal::<Rig>(FlexibleParameters::paper_rig())
+    Setup::nominal::<Rig>(FlexibleParameters::described::<Rig, 5>().unwrap())
 }
 
 /// `result` is exactly `Err(want)`, and the message names the gain and the fault.
@@ -424,7 +424,7 @@ fn flexible_check(f: FlexibleParameters<2>, want: GainError, context: &str) {
 fn flexible_non_finite() {
     for &(name, pick) in &FLEXIBLE {
         for &(at, value) in &NON_FINITE_VECTOR {
-            let mut f = FlexibleParameters::paper_rig();
+            let mut f = FlexibleParameters::described::<Quanser2dof, 5>().unwrap();
             pick(&mut f)[at] = value;
             flexible_check(f, GainError::NonFinite(name), &format!("{name}{at:?} = {value}"));
         }
@@ -436,12 +436,12 @@ fn flexible_non_finite() {
 fn flexible_non_positive() {
     for &(name, pick) in &FLEXIBLE[..2] {
         for &(at, value) in &NON_POSITIVE_VECTOR {
-            let mut f = FlexibleParameters::paper_rig();
+            let mut f = FlexibleParameters::described::<Quanser2dof, 5>().unwrap();
             pick(&mut f)[at] = value;
             flexible_check(f, GainError::NonPositive(name), &format!("{name}{at:?} = {value}"));
         }
     }
-    let mut f = FlexibleParameters::paper_rig();
+    let mut f = FlexibleParameters::described::<Quanser2dof, 5>().unwrap();
     f.fvm[1] = -1e-6;
     flexible_check(f, GainError::Negative("Fvm"), "Fvm = −1e-6");
     f.fvm[1] = 0.0;
@@ -575,6 +575,20 @@ mod toml_text {
             j = [0.216776, 0.216776]
             fvm = [0.002959, 0.135564]
         "#;
-        check(text, &FlexibleParameters::paper_rig());
+        check(text, &FlexibleParameters::described::<Quanser2dof, 5>().unwrap());
     }
+}
+
+#[test]
+fn the_nacs_paper_k_theta_is_the_rigs_described_stiffness() {
+    // Sec. 5.1 sets the gain Kθ of (44) to Table 1's K, which the rig's description carries.
+    let k = FlexibleParameters::described::<Rig, 5>().unwrap().k;
+    assert_eq!(NacGains::paper_rig().k_theta, SMatrix::from_diagonal(&k));
+}
+
+#[test]
+fn described_flexible_parameters_name_the_joint_without_data() {
+    assert_eq!(FlexibleParameters::described::<fjr_robots::generated::ScaraRrpr, 12>(), Err("shoulder"));
+    let f = FlexibleParameters::described::<Rig, 5>().unwrap();
+    assert_eq!((f.k[0], f.j[1], f.fvm[1]), (9.358730, 0.216776, 0.135564), "Table 1: θ10, θ5, θ9");
 }

@@ -25,6 +25,7 @@
 //! | `[flexible]` | flexible-joint data for every joint that is a coordinate; a joint's own `flexible` overrides it key by key |
 //! | `lock` | `["j1", …]` (each at 0) or `{ j1 = 0.3, … }`: joints held fixed at a position, merged into their parent like fixed joints |
 //! | `tip` | a link: keep only the joints on the path from the root to it (everything else, with the links it carries, is dropped) |
+//! | `configuration` | a configuration file (relative to the description; `fjr simulate`'s format) that the robot's runs take as their defaults, e.g. the paper's gains for its rig |
 //!
 //! [`load_reduced`] adds a caller's [`Reduction`] (a command line's `--lock`/`--tip`)
 //! to the description's own; locking a joint locks the joints that mimic it where the
@@ -162,5 +163,6 @@ fn assemble(mut raw: RawRobot, file: &str, extra: &Reduction) -> Result<RobotMod
         joints,
         inertial_data,
         scaled_regressor_rows: raw.scaled_regressor_rows,
+        default_configuration: raw.default_configuration,
     })
 }

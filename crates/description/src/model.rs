@@ -243,6 +243,9 @@ pub struct RobotModel {
     /// names of the base parameters it carries, in order (e.g. the paper's Sec. 5.1
     /// layout). Without it, each row lists its base parameters in base order.
     pub scaled_regressor_rows: Option<Vec<Vec<String>>>,
+    /// The text of the configuration file the description names (`configuration`):
+    /// the defaults of the robot's runs, under whatever a run's own configuration sets.
+    pub default_configuration: Option<String>,
 }
 
 impl LinkInertia {

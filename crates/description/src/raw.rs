@@ -59,6 +59,8 @@ pub(crate) struct RawRobot {
     pub joints: Vec<RawJoint>,
     pub parameters: Vec<RawParameter>,
     pub scaled_regressor_rows: Option<Vec<Vec<String>>>,
+    /// The text of the configuration the description names.
+    pub default_configuration: Option<String>,
     /// The description's own `lock` and `tip`.
     pub reduction: Reduction,
 }

@@ -33,6 +33,8 @@ struct File {
     #[serde(default)]
     parameter: Vec<ParameterEntry>,
     scaled_regressor_rows: Option<Vec<Vec<String>>>,
+    /// A configuration file (relative to this one) the robot's runs default to.
+    configuration: Option<String>,
     lock: Option<Lock>,
     tip: Option<String>,
     /// Flexible-joint data for every joint that is a coordinate; a joint's own
@@ -218,7 +220,23 @@ struct ParameterEntry {
     definition: BTreeMap<String, f64>,
 }
 
-/// Parses a TOML description; `path` names the file in messages and anchors `urdf`.
+/// The text of the configuration file `configuration` names (relative to the
+/// description at `path`); it must be a TOML table.
+fn read_configuration(path: &Path, configuration: &str, check: &Checker) -> Result<String, DescriptionError> {
+    let file = path.parent().unwrap_or(Path::new("")).join(configuration);
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| DescriptionError::Io { file: file.display().to_string(), reason: e.to_string() })?;
+    match text.parse::<toml::Table>() {
+        Ok(_) => Ok(text),
+        Err(e) => {
+            let reason = format!("`configuration` = {configuration:?} is not a TOML table: {}", e.message());
+            Err(check.invalid("robot", Reason::Conflict(reason)))
+        }
+    }
+}
+
+/// Parses a TOML description; `path` names the file in messages and anchors `urdf`
+/// and `configuration`.
 pub(crate) fn parse(text: &str, path: &Path) -> Result<RawRobot, DescriptionError> {
     let file_name = path.display().to_string();
     let check = Checker::new(&file_name);
@@ -250,6 +268,7 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<RawRobot, DescriptionErro
                 joints,
                 parameters: Vec::new(),
                 scaled_regressor_rows: None,
+                default_configuration: None,
                 reduction: Reduction::default(),
             }
         }
@@ -273,6 +292,9 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<RawRobot, DescriptionErro
         .collect();
     resolve_flexible(&mut raw, &own, file.flexible.as_ref(), &check)?;
     raw.scaled_regressor_rows = file.scaled_regressor_rows;
+    if let Some(configuration) = &file.configuration {
+        raw.default_configuration = Some(read_configuration(path, configuration, &check)?);
+    }
     raw.reduction = Reduction {
         lock: file.lock.map(Lock::positions).unwrap_or_default(),
         tip: file.tip,

@@ -48,6 +48,7 @@ pub(crate) fn parse(text: &str, file: &str) -> Result<RawRobot, DescriptionError
         joints,
         parameters: Vec::new(),
         scaled_regressor_rows: None,
+        default_configuration: None,
         reduction: Reduction::default(),
     })
 }

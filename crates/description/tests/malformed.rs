@@ -564,3 +564,28 @@ fn continuous_joint_takes_no_limits() {
         ],
     );
 }
+
+/// A one-joint robot whose description names `configuration`.
+fn with_configuration(configuration: &str) -> String {
+    format!(
+        "name = \"r\"\nconfiguration = {configuration:?}\n[[joint]]\nname = \"j\"\ntype = \"revolute\"\nlink = \"l\"\naxis = [0, 0, 1]\n\
+         inertial = {{ mass = 1.0, inertia = {{ ixx = 1.0, iyy = 1.0, izz = 1.0 }} }}\n"
+    )
+}
+
+#[test]
+fn a_named_configuration_is_read_and_a_missing_or_malformed_one_is_named() {
+    let dir = std::env::temp_dir().join(format!("fjr-configuration-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("defaults.toml"), "duration = 5.0\n[mb.output]\nkp = 1.0\n").unwrap();
+    std::fs::write(dir.join("broken.toml"), "duration = \n").unwrap();
+    let description = dir.join("robot.toml");
+    let model = parse_toml_str(&with_configuration("defaults.toml"), &description).unwrap();
+    assert_eq!(model.default_configuration.as_deref(), Some("duration = 5.0\n[mb.output]\nkp = 1.0\n"));
+    let e = parse_toml_str(&with_configuration("absent.toml"), &description).unwrap_err();
+    assert!(matches!(e, DescriptionError::Io { .. }), "{e}");
+    assert_names(&e, &["absent.toml", "cannot read"]);
+    let e = parse_toml_str(&with_configuration("broken.toml"), &description).unwrap_err();
+    assert_names(&e, &["robot.toml", "robot", "`configuration` = \"broken.toml\" is not a TOML table"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,11 +1,11 @@
 //! The five controllers of the paper's comparison behind one interface, [`Kind`]:
-//! their gains from the configuration (the paper's Sec. 5.1 values on the rig), how
-//! to build them, which gains the divergence search adjusts, and what internal
-//! signals are logged (θ̂ and Ŵ of the NAC, Figs. 7–8).
+//! their gains from the configuration, how to build them, which gains the divergence
+//! search adjusts, and what internal signals are logged (θ̂ and Ŵ of the NAC, Figs.
+//! 7–8).
 //!
-//! Defaults on robots other than the rig: every controller's gains designed from the
-//! robot's model ([`fjr_controller::design`], `docs/gains.md`). A configured gain
-//! always wins.
+//! A gain the configuration (layered over the robot's default configuration: the
+//! paper's Sec. 5.1 values on the rig) leaves out is designed from the robot's model
+//! ([`fjr_controller::design`], `docs/gains.md`). A configured gain always wins.
 
 use anyhow::{anyhow, Result};
 use fjr_controller::{
@@ -22,18 +22,20 @@ use crate::settings::{Config, Derivatives, Distribution, OutputGainsConfig};
 /// Neurons of the NAC's network and of each ANN network (L = L_y = 10, Sec. 5.1).
 pub const NEURONS: usize = 10;
 
-/// What a controller's defaults depend on: whether the robot is the paper's rig, and
-/// the nominal model the controllers are given.
-#[derive(Debug, Clone, Copy)]
+/// What a controller's defaults depend on: the nominal model the controllers are
+/// given, what the gains a configuration leaves out are designed from, and the robot's
+/// default configuration ([`crate::robot::context`] builds it).
+#[derive(Debug, Clone)]
 pub struct RobotContext<const N: usize, const P: usize> {
-    /// The robot is `quanser_2dof`: the paper's gains are the defaults.
-    pub rig: bool,
-    /// The nominal β and K, J, Fvm.
+    /// The nominal β.
     pub beta: SVector<f64, P>,
-    /// The nominal flexible-joint parameters.
+    /// The nominal flexible-joint parameters K, J, Fvm.
     pub flexible: FlexibleParameters<N>,
-    /// What the model-derived default gains are designed from (off the rig).
-    pub design: Option<DesignModel<N>>,
+    /// What the model-derived default gains are designed from.
+    pub design: DesignModel<N>,
+    /// The robot's default configuration alone (no run's own settings): the gains it
+    /// gives are the robot's default gains.
+    pub defaults: Config,
 }
 
 /// One controller of the comparison, for robot `R` (N joints, P base parameters,
@@ -77,52 +79,34 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
     fn probe(_ctl: &Self::Ctl, _out: &mut Vec<f64>) {}
 }
 
-/// The error a missing default gives.
-fn no_default(key: &str) -> anyhow::Error {
-    anyhow!("gain `{key}` has no default for this robot (the paper's gains are for the 2-joint rig quanser_2dof): set it in the configuration")
-}
-
 /// The design's refusal `check` (MB's friction pole, AJTF's and ANN's velocity lag),
 /// unless the configuration gives every gain the design would default (`complete`):
 /// a configured gain always wins over its default.
-fn refuse_unless_complete(check: Option<Result<(), DesignError>>, complete: bool) -> Result<()> {
+fn refuse_unless_complete(check: Result<(), DesignError>, complete: bool) -> Result<()> {
     match check {
-        Some(Err(e)) if !complete => Err(anyhow!("{e}")),
+        Err(e) if !complete => Err(anyhow!("{e}")),
         _ => Ok(()),
     }
 }
 
 /// A vector of D entries: configured, or the default.
-fn vector<const D: usize>(key: &'static str, given: &Option<PerJoint>, default: Option<SVector<f64, D>>) -> Result<SVector<f64, D>> {
-    match given {
-        Some(v) => Ok(v.resolve::<D>(key)?),
-        None => default.ok_or_else(|| no_default(key)),
-    }
+fn vector<const D: usize>(key: &'static str, given: &Option<PerJoint>, default: SVector<f64, D>) -> Result<SVector<f64, D>> {
+    given.as_ref().map_or(Ok(default), |v| Ok(v.resolve::<D>(key)?))
 }
 
-/// A diagonal matrix gain.
-fn diag<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: Option<SVector<f64, N>>) -> Result<SMatrix<f64, N, N>> {
-    Ok(SMatrix::from_diagonal(&vector(key, given, default)?))
-}
-
-/// A scalar gain.
-fn scalar(key: &'static str, given: Option<f64>, default: Option<f64>) -> Result<f64> {
-    given.or(default).ok_or_else(|| no_default(key))
+/// A diagonal matrix gain: its configured diagonal, or the default's.
+fn diag<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: &SMatrix<f64, N, N>) -> Result<SMatrix<f64, N, N>> {
+    Ok(SMatrix::from_diagonal(&vector(key, given, default.diagonal())?))
 }
 
 /// A full N × N gain, row by row in the file (n² numbers) or one number for all.
-fn matrix<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: Option<SMatrix<f64, N, N>>) -> Result<SMatrix<f64, N, N>> {
+fn matrix<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: SMatrix<f64, N, N>) -> Result<SMatrix<f64, N, N>> {
     match given {
         Some(PerJoint::All(x)) => Ok(SMatrix::repeat(*x)),
         Some(PerJoint::Each(v)) if v.len() == N * N => Ok(SMatrix::from_row_slice(v)),
         Some(PerJoint::Each(v)) => Err(anyhow!("{key}: {} values given, expected {} (n × n, row by row)", v.len(), N * N)),
-        None => default.ok_or_else(|| no_default(key)),
+        None => Ok(default),
     }
-}
-
-/// The paper's values as an N-vector, on the rig only.
-fn paper<const D: usize>(rig: bool, values: &[f64]) -> Option<SVector<f64, D>> {
-    (rig && values.len() == D).then(|| SVector::from_column_slice(values))
 }
 
 /// The diagonal of a matrix gain, as a slice-backed vector.
@@ -174,27 +158,22 @@ fn output_settings<const N: usize>(prefix: &str, g: &OutputGains<N>) -> Vec<(&'s
         .collect()
 }
 
-/// The output gains: configured, or the paper's (rig), or the designed ones.
+/// The output gains: configured, or the designed ones.
 fn output_gains<const N: usize, const P: usize>(
     prefix: &'static str,
     c: &OutputGainsConfig,
     ctx: &RobotContext<N, P>,
 ) -> Result<OutputGains<N>> {
-    let p = MbGains::paper_rig();
-    let rig = ctx.rig;
     let key = |k| output_key(prefix, k);
-    let designed = ctx.design.map(|m| m.output());
-    let or = |rig_values: Vec<f64>, pick: fn(&OutputGains<N>) -> SMatrix<f64, N, N>| {
-        paper(rig, &rig_values).or(designed.as_ref().map(|g| pick(g).diagonal()))
-    };
+    let designed = ctx.design.output();
     Ok(OutputGains {
-        kp0: diag(key("kp0"), &c.kp0, or(d(&p.kp0), |g| g.kp0))?,
-        kp: diag(key("kp"), &c.kp, or(d(&p.kp), |g| g.kp))?,
-        kd: diag(key("kd"), &c.kd, or(d(&p.kd), |g| g.kd))?,
-        alpha1: diag(key("alpha1"), &c.alpha1, or(d(&p.alpha1), |g| g.alpha1))?,
-        alpha2: diag(key("alpha2"), &c.alpha2, or(d(&p.alpha2), |g| g.alpha2))?,
-        beta1: diag(key("beta1"), &c.beta1, or(d(&p.beta1), |g| g.beta1))?,
-        beta2: diag(key("beta2"), &c.beta2, or(d(&p.beta2), |g| g.beta2))?,
+        kp0: diag(key("kp0"), &c.kp0, &designed.kp0)?,
+        kp: diag(key("kp"), &c.kp, &designed.kp)?,
+        kd: diag(key("kd"), &c.kd, &designed.kd)?,
+        alpha1: diag(key("alpha1"), &c.alpha1, &designed.alpha1)?,
+        alpha2: diag(key("alpha2"), &c.alpha2, &designed.alpha2)?,
+        beta1: diag(key("beta1"), &c.beta1, &designed.beta1)?,
+        beta2: diag(key("beta2"), &c.beta2, &designed.beta2)?,
     })
 }
 
@@ -230,7 +209,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         config.mb.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
-        refuse_unless_complete(ctx.design.map(|m| m.mb().map(|_| ())), config.mb.output.complete())?;
+        refuse_unless_complete(ctx.design.mb().map(|_| ()), config.mb.output.complete())?;
         output_gains("mb", &config.mb.output, ctx)
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -266,32 +245,24 @@ where
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         let c = &config.nac;
-        let rig = ctx.rig;
-        let p = NacGains::paper_rig();
         let distribution = match c.v_distribution.unwrap_or(Distribution::Uniform) {
             Distribution::Uniform => WeightDistribution::Uniform,
             Distribution::Normal => WeightDistribution::Normal,
         };
-        let designed: Option<NacGains<N, S, NEURONS>> = ctx.design.map(|m| m.nac(&R::THETA_LAYOUT));
-        let or_designed = |rig_values: &[f64], pick: fn(&NacGains<N, S, NEURONS>) -> SMatrix<f64, N, N>| {
-            paper(rig, rig_values).or(designed.as_ref().map(|g| pick(g).diagonal()))
-        };
-        let scalar_default = |rig_value: f64, pick: fn(&NacGains<N, S, NEURONS>) -> f64| {
-            if rig { Some(rig_value) } else { designed.as_ref().map(pick) }
-        };
+        let designed: NacGains<N, S, NEURONS> = ctx.design.nac(&R::THETA_LAYOUT);
         Ok(NacGains {
             output: output_gains("nac", &c.output, ctx)?,
-            alpha: diag("nac.alpha", &c.alpha, or_designed(&d(&p.alpha), |g| g.alpha))?,
-            delta: diag("nac.delta", &c.delta, or_designed(&d(&p.delta), |g| g.delta))?,
-            kappa: scalar("nac.kappa", c.kappa, scalar_default(p.kappa, |g| g.kappa))?,
-            n: vector("nac.n", &c.n, paper(rig, p.n.as_slice()).or(designed.map(|g| g.n)))?,
-            gamma_theta: vector("nac.gamma_theta", &c.gamma_theta, paper(rig, p.gamma_theta.as_slice()).or(designed.map(|g| g.gamma_theta)))?,
-            gamma: scalar("nac.gamma", c.gamma, scalar_default(p.gamma, |g| g.gamma))?,
-            k_theta: diag("nac.k_theta", &c.k_theta, Some(ctx.flexible.k))?,
+            alpha: diag("nac.alpha", &c.alpha, &designed.alpha)?,
+            delta: diag("nac.delta", &c.delta, &designed.delta)?,
+            kappa: c.kappa.unwrap_or(designed.kappa),
+            n: vector("nac.n", &c.n, designed.n)?,
+            gamma_theta: vector("nac.gamma_theta", &c.gamma_theta, designed.gamma_theta)?,
+            gamma: c.gamma.unwrap_or(designed.gamma),
+            k_theta: diag("nac.k_theta", &c.k_theta, &SMatrix::from_diagonal(&ctx.flexible.k))?,
             weights: RandomWeights {
                 seed: config.seed.unwrap_or(1),
                 distribution,
-                scale: scalar("nac.v_scale", c.v_scale, scalar_default(p.weights.scale, |g| g.weights.scale))?,
+                scale: c.v_scale.unwrap_or(designed.weights.scale),
             },
         })
     }
@@ -365,16 +336,12 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         None
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
-        let (c, p, rig) = (&config.dcbd, DcbdGains::paper_rig(), ctx.rig);
-        let designed = ctx.design.map(|m| m.dcbd());
-        let default = |paper_value: &SMatrix<f64, 2, 2>, pick: fn(&DcbdGains<N>) -> SMatrix<f64, N, N>| {
-            paper(rig, &d(paper_value)).or(designed.as_ref().map(|g| pick(g).diagonal()))
-        };
+        let (c, designed) = (&config.dcbd, ctx.design.dcbd());
         Ok(DcbdGains {
-            lambda: diag("dcbd.lambda", &c.lambda, default(&p.lambda, |g| g.lambda))?,
-            kp_zeta: diag("dcbd.kp_zeta", &c.kp_zeta, default(&p.kp_zeta, |g| g.kp_zeta))?,
-            kd_zeta: diag("dcbd.kd_zeta", &c.kd_zeta, default(&p.kd_zeta, |g| g.kd_zeta))?,
-            ks: diag("dcbd.ks", &c.ks, default(&p.ks, |g| g.ks))?,
+            lambda: diag("dcbd.lambda", &c.lambda, &designed.lambda)?,
+            kp_zeta: diag("dcbd.kp_zeta", &c.kp_zeta, &designed.kp_zeta)?,
+            kd_zeta: diag("dcbd.kd_zeta", &c.kd_zeta, &designed.kd_zeta)?,
+            ks: diag("dcbd.ks", &c.ks, &designed.ks)?,
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -416,24 +383,19 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         config.ajtf.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
-        let (c, rig) = (&config.ajtf, ctx.rig);
-        // The paper's bounds sit around the nominal β (see `AjtfGains::paper_rig`).
-        let p = (rig && P == 5).then(|| AjtfGains::paper_rig(&SVector::from_column_slice(ctx.beta.as_slice())));
-        let pv = |f: fn(&AjtfGains<2, 5>) -> Vec<f64>| p.as_ref().map(f).unwrap_or_default();
-        refuse_unless_complete(ctx.design.map(|m| m.velocity_lag("AJTF")), c.complete())?;
-        let designed = ctx.design.map(|m| m.ajtf(&ctx.beta));
-        let dd = |f: fn(&AjtfGains<N, P>) -> SMatrix<f64, N, N>| designed.as_ref().map(|g| f(g).diagonal());
-        let dv = |f: fn(&AjtfGains<N, P>) -> SVector<f64, P>| designed.as_ref().map(f);
+        let c = &config.ajtf;
+        refuse_unless_complete(ctx.design.velocity_lag("AJTF"), c.complete())?;
+        let designed = ctx.design.ajtf(&ctx.beta);
         Ok(AjtfGains {
-            k_ld: diag("ajtf.k_ld", &c.k_ld, paper(rig, &pv(|g| d(&g.k_ld))).or(dd(|g| g.k_ld)))?,
-            k_tau_d: diag("ajtf.k_tau_d", &c.k_tau_d, paper(rig, &pv(|g| d(&g.k_tau_d))).or(dd(|g| g.k_tau_d)))?,
-            lambda: diag("ajtf.lambda", &c.lambda, paper(rig, &pv(|g| d(&g.lambda))).or(dd(|g| g.lambda)))?,
-            lambda_tau: diag("ajtf.lambda_tau", &c.lambda_tau, paper(rig, &pv(|g| d(&g.lambda_tau))).or(dd(|g| g.lambda_tau)))?,
-            gamma2: vector("ajtf.gamma2", &c.gamma2, paper(rig, &pv(|g| g.gamma2.as_slice().to_vec())).or(dv(|g| g.gamma2)))?,
-            lower: vector("ajtf.lower", &c.lower, paper(rig, &pv(|g| g.lower.as_slice().to_vec())).or(dv(|g| g.lower)))?,
-            upper: vector("ajtf.upper", &c.upper, paper(rig, &pv(|g| g.upper.as_slice().to_vec())).or(dv(|g| g.upper)))?,
-            rho: scalar("ajtf.rho", c.rho, p.map(|g| g.rho).or(designed.map(|g| g.rho)))?,
-            eps2: scalar("ajtf.eps2", c.eps2, p.map(|g| g.eps2).or(designed.map(|g| g.eps2)))?,
+            k_ld: diag("ajtf.k_ld", &c.k_ld, &designed.k_ld)?,
+            k_tau_d: diag("ajtf.k_tau_d", &c.k_tau_d, &designed.k_tau_d)?,
+            lambda: diag("ajtf.lambda", &c.lambda, &designed.lambda)?,
+            lambda_tau: diag("ajtf.lambda_tau", &c.lambda_tau, &designed.lambda_tau)?,
+            gamma2: vector("ajtf.gamma2", &c.gamma2, designed.gamma2)?,
+            lower: vector("ajtf.lower", &c.lower, designed.lower)?,
+            upper: vector("ajtf.upper", &c.upper, designed.upper)?,
+            rho: c.rho.unwrap_or(designed.rho),
+            eps2: c.eps2.unwrap_or(designed.eps2),
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -485,29 +447,23 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         config.ann.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
-        let (c, rig, p) = (&config.ann, ctx.rig, AnnGains::paper_rig());
-        refuse_unless_complete(ctx.design.map(|m| m.velocity_lag("ANN")), c.complete())?;
-        let designed: Option<AnnGains<N, NEURONS>> = ctx.design.map(|m| m.ann());
-        let q_default = |o: usize| paper::<N>(rig, p.q[o].as_slice()).or(designed.map(|g| g.q[o]));
-        let k_default = |o: usize| paper(rig, &d(&p.k[o])).or(designed.map(|g| g.k[o].diagonal()));
-        let [q0, q1, q2, q3] = [0, 1, 2, 3].map(|o| vector("ann.q", &c.q.as_ref().map(|q| q[o].clone()), q_default(o)));
+        let c = &config.ann;
+        refuse_unless_complete(ctx.design.velocity_lag("ANN"), c.complete())?;
+        let designed: AnnGains<N, NEURONS> = ctx.design.ann();
+        let [q0, q1, q2, q3] = [0, 1, 2, 3].map(|o| vector("ann.q", &c.q.as_ref().map(|q| q[o].clone()), designed.q[o]));
         Ok(AnnGains {
             k: [
-                diag("ann.k1", &c.k1, k_default(0))?,
-                diag("ann.k2", &c.k2, k_default(1))?,
-                diag("ann.k3", &c.k3, k_default(2))?,
-                diag("ann.k4", &c.k4, k_default(3))?,
+                diag("ann.k1", &c.k1, &designed.k[0])?,
+                diag("ann.k2", &c.k2, &designed.k[1])?,
+                diag("ann.k3", &c.k3, &designed.k[2])?,
+                diag("ann.k4", &c.k4, &designed.k[3])?,
             ],
             q: [q0?, q1?, q2?, q3?],
-            gamma_phi: vector("ann.gamma_phi", &c.gamma_phi, paper(rig, p.gamma_phi.as_slice()).or(designed.map(|g| g.gamma_phi)))?,
-            gamma_psi: matrix(
-                "ann.gamma_psi",
-                &c.gamma_psi,
-                rig.then_some(p.gamma_psi).filter(|_| N == 2).map(|m| SMatrix::from_fn(|i, k| m[(i, k)])).or(designed.map(|g| g.gamma_psi)),
-            )?,
-            centres: vector("ann.centres", &c.centres, Some(SVector::zeros()))?,
-            width2: scalar("ann.width2", c.width2, Some(p.width2))?,
-            delta: scalar("ann.delta", c.delta, Some(p.delta))?,
+            gamma_phi: vector("ann.gamma_phi", &c.gamma_phi, designed.gamma_phi)?,
+            gamma_psi: matrix("ann.gamma_psi", &c.gamma_psi, designed.gamma_psi)?,
+            centres: vector("ann.centres", &c.centres, designed.centres)?,
+            width2: c.width2.unwrap_or(designed.width2),
+            delta: c.delta.unwrap_or(designed.delta),
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {

@@ -1,7 +1,8 @@
 //! The seams between the project's models and the DAQ layer (`fjr-hw`):
 //!
-//! - [`PlantRig`]: the simulated plant of the rig (Quanser 2-DOF, the Table-1
-//!   parameters) as an [`fjr_hw::SimulatedRig`], in raw units through the rig's
+//! - [`PlantRig`]: the simulated plant of a two-joint robot with its described
+//!   flexible-joint data (the rig's: Table 1) as an [`fjr_hw::SimulatedRig`], in raw
+//!   units through the rig's
 //!   [`RigCalibration`] — volts in, encoder counts and limit switches out. It backs
 //!   both `fjr run --daq sim` and `fjr rig-emulator`.
 //! - [`RigController`]: a [`Controller`] as the control loop's [`CycleController`]:
@@ -10,15 +11,12 @@
 
 use anyhow::{Context, Result};
 use fjr_controller::filters::RIG_AVERAGE_ORDER;
-use fjr_controller::{Controller, FlexibleParameters, Measurement, PaperTrajectory, ReferenceTrajectory, RigVelocityFilter};
+use fjr_controller::{Controller, Measurement, PaperTrajectory, ReferenceTrajectory, RigVelocityFilter};
 use fjr_hw::control_loop::CycleController;
 use fjr_hw::{LimitSwitches, RawCommand, RawSample, RigCalibration, SimulatedRig};
 use fjr_plant::{FlexibleJointModel, JointLimitsConfig, PlantEffects, PlantParameters, PlantState, Simulator, SimulatorConfig};
-use fjr_robots::generated::Quanser2dof;
+use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
-
-/// The rig's plant: 2 joints, 5 base parameters.
-type RigSimulator = Simulator<Quanser2dof, 2, 5>;
 
 /// The simulated Quanser 2-DOF rig in raw units.
 ///
@@ -27,17 +25,17 @@ type RigSimulator = Simulator<Quanser2dof, 2, 5>;
 /// (`link_counts`, `motor_counts`). Deterministic: the same commands give the same
 /// samples.
 #[derive(Clone, Debug)]
-pub struct PlantRig {
+pub struct PlantRig<R, const P: usize> {
     calibration: RigCalibration<2>,
-    initial: RigSimulator,
-    plant: RigSimulator,
+    initial: Simulator<R, 2, P>,
+    plant: Simulator<R, 2, P>,
 }
 
-impl PlantRig {
-    /// The rig at rest at q = 0, integrated at `period_s` (the driver's period).
+impl<R: RigidDynamics<2, P> + Clone, const P: usize> PlantRig<R, P> {
+    /// Robot `R` at rest at q = 0 with its nominal β and described K, J, Fvm,
+    /// integrated at `period_s` (the driver's period).
     pub fn new(calibration: RigCalibration<2>, period_s: f64) -> Result<Self> {
-        let params = PlantParameters::nominal::<Quanser2dof>(FlexibleParameters::paper_rig())
-            .context("the rig's plant parameters")?;
+        let params = PlantParameters::<2, P>::described::<R>().context("the rig's plant parameters")?;
         let config = SimulatorConfig {
             period: period_s,
             effects: PlantEffects { joint_limits: Some(JointLimitsConfig::default()), ..PlantEffects::default() },
@@ -49,7 +47,7 @@ impl PlantRig {
     }
 }
 
-impl SimulatedRig<2> for PlantRig {
+impl<R: RigidDynamics<2, P> + Clone, const P: usize> SimulatedRig<2> for PlantRig<R, P> {
     fn reset(&mut self) {
         self.plant = self.initial.clone();
     }
@@ -140,6 +138,9 @@ impl<C: Controller<2>> CycleController<2> for RigController<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fjr_robots::generated::Quanser2dof;
+
+    type PlantRig = super::PlantRig<Quanser2dof, 5>;
 
     fn rig() -> PlantRig {
         let calibration = RigCalibration::from_toml_str(include_str!("../../../hw/rigs/quanser_2dof.toml")).unwrap();

@@ -2,13 +2,14 @@
 //! controllers' nominal model and default reference, from the configuration and the
 //! description's data the generated module carries; and the controllers by name.
 //!
-//! The reference is the paper's (76)–(77) on the rig; on other robots the same form
-//! with b_i = m_i + 0.2 h_i, c_i = 0.08 h_i for a joint with limits m_i ± h_i (±π
-//! without limits) and w alternating 1.5, 2 rad/s (gentler than the rig's b = 0.4 h,
-//! c = 0.22 h, with which the default NAC gains diverge on the SCARA).
+//! The default reference has the paper's form (76)–(77) with b_i = m_i + 0.2 h_i,
+//! c_i = 0.08 h_i for a joint with limits m_i ± h_i (±π without limits) and w
+//! alternating 1.5, 2 rad/s (gentler than the rig's b = 0.4 h, c = 0.22 h, with which
+//! the default NAC gains diverge on the SCARA); the rig's default configuration gives
+//! the paper's.
 
 use anyhow::{anyhow, Result};
-use fjr_controller::{paper_rig, DesignModel, FlexibleParameters, PaperTrajectory};
+use fjr_controller::{DesignModel, FlexibleParameters, PaperTrajectory};
 use fjr_plant::{PlantParameters, SimulatorConfig};
 use fjr_robots::generated::ENABLED;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
@@ -53,11 +54,6 @@ pub fn unknown_robot(name: &str) -> anyhow::Error {
     anyhow!("unknown robot \"{name}\": the generated robots are {}", ENABLED.join(", "))
 }
 
-/// Whether `R` is the paper's rig, whose defaults are the paper's (gains, reference).
-pub fn is_paper_rig<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> bool {
-    R::NAME == "quanser_2dof"
-}
-
 /// K, J, Fvm: from the configuration, else from the description (as generated).
 fn flexible<R: RigidDynamics<N, P>, const N: usize, const P: usize>(config: &Config) -> Result<FlexibleParameters<N>> {
     match &config.flexible {
@@ -73,23 +69,20 @@ fn flexible<R: RigidDynamics<N, P>, const N: usize, const P: usize>(config: &Con
 }
 
 /// What `R`'s controllers default from: its nominal β, K, J, Fvm (configuration, else
-/// description) and, off the rig, the model the default gains are designed from (with
-/// the configured sensing's velocity delay).
+/// description), its default configuration, and the model the gains it leaves out are
+/// designed from (with the configured sensing's velocity delay). `config` is the run's
+/// configuration, layered over the defaults ([`settings::for_robot`]).
 pub fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
     config: &Config,
 ) -> Result<RobotContext<N, P>> {
-    let rig = is_paper_rig::<R, N, P>();
     let flexible = flexible::<R, N, P>(config)?;
     let beta = R::nominal_base_parameters();
-    let design = if rig {
-        None
-    } else {
-        let reference = settings::configured_trajectory(config, trajectory::<R, N, P>())?;
-        let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
-        let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
-        Some(DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<R, N, P>(), &reference, duration).with_velocity_delay(velocity_delay))
-    };
-    Ok(RobotContext { rig, beta, flexible, design })
+    let reference = settings::configured_trajectory(config, trajectory::<R, N, P>())?;
+    let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
+    let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
+    let design = DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<R, N, P>(), &reference, duration).with_velocity_delay(velocity_delay);
+    let defaults = settings::for_robot::<R, N, P>(&Default::default())?;
+    Ok(RobotContext { beta, flexible, design, defaults })
 }
 
 /// Each coordinate's range: its limits, or ±π for a joint without limits.
@@ -97,14 +90,9 @@ pub fn joint_ranges<R: RigidDynamics<N, P>, const N: usize, const P: usize>() ->
     R::JOINTS.map(|j| j.limits.map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| (l.lower, l.upper)))
 }
 
-/// The default reference: the paper's on the rig, its form scaled to the joint limits
-/// elsewhere.
+/// The default reference of the paper's form (76)–(77) scaled to the joint limits (a
+/// robot's default configuration may set its own, as the rig's does).
 pub fn trajectory<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> PaperTrajectory<N> {
-    if is_paper_rig::<R, N, P>() && N == 2 {
-        let p = paper_rig();
-        let v = |x: SVector<f64, 2>| SVector::from_column_slice(x.as_slice());
-        return PaperTrajectory::new(v(p.b), v(p.c), v(p.w));
-    }
     let (mut b, mut c) = (SVector::zeros(), SVector::zeros());
     for (i, (lo, hi)) in joint_ranges::<R, N, P>().into_iter().enumerate() {
         let (m, h) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
@@ -114,4 +102,3 @@ pub fn trajectory<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> P
     let w = SVector::from_fn(|i, _| if i % 2 == 0 { 1.5 } else { 2.0 });
     PaperTrajectory::new(b, c, w)
 }
-

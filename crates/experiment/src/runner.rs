@@ -224,7 +224,7 @@ where
     let gains = K::gains(config, &env.nominal)?;
     let derivatives = derivatives_for::<K, R, N, P, S>(config, env);
     let mut outcome = run_once::<K, R, N, P, S>(&gains, derivatives, env.filter, None, env, progress)?;
-    outcome.default_gains = K::gains(&Config::default(), &env.nominal).is_ok_and(|d| d == gains);
+    outcome.default_gains = K::gains(&env.nominal.defaults, &env.nominal).is_ok_and(|d| d == gains);
     Ok(outcome)
 }
 

@@ -1,7 +1,10 @@
 //! `--config FILE`: the TOML configuration of `fjr experiment` and `fjr simulate`.
 //!
-//! Every field is optional; what is left out takes the paper's value (Sec. 5.1) on the
-//! rig, or the documented default. Unknown keys are errors that name the key.
+//! Every field is optional. A run's configuration is layered over the robot's default
+//! configuration, the file its description names (on the rig `configs/paper_rig.toml`,
+//! the paper's Sec. 5.1 gains and reference); a gain neither sets is designed from the
+//! robot's model (`docs/gains.md`), anything else takes the documented default.
+//! Unknown keys are errors that name the key.
 //!
 //! ```toml
 //! seed = 1                    # the NAC's input weights V (noise and parameter error have their own)
@@ -43,10 +46,12 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{anyhow, Context, Result};
 use fjr_controller::PaperTrajectory;
 use fjr_plant::{Integrator, PerJoint, Perturbation, PlantEffects};
+use fjr_robots::RigidDynamics;
 use serde::Deserialize;
+use toml::{Table, Value};
 
 /// The whole configuration file.
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -111,6 +116,55 @@ pub fn load(path: &Path) -> Result<Config> {
 /// Parses configuration text.
 pub fn parse(text: &str) -> Result<Config> {
     Ok(toml::from_str(text)?)
+}
+
+/// A run's own configuration as a table: the file's, checked as a whole
+/// configuration first (errors name the file and the key), or empty without one.
+pub fn load_table(path: Option<&Path>) -> Result<Table> {
+    let Some(path) = path else { return Ok(Table::new()) };
+    load(path)?;
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    text.parse().with_context(|| format!("{}: invalid configuration", path.display()))
+}
+
+/// A configuration from its table.
+pub fn from_table(table: Table) -> Result<Config> {
+    table.try_into::<Config>().map_err(|e| anyhow!("invalid configuration: {}", e.to_string().trim_end()))
+}
+
+/// Robot `R`'s default configuration as a table: the file its description names
+/// ([`RigidDynamics::DEFAULT_CONFIGURATION`]; on the rig the paper's gains and
+/// reference), empty when it names none.
+pub fn robot_defaults<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> Result<Table> {
+    let Some(text) = R::DEFAULT_CONFIGURATION else { return Ok(Table::new()) };
+    let what = || format!("robot {}'s default configuration", R::NAME);
+    parse(text).with_context(what)?;
+    text.parse().with_context(what)
+}
+
+/// The layers of robot `R`'s configuration as one table: its defaults with `own`
+/// over them ([`overlay`]).
+pub fn layered<R: RigidDynamics<N, P>, const N: usize, const P: usize>(own: &Table) -> Result<Table> {
+    let mut table = robot_defaults::<R, N, P>()?;
+    overlay(&mut table, own);
+    Ok(table)
+}
+
+/// Robot `R`'s configuration: its defaults with `own` over them.
+pub fn for_robot<R: RigidDynamics<N, P>, const N: usize, const P: usize>(own: &Table) -> Result<Config> {
+    from_table(layered::<R, N, P>(own)?)
+}
+
+/// `top` over `base`: tables merge key by key, any other value replaces the one below.
+pub fn overlay(base: &mut Table, top: &Table) {
+    for (key, value) in top {
+        match (base.get_mut(key), value) {
+            (Some(Value::Table(below)), Value::Table(above)) => overlay(below, above),
+            _ => {
+                base.insert(key.clone(), value.clone());
+            }
+        }
+    }
 }
 
 /// Where a controller takes its derivative signals from (docs/equations.md §3).

@@ -126,14 +126,8 @@ impl<const N: usize, const P: usize> PlantParameters<N, P> {
     ///
     /// Errors: a joint has no flexible data ([`PlantError::NotFlexible`] names it).
     pub fn described<R: RigidDynamics<N, P>>() -> Result<Self, PlantError> {
-        let mut f = FlexibleParameters::uniform(0.0, 0.0, 0.0);
-        for (i, (joint, name)) in R::JOINTS.iter().zip(R::JOINT_NAMES).enumerate() {
-            let flex = joint.flexible.ok_or(PlantError::NotFlexible { robot: R::NAME, joint: name })?;
-            f.k[i] = flex.stiffness;
-            f.j[i] = flex.rotor_inertia;
-            f.fvm[i] = flex.rotor_friction;
-        }
-        Self::nominal::<R>(f)
+        let flexible = FlexibleParameters::described::<R, P>().map_err(|joint| PlantError::NotFlexible { robot: R::NAME, joint })?;
+        Self::nominal::<R>(flexible)
     }
 
     /// These parameters with a parameter error applied (see [`Perturbation`]).

@@ -147,6 +147,7 @@ pub fn robot_model(dofs: RangeInclusive<usize>) -> impl Strategy<Value = RobotMo
                 joints,
                 inertial_data: InertialData::PerLink,
                 scaled_regressor_rows: None,
+                default_configuration: None,
             }
         })
 }

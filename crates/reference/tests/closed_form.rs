@@ -41,6 +41,7 @@ fn robot(joints: Vec<Joint>) -> RobotModel {
         joints,
         inertial_data: InertialData::PerLink,
         scaled_regressor_rows: None,
+        default_configuration: None,
     }
 }
 

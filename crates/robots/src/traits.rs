@@ -103,6 +103,10 @@ pub trait RigidDynamics<const N: usize, const P: usize> {
     const BASE_PARAMETER_NAMES: [&'static str; P];
     /// Each coordinate's limits and flexible-joint data, in the order of `JOINT_NAMES`.
     const JOINTS: [JointData; N];
+    /// The configuration (TOML, `fjr simulate`'s format) the robot's runs default to,
+    /// as the description names it (`configuration = …`): e.g. the paper's gains and
+    /// reference on its rig; `None` when the description names none.
+    const DEFAULT_CONFIGURATION: Option<&'static str>;
 
     /// β of the description's nominal values.
     fn nominal_base_parameters() -> ParameterVector<P>;

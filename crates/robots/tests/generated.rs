@@ -75,6 +75,7 @@ where
     let beta = R::nominal_base_parameters();
     assert_eq!(beta.as_slice(), dynamics.nominal.as_slice(), "{module}: nominal β");
     assert_eq!(R::JOINT_NAMES.as_slice(), model.joint_names().as_slice(), "{module}: coordinates");
+    assert_eq!(R::DEFAULT_CONFIGURATION, model.default_configuration.as_deref(), "{module}: default configuration");
     for (data, joint) in R::JOINTS.iter().zip(model.coordinate_joints()) {
         let limits = joint.limits.map(|l| Limits { lower: l.lower, upper: l.upper, velocity: l.velocity, effort: l.effort });
         let flexible = joint.flexible.map(|f| FlexibleData {

@@ -13,6 +13,7 @@ use fjr_hw::udp::{UdpConfig, UdpDaq};
 use fjr_hw::{Daq, RigCalibration};
 
 use fjr_experiment::rig_adapter::PlantRig;
+use fjr_robots::generated::Quanser2dof;
 
 /// Why `--daq quanser://…` cannot run in a build without the `quanser` feature.
 #[cfg(not(feature = "quanser"))]
@@ -120,7 +121,7 @@ pub(super) fn with_daq<T>(
     match url {
         DaqUrl::Sim => {
             let period_us = u64::try_from(period.as_micros()).unwrap_or(u64::MAX);
-            let rig = PlantRig::new(*calibration, period.as_secs_f64())?;
+            let rig = PlantRig::<Quanser2dof, 5>::new(*calibration, period.as_secs_f64())?;
             let mut daq = SimDaq::new(rig, period_us).ok_or_else(|| anyhow!("the control period must be positive"))?;
             f(&mut daq)
         }

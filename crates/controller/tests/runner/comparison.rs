@@ -12,11 +12,11 @@ use nalgebra::{SMatrix, SVector};
 use crate::sim::{run, Plant, State};
 
 fn setup(source: DerivativeSource) -> Setup<2, 5> {
-    Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig()).with_derivatives(source)
+    Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap()).with_derivatives(source)
 }
 
 fn plant() -> Plant<Quanser2dof, 2, 5> {
-    Plant::new(Quanser2dof::nominal_base_parameters(), FlexibleParameters::paper_rig(), State::at_rest(SVector::zeros()))
+    Plant::new(Quanser2dof::nominal_base_parameters(), FlexibleParameters::described::<Quanser2dof, 5>().unwrap(), State::at_rest(SVector::zeros()))
 }
 
 /// Runs 10 s; `Some(bound)`: must stay bounded with RMS q̃l (5–10 s) below `bound`;

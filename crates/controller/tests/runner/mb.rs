@@ -11,18 +11,18 @@ use nalgebra::SVector;
 use crate::sim::{qmd_derivative_mismatch, run, Plant, State};
 
 fn rig_plant(ql0: SVector<f64, 2>) -> Plant<Quanser2dof, 2, 5> {
-    Plant::new(Quanser2dof::nominal_base_parameters(), FlexibleParameters::paper_rig(), State::at_rest(ql0))
+    Plant::new(Quanser2dof::nominal_base_parameters(), FlexibleParameters::described::<Quanser2dof, 5>().unwrap(), State::at_rest(ql0))
 }
 
 fn rig_mb(source: DerivativeSource, period: f64) -> Mb<Quanser2dof, 2, 5> {
-    let mut setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig()).with_derivatives(source);
+    let mut setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap()).with_derivatives(source);
     setup.period = period;
     Mb::new(MbGains::paper_rig(), setup).unwrap()
 }
 
 /// The decay rates β2 J⁻¹ Kp0 of (21)–(22).
 fn rates() -> SVector<f64, 2> {
-    let (g, fl) = (MbGains::paper_rig(), FlexibleParameters::paper_rig());
+    let (g, fl) = (MbGains::paper_rig(), FlexibleParameters::described::<Quanser2dof, 5>().unwrap());
     SVector::from_fn(|i, _| g.beta2[(i, i)] * g.kp0[(i, i)] / fl.j[i])
 }
 
@@ -135,7 +135,7 @@ fn name_and_fault_latch() {
 #[test]
 fn filtered_qmd_uses_the_configured_filter() {
     let filter = FilterSettings { lambda: 30.0, discretization: Discretization::Tustin };
-    let setup = Setup { filter, ..Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig()) }
+    let setup = Setup { filter, ..Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap()) }
         .with_derivatives(DerivativeSource::Filtered);
     let mut c = Mb::<Quanser2dof, 2, 5>::new(MbGains::paper_rig(), setup).unwrap();
     let mut first = DerivativeFilter::<2, 1>::new(30.0, 1e-3, Discretization::Tustin).unwrap();

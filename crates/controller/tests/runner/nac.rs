@@ -13,11 +13,11 @@ use crate::sim::{qmd_derivative_mismatch, run, Plant, State};
 type RigNac = Nac<Quanser2dof, 2, 5, 7, 10, 13>;
 
 fn rig_plant() -> Plant<Quanser2dof, 2, 5> {
-    Plant::new(Quanser2dof::nominal_base_parameters(), FlexibleParameters::paper_rig(), State::at_rest(SVector::zeros()))
+    Plant::new(Quanser2dof::nominal_base_parameters(), FlexibleParameters::described::<Quanser2dof, 5>().unwrap(), State::at_rest(SVector::zeros()))
 }
 
 fn rig_nac(gains: NacGains<2, 7, 10>, source: DerivativeSource) -> RigNac {
-    let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig()).with_derivatives(source);
+    let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap()).with_derivatives(source);
     Nac::new(gains, setup).unwrap()
 }
 
@@ -163,7 +163,7 @@ fn runs_on_the_scara() {
 
 #[test]
 fn wrong_input_dimension_is_rejected() {
-    let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::paper_rig());
+    let setup = Setup::nominal::<Quanser2dof>(FlexibleParameters::described::<Quanser2dof, 5>().unwrap());
     let r = Nac::<Quanser2dof, 2, 5, 7, 10, 12>::new(NacGains::paper_rig(), setup);
     assert!(matches!(r, Err(fjr_controller::GainError::WrongSize(_))));
 }

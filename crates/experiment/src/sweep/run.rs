@@ -18,7 +18,7 @@ use toml::{Table, Value};
 use super::spec::{Axis, Draw, KeyPath, SweepTable};
 use crate::controllers::Kind;
 use crate::runner::{check_configured, run_configured, samples_per_run, DerivativePolicy, Env, Outcome, SensingMode};
-use crate::settings::Config;
+use crate::settings::{self, Config};
 use crate::robot;
 
 /// The configuration tables that belong to one controller each.
@@ -136,17 +136,19 @@ where
     Ok(table)
 }
 
-/// Plans the sweep of `K` on `R`: `base` is the configuration file without `[sweep]`.
+/// Plans the sweep of `K` on `R`: `own` is the configuration file without `[sweep]`
+/// (over `R`'s default configuration).
 /// Every run's configuration is built and checked here (axis keys, ranges, indices,
 /// the controller's and the plant's validation), so that a bad specification fails
 /// before anything runs, naming the key.
-pub fn plan<K, R, const N: usize, const P: usize, const S: usize>(spec: &SweepTable, base: &Table) -> Result<Plan<N, P>>
+pub fn plan<K, R, const N: usize, const P: usize, const S: usize>(spec: &SweepTable, own: &Table) -> Result<Plan<N, P>>
 where
     K: Kind<R, N, P, S>,
     R: ScaledRegressor<N, P, S>,
 {
-    let config = parse(base.clone()).context("the configuration without [sweep]")?;
-    let effective = effective::<K, R, N, P, S>(base, &config)?;
+    let base = settings::layered::<R, N, P>(own)?;
+    let config = settings::from_table(base.clone()).context("the configuration without [sweep]")?;
+    let effective = effective::<K, R, N, P, S>(&base, &config)?;
     if spec.axis.len() > 2 || (spec.axis.is_empty() && spec.monte_carlo.is_none()) {
         bail!("[sweep]: give one or two [[sweep.axis]] (or none with [sweep.monte_carlo]), got {}", spec.axis.len());
     }
@@ -172,7 +174,7 @@ where
         None => (None, Vec::new()),
     };
     let build = |table: Table, what: &dyn Fn() -> String| -> Result<(Config, Env<N, P>)> {
-        let config = parse(table).with_context(what)?;
+        let config = settings::from_table(table).with_context(what)?;
         let ctx = robot::context::<R, N, P, S>(&config).with_context(what)?;
         let trajectory = robot::trajectory::<R, N, P>();
         let env = Env::from_config(&config, ctx, trajectory, SensingMode::Ideal, DerivativePolicy::Configured).with_context(what)?;
@@ -205,11 +207,6 @@ where
         }
     }
     Ok(Plan { axes, draws, runs })
-}
-
-/// A configuration from its TOML tree; errors name the key (`settings`' checks).
-fn parse(table: Table) -> Result<Config> {
-    table.try_into::<Config>().map_err(|e| anyhow!("invalid configuration: {}", e.to_string().trim_end()))
 }
 
 /// Every combination of axis value indices, the first axis outermost.
@@ -266,7 +263,7 @@ where
 mod tests {
     use super::effective;
     use crate::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
-    use crate::settings::Config;
+    use crate::settings::{self, Config};
     use crate::robot;
     use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
     use fjr_robots::ScaledRegressor;
@@ -280,7 +277,7 @@ mod tests {
         R: ScaledRegressor<N, P, S>,
         K::Gains: std::fmt::Debug,
     {
-        let base: toml::Table = config_text.parse().unwrap();
+        let base = settings::layered::<R, N, P>(&config_text.parse().unwrap()).unwrap();
         let config: Config = base.clone().try_into().unwrap();
         let ctx = robot::context::<R, N, P, S>(&config).unwrap();
         let table = effective::<K, R, N, P, S>(&base, &config).unwrap();

@@ -19,7 +19,6 @@ fn rig_parameters_are_table_1() {
     assert_eq!(p.flexible.k, Vector2::new(9.358730, 4.212811)); // θ10, θ11
     assert_eq!(p.flexible.j, Vector2::new(0.216776, 0.216776)); // θ4, θ5
     assert_eq!(p.flexible.fvm, Vector2::new(0.002959, 0.135564)); // θ8, θ9
-    assert_eq!(p.flexible, FlexibleParameters::paper_rig(), "the controllers' nominal Table 1");
 }
 
 #[test]

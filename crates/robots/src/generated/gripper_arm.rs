@@ -126,6 +126,7 @@ impl RigidDynamics<4, 33> for GripperArm {
             flexible: None,
         },
     ];
+    const DEFAULT_CONFIGURATION: Option<&'static str> = None;
     fn nominal_base_parameters() -> ParameterVector<33> {
         ParameterVector::from_column_slice(
             &[

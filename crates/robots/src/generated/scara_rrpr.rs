@@ -79,6 +79,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
             flexible: None,
         },
     ];
+    const DEFAULT_CONFIGURATION: Option<&'static str> = None;
     fn nominal_base_parameters() -> ParameterVector<12> {
         ParameterVector::from_column_slice(
             &[

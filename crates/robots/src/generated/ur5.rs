@@ -164,6 +164,7 @@ impl RigidDynamics<6, 42> for Ur5 {
             flexible: None,
         },
     ];
+    const DEFAULT_CONFIGURATION: Option<&'static str> = None;
     fn nominal_base_parameters() -> ParameterVector<42> {
         ParameterVector::from_column_slice(
             &[
