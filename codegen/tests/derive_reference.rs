@@ -1,5 +1,5 @@
 //! The derived dynamics against the independent reference implementation
-//! (`fjr-reference`): every shipped robot and random trees.
+//! (`fjr-numeric`): every shipped robot and random trees.
 
 use std::path::Path;
 
@@ -7,7 +7,7 @@ use fjr_codegen::derive::derive;
 use fjr_codegen::expr::{Bindings, Expr, Family, Var};
 use fjr_codegen::numeric::{Evaluated, NumericDynamics};
 use fjr_description::RobotModel;
-use fjr_reference::testing::{model_and_state, State};
+use fjr_numeric::testing::{model_and_state, State};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
@@ -42,11 +42,11 @@ fn check(
 ) -> Result<(), String> {
     let (q, qd, qdd) = (&state.q[..], &state.qd[..], &state.qdd[..]);
     let e: Evaluated = numeric.evaluate(beta, q, qd, qd, qdd);
-    close_matrix("M", &e.mass, &fjr_reference::mass_matrix(model, q))?;
-    close_matrix("C", &e.coriolis, &fjr_reference::coriolis_matrix(model, q, qd))?;
-    close_vector("g", &e.gravity, &fjr_reference::gravity_torque(model, q))?;
-    close_vector("friction", &e.friction, &fjr_reference::friction_torque(model, qd))?;
-    let tau = fjr_reference::inverse_dynamics(model, q, qd, qdd);
+    close_matrix("M", &e.mass, &fjr_numeric::mass_matrix(model, q))?;
+    close_matrix("C", &e.coriolis, &fjr_numeric::coriolis_matrix(model, q, qd))?;
+    close_vector("g", &e.gravity, &fjr_numeric::gravity_torque(model, q))?;
+    close_vector("friction", &e.friction, &fjr_numeric::friction_torque(model, qd))?;
+    let tau = fjr_numeric::inverse_dynamics(model, q, qd, qdd);
     let y_beta: Vec<f64> = e
         .regressor
         .iter()
@@ -87,8 +87,8 @@ fn check_mass_derivatives(model: &RobotModel, state: &State) -> Result<(), Strin
     bindings.set_signal(Family::Q, 0, &state.q).set_signal(Family::Q, 1, &state.qd).set_params(&dynamics.nominal);
     let rows = |values: Vec<f64>| values.chunks(n).map(<[f64]>::to_vec).collect::<Vec<_>>();
     let eval = |e: &[Expr]| g.eval(e, &bindings).map(rows).map_err(|e| e.to_string());
-    close_matrix("Ṁ", &eval(&rate)?, &fjr_reference::mass_matrix_derivative(model, &state.q, &state.qd))?;
-    for (k, reference) in fjr_reference::mass_matrix_partials(model, &state.q).iter().enumerate() {
+    close_matrix("Ṁ", &eval(&rate)?, &fjr_numeric::mass_matrix_derivative(model, &state.q, &state.qd))?;
+    for (k, reference) in fjr_numeric::mass_matrix_partials(model, &state.q).iter().enumerate() {
         close_matrix(&format!("∂M/∂q{k}"), &eval(&partials[k])?, reference)?;
     }
     Ok(())

@@ -4,7 +4,7 @@
 
 use fjr_codegen::derive::derive;
 use fjr_codegen::numeric::NumericDynamics;
-use fjr_reference::testing::{robot_model, state};
+use fjr_numeric::testing::{robot_model, state};
 use fjr_robots::{visit_every_robot, RigidDynamics};
 use fjr_verification::constants::{
     christoffel_bound_range, christoffel_bounds, coriolis_gain, coriolis_gain_at_any, coriolis_gain_survey, mass_eigenvalue_range,
@@ -37,7 +37,7 @@ proptest! {
         let n = model.dof();
         let m = DMatrix::from_fn(n, n, |i, j| engine.mass[i][j]);
         prop_assert!(is_symmetric_positive_definite_dyn(&m, 1e-10), "engine M not SPD: {m}");
-        let oracle = fjr_reference::mass_matrix(&model, &s.q);
+        let oracle = fjr_numeric::mass_matrix(&model, &s.q);
         prop_assert!((&m - &oracle).amax() <= 1e-9 * (1.0 + oracle.amax()), "engine {m} vs oracle {oracle}");
     }
 }

@@ -4,10 +4,12 @@
 //! τ = M q̈ + C q̇ + g and the viscous friction torque Fvl q̇ reported apart, in the
 //! robot's coordinates; joints that mimic a coordinate are listed under `couplings`.
 //!
-//! By default the dynamics are derived symbolically (`fjr-codegen`) and evaluated by the
-//! engine's interpreter, which adds the base parameters β and the base regressor
-//! Yb(q, q̇, q̇, q̈) with Yb β = τ + friction; `--engine reference` evaluates the
-//! independent Featherstone implementation instead.
+//! By default (`--engine symbolic`) the dynamics are derived symbolically
+//! (`fjr-codegen`) and evaluated by its interpreter — the expressions the generated
+//! code is emitted from, without compiling a robot module — which adds the base
+//! parameters β and the base regressor Yb(q, q̇, q̇, q̈) with Yb β = τ + friction;
+//! `--engine numeric` evaluates the independent numeric Featherstone recursions
+//! (`fjr-numeric`) instead.
 
 use std::path::PathBuf;
 
@@ -28,7 +30,7 @@ pub struct DynamicsArgs {
     #[arg(long)]
     states: PathBuf,
     /// Which implementation evaluates the dynamics.
-    #[arg(long, value_enum, default_value_t = Engine::Generated)]
+    #[arg(long, value_enum, default_value_t = Engine::Symbolic)]
     engine: Engine,
     /// Joints to hold fixed, `name` (at 0) or `name=position`, comma-separated; added
     /// to the description's own `lock`.
@@ -54,10 +56,10 @@ fn parse_lock(text: &str) -> Result<(String, f64), String> {
 /// The implementations `fjr dynamics` can evaluate with.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Engine {
-    /// The symbolically derived expressions, by the engine's interpreter.
-    Generated,
-    /// The numeric Featherstone reference (no base parameters).
-    Reference,
+    /// The symbolically derived expressions, by the symbolic engine's interpreter.
+    Symbolic,
+    /// The numeric Featherstone recursions (no base parameters).
+    Numeric,
 }
 
 /// One joint-space state as read from the input.
@@ -136,14 +138,14 @@ pub fn run(args: &DynamicsArgs) -> Result<()> {
         check_state(&model, state).with_context(|| format!("state {i}"))?;
     }
     let (states, base_parameters) = match args.engine {
-        Engine::Reference => (input.states.into_iter().map(|s| reference(&model, s)).collect(), None),
-        Engine::Generated => {
+        Engine::Numeric => (input.states.into_iter().map(|s| numeric_state(&model, s)).collect(), None),
+        Engine::Symbolic => {
             let dynamics = derive::derive(&model)?;
             let numeric = NumericDynamics::new(&dynamics);
             let states = input
                 .states
                 .into_iter()
-                .map(|s| generated(&dynamics, &numeric, s))
+                .map(|s| symbolic_state(&dynamics, &numeric, s))
                 .collect();
             (states, Some(base_parameters(&model, &dynamics)))
         }
@@ -190,15 +192,15 @@ fn torque(mass: &[Vec<f64>], coriolis: &[Vec<f64>], gravity: &[f64], state: &Sta
         .collect()
 }
 
-fn reference(model: &RobotModel, state: StateIn) -> StateOut {
+fn numeric_state(model: &RobotModel, state: StateIn) -> StateOut {
     let (q, qd) = (&state.q[..], &state.qd[..]);
     let rows = |m: nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
         m.row_iter().map(|r| r.iter().copied().collect()).collect()
     };
-    let mass = rows(fjr_reference::mass_matrix(model, q));
-    let coriolis = rows(fjr_reference::coriolis_matrix(model, q, qd));
-    let g: Vec<f64> = fjr_reference::gravity_torque(model, q).iter().copied().collect();
-    let friction = fjr_reference::friction_torque(model, qd).iter().copied().collect();
+    let mass = rows(fjr_numeric::mass_matrix(model, q));
+    let coriolis = rows(fjr_numeric::coriolis_matrix(model, q, qd));
+    let g: Vec<f64> = fjr_numeric::gravity_torque(model, q).iter().copied().collect();
+    let friction = fjr_numeric::friction_torque(model, qd).iter().copied().collect();
     StateOut {
         tau: torque(&mass, &coriolis, &g, &state),
         state,
@@ -210,7 +212,7 @@ fn reference(model: &RobotModel, state: StateIn) -> StateOut {
     }
 }
 
-fn generated(dynamics: &Dynamics, numeric: &NumericDynamics, state: StateIn) -> StateOut {
+fn symbolic_state(dynamics: &Dynamics, numeric: &NumericDynamics, state: StateIn) -> StateOut {
     let e = numeric.evaluate(&dynamics.nominal, &state.q, &state.qd, &state.qd, &state.qdd);
     StateOut {
         tau: torque(&e.mass, &e.coriolis, &e.gravity, &state),

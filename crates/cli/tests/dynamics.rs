@@ -46,24 +46,24 @@ fn numbers(v: &Value) -> Vec<f64> {
 #[test]
 fn engines_agree_and_the_output_has_the_documented_shape() {
     let states = r#"{"states":[{"q":[0.3,-0.5,0.2,1.0,-0.7,0.1],"qd":[0.2,0.1,-0.3,0.4,0.5,-0.6],"qdd":[1.0,-0.5,0.3,0.2,-0.1,0.7]}]}"#;
-    let generated = json(&run(&robot("ur5.toml"), states, &[]));
-    let reference = json(&run(&robot("ur5.toml"), states, &["--engine", "reference"]));
-    assert_eq!(generated["robot"], "ur5");
-    assert_eq!(generated["n"], 6);
-    assert_eq!(generated["joint_names"].as_array().map(Vec::len), Some(6));
-    let state = &generated["states"][0];
+    let symbolic = json(&run(&robot("ur5.toml"), states, &[]));
+    let numeric = json(&run(&robot("ur5.toml"), states, &["--engine", "numeric"]));
+    assert_eq!(symbolic["robot"], "ur5");
+    assert_eq!(symbolic["n"], 6);
+    assert_eq!(symbolic["joint_names"].as_array().map(Vec::len), Some(6));
+    let state = &symbolic["states"][0];
     for key in ["q", "qd", "qdd", "M", "C", "g", "tau", "friction", "Yb"] {
         assert!(!state[key].is_null(), "missing {key}");
     }
     for key in ["M", "C", "g", "tau", "friction"] {
-        let (a, b) = (numbers(&state[key]), numbers(&reference["states"][0][key]));
+        let (a, b) = (numbers(&state[key]), numbers(&numeric["states"][0][key]));
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(&b) {
             assert!((x - y).abs() <= 1e-9 * y.abs().max(1.0), "{key}: {x} vs {y}");
         }
     }
     // Yb β = τ + friction.
-    let beta: Vec<f64> = generated["base_parameters"]
+    let beta: Vec<f64> = symbolic["base_parameters"]
         .as_array()
         .expect("base parameters")
         .iter()
@@ -75,7 +75,7 @@ fn engines_agree_and_the_output_has_the_documented_shape() {
         let y_beta: f64 = numbers(row).iter().zip(&beta).map(|(y, b)| y * b).sum();
         assert!((y_beta - tau[i] - friction[i]).abs() < 1e-9, "row {i}");
     }
-    assert!(reference.get("base_parameters").is_none());
+    assert!(numeric.get("base_parameters").is_none());
 }
 
 #[test]

@@ -40,7 +40,7 @@ fn rig(c: &mut Criterion) {
     group.bench_function("reference M+C+g", |b| {
         b.iter(|| {
             let (q, qd) = (black_box(&qs[..]), black_box(&qds[..]));
-            (fjr_reference::mass_matrix(&model, q), fjr_reference::coriolis_matrix(&model, q, qd), fjr_reference::gravity_torque(&model, q))
+            (fjr_numeric::mass_matrix(&model, q), fjr_numeric::coriolis_matrix(&model, q, qd), fjr_numeric::gravity_torque(&model, q))
         })
     });
     let jq = JointJet { q, qd, qdd, qddd };
@@ -87,23 +87,23 @@ where
         b.iter(|| R::inverse_dynamics(&beta, black_box(&q), black_box(&qd), black_box(&qdd)))
     });
     group.bench_function("reference tau (RNEA)", |b| {
-        b.iter(|| fjr_reference::inverse_dynamics(&model, black_box(&qs), black_box(&qds), black_box(&qdds)))
+        b.iter(|| fjr_numeric::inverse_dynamics(&model, black_box(&qs), black_box(&qds), black_box(&qdds)))
     });
     group.bench_function("generated M", |b| b.iter(|| R::mass_matrix(&beta, black_box(&q))));
-    group.bench_function("reference M (CRBA)", |b| b.iter(|| fjr_reference::mass_matrix(&model, black_box(&qs))));
+    group.bench_function("reference M (CRBA)", |b| b.iter(|| fjr_numeric::mass_matrix(&model, black_box(&qs))));
     group.bench_function("generated M and bias (forward-dynamics pass)", |b| {
         b.iter(|| R::mass_matrix_and_bias(&beta, black_box(&q), black_box(&qd)))
     });
     group.bench_function("generated C", |b| b.iter(|| R::coriolis_matrix(&beta, black_box(&q), black_box(&qd))));
     group.bench_function("generated C qd", |b| b.iter(|| R::coriolis_torque(&beta, black_box(&q), black_box(&qd))));
     group.bench_function("reference C (Christoffel)", |b| {
-        b.iter(|| fjr_reference::coriolis_matrix(&model, black_box(&qs), black_box(&qds)))
+        b.iter(|| fjr_numeric::coriolis_matrix(&model, black_box(&qs), black_box(&qds)))
     });
     group.bench_function("generated g", |b| b.iter(|| R::gravity(&beta, black_box(&q))));
-    group.bench_function("reference g", |b| b.iter(|| fjr_reference::gravity_torque(&model, black_box(&qs))));
+    group.bench_function("reference g", |b| b.iter(|| fjr_numeric::gravity_torque(&model, black_box(&qs))));
     group.bench_function("generated Y", |b| b.iter(|| R::regressor(black_box(&q), black_box(&qd), black_box(&qd), black_box(&qdd))));
     group.bench_function("reference Y (standard, 10n columns)", |b| {
-        b.iter(|| fjr_reference::standard_regressor(&model, black_box(&qs), black_box(&qds), black_box(&qdds)))
+        b.iter(|| fjr_numeric::standard_regressor(&model, black_box(&qs), black_box(&qds), black_box(&qdds)))
     });
     let jq = JointJet { q, qd, qdd, qddd };
     let ja = SignalJet { value: qdd, d1: qddd, d2: qd };

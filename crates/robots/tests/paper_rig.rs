@@ -48,8 +48,8 @@ fn reference_and_generated_m_and_c_are_the_papers_closed_form() {
     let beta = Quanser2dof::nominal_base_parameters();
     for (q, qd, _) in states() {
         let (m, c) = paper_m_c(q, qd);
-        let reference_m = fjr_reference::mass_matrix(&model, &q);
-        let reference_c = fjr_reference::coriolis_matrix(&model, &q, &qd);
+        let reference_m = fjr_numeric::mass_matrix(&model, &q);
+        let reference_c = fjr_numeric::coriolis_matrix(&model, &q, &qd);
         let (qv, qdv) = (JointVector::<2>::from(q), JointVector::<2>::from(qd));
         let generated_m = Quanser2dof::mass_matrix(&beta, &qv);
         let generated_c = Quanser2dof::coriolis_matrix(&beta, &qv, &qdv);

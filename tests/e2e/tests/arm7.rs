@@ -66,8 +66,8 @@ fn the_generator_derives_the_arms_dynamics_and_emits_its_module() {
         let qd: Vec<f64> = (0..n).map(|k| x(k + 3)).collect();
         let qdd: Vec<f64> = (0..n).map(|k| x(k + 5)).collect();
         let e = numeric.evaluate(&dynamics.nominal, &q, &qd, &qd, &qdd);
-        let mass = fjr_reference::mass_matrix(&m, &q);
-        let tau = fjr_reference::inverse_dynamics(&m, &q, &qd, &qdd);
+        let mass = fjr_numeric::mass_matrix(&m, &q);
+        let tau = fjr_numeric::inverse_dynamics(&m, &q, &qd, &qdd);
         let scale = mass.amax();
         for i in 0..n {
             for j in 0..n {

@@ -5,8 +5,8 @@ mod common;
 
 use common::close;
 use fjr_description::{InertialData, Joint, JointKind, LinkInertia, Pose, RobotModel};
-use fjr_reference::testing::{link_inertia, rotation};
-use fjr_reference::*;
+use fjr_numeric::testing::{link_inertia, rotation};
+use fjr_numeric::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 

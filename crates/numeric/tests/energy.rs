@@ -7,8 +7,8 @@ mod common;
 
 use common::{close, shifted};
 use fjr_description::{JointKind, RobotModel};
-use fjr_reference::testing::model_and_state;
-use fjr_reference::{gravity_torque, mass_matrix};
+use fjr_numeric::testing::model_and_state;
+use fjr_numeric::{gravity_torque, mass_matrix};
 use nalgebra::{DVector, Matrix3, Vector3};
 use proptest::prelude::*;
 

@@ -8,8 +8,8 @@ mod common;
 
 use common::close;
 use fjr_description::{Pose, RobotModel};
-use fjr_reference::testing::{model_and_state, rotation};
-use fjr_reference::{coriolis_matrix, inverse_dynamics, mass_matrix};
+use fjr_numeric::testing::{model_and_state, rotation};
+use fjr_numeric::{coriolis_matrix, inverse_dynamics, mass_matrix};
 use nalgebra::{Matrix3, Vector3};
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -90,7 +90,7 @@ proptest! {
 fn compare(
     a: &RobotModel,
     b: &RobotModel,
-    s: &fjr_reference::testing::State,
+    s: &fjr_numeric::testing::State,
 ) -> Result<(), TestCaseError> {
     let tau = inverse_dynamics(a, &s.q, &s.qd, &s.qdd);
     let m = mass_matrix(a, &s.q);

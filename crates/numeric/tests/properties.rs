@@ -1,4 +1,4 @@
-//! Property tests on random trees (`fjr_reference::testing`): the algorithms agree with
+//! Property tests on random trees (`fjr_numeric::testing`): the algorithms agree with
 //! each other, with finite differences, and with the structural properties of the
 //! Euler–Lagrange equations (docs/equations.md §1, Property 3).
 
@@ -6,8 +6,8 @@ mod common;
 
 use common::{close, mass_matrix_directional_fd, norm, unit};
 use fjr_description::RobotModel;
-use fjr_reference::testing::{model_and_state, robot_model, State};
-use fjr_reference::*;
+use fjr_numeric::testing::{model_and_state, robot_model, State};
+use fjr_numeric::*;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 

@@ -1,5 +1,5 @@
-//! Reference rigid-body dynamics over a [`fjr_description::RobotModel`], written for
-//! readability with spatial vectors (Featherstone, *Rigid Body Dynamics Algorithms*).
+//! Numeric rigid-body dynamics over a [`fjr_description::RobotModel`] — the oracle the
+//! symbolic derivation is tested against — written for readability with spatial vectors (Featherstone, *Rigid Body Dynamics Algorithms*).
 //!
 //! The rigid link dynamics are `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)`, with `C` the
 //! Christoffel-symbol matrix (docs/equations.md §1) and link-side friction `Fvl q̇` kept separate:

@@ -1,7 +1,7 @@
 //! The one documented panic: state slices whose length is not the joint count.
 
-use fjr_reference::testing::robot_model;
-use fjr_reference::{coriolis_matrix, inverse_dynamics, mass_matrix};
+use fjr_numeric::testing::robot_model;
+use fjr_numeric::{coriolis_matrix, inverse_dynamics, mass_matrix};
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::TestRunner;
 

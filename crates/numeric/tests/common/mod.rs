@@ -3,7 +3,7 @@
 #![allow(dead_code)] // each test binary uses its own subset
 
 use fjr_description::RobotModel;
-use fjr_reference::mass_matrix;
+use fjr_numeric::mass_matrix;
 use nalgebra::DMatrix;
 use proptest::test_runner::TestCaseError;
 
