@@ -27,7 +27,7 @@ pub enum GenerateError {
         /// Why.
         source: std::io::Error,
     },
-    /// The robots crate's manifest does not end with the `[features]` the generator writes.
+    /// The robots crate's manifest is not TOML or has no `[features]` table for the generator to write.
     #[error("{path}: {reason}")]
     Manifest {
         /// The manifest.
@@ -246,25 +246,28 @@ pub fn budget_entry(module: &GeneratedModule) -> String {
     text
 }
 
-/// Whether `budgets` (the text of [`BUDGETS`]) has a table for `module`.
-pub fn has_budget(budgets: &str, module: &str) -> bool {
-    budgets.lines().any(|l| l.trim() == format!("[{module}]"))
+/// Whether `budgets` (the text of [`BUDGETS`]) has a table for `module`; `Err` when it
+/// is not TOML.
+pub fn has_budget(budgets: &str, module: &str) -> Result<bool, String> {
+    let document: toml_edit::DocumentMut = budgets.parse().map_err(|e: toml_edit::TomlError| e.to_string())?;
+    Ok(document.contains_table(module))
 }
 
-/// `manifest` with its `[features]` table, which must be the last table, rewritten:
-/// one feature per generated robot (so a crate can build only the robots it needs) and
-/// `all`, the default, enabling every one.
+/// `manifest` with its `[features]` table replaced: one feature per generated robot
+/// (so a crate can build only the robots it needs) and `all`, the default, enabling
+/// every one. The rest of the manifest (comments included) is kept as it is.
 pub fn with_features(manifest: &str, modules: &[GeneratedModule]) -> Result<String, String> {
-    let start = manifest
-        .find("\n[features]\n")
+    let mut document: toml_edit::DocumentMut = manifest.parse().map_err(|e: toml_edit::TomlError| e.to_string())?;
+    let features = document
+        .get_mut("features")
+        .and_then(toml_edit::Item::as_table_mut)
         .ok_or("no `[features]` table (the generator writes one feature per robot there)")?;
-    if manifest[start + 1..].lines().skip(1).any(|l| l.trim_start().starts_with('[')) {
-        return Err("`[features]` must be the last table: the generator rewrites it to the end".into());
-    }
-    let all: Vec<String> = modules.iter().map(|m| format!("\"{}\"", m.module)).collect();
-    let mut text = format!("{}\n[features]\ndefault = [\"all\"]\nall = [{}]\n", &manifest[..start], all.join(", "));
+    features.clear();
+    let names = |list: &mut dyn Iterator<Item = &str>| toml_edit::value(list.collect::<toml_edit::Array>());
+    features.insert("default", names(&mut std::iter::once("all")));
+    features.insert("all", names(&mut modules.iter().map(|m| m.module.as_str())));
     for m in modules {
-        text.push_str(&format!("{} = []\n", m.module));
+        features.insert(&m.module, names(&mut std::iter::empty()));
     }
-    Ok(text)
+    Ok(document.to_string())
 }

@@ -68,7 +68,13 @@ pub fn run(args: &CodegenArgs) -> Result<()> {
 fn add_missing_budgets(root: &Path, modules: &[fjr_codegen::project::GeneratedModule]) -> Result<()> {
     let path = root.join(fjr_codegen::project::BUDGETS);
     let mut text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let missing: Vec<_> = modules.iter().filter(|m| !fjr_codegen::project::has_budget(&text, &m.module)).collect();
+    let mut missing = Vec::new();
+    for module in modules {
+        let listed = fjr_codegen::project::has_budget(&text, &module.module).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        if !listed {
+            missing.push(module);
+        }
+    }
     if missing.is_empty() {
         return Ok(());
     }
