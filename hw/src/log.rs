@@ -13,7 +13,9 @@
 
 use std::fmt;
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::format;
+use std::io::{self, Write};
+use std::string::ToString;
 use std::path::Path;
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::thread::{self, JoinHandle};
@@ -106,8 +108,7 @@ impl<const N: usize> CsvLog<N> {
     /// Writes the header to `out` and starts the writer thread, with room for
     /// `capacity` records in flight (at least 1).
     pub fn new(out: impl Write + Send + 'static, capacity: usize) -> io::Result<Self> {
-        let mut out = BufWriter::with_capacity(1 << 16, out);
-        write_header::<N>(&mut out)?;
+        let out = csv_with_header::<N, _>(out)?;
         let (tx, rx) = sync_channel(capacity.max(1));
         let writer = thread::Builder::new()
             .name("fjr-log".into())
@@ -154,27 +155,22 @@ impl<const N: usize> LogSink<N> for CsvLog<N> {
     }
 }
 
-fn write_header<const N: usize>(out: &mut impl Write) -> io::Result<()> {
-    write!(out, "t")?;
-    for name in ["q_l", "q_m", "tau"] {
-        for j in 0..N {
-            write!(out, ",{name}_{j}")?;
-        }
-    }
-    writeln!(out, ",flags")
+/// The log's CSV writer on `out`, its header written: `t`, then `q_l_j`, `q_m_j`,
+/// `tau_j` for each joint j, then `flags`.
+fn csv_with_header<const N: usize, W: Write>(out: W) -> io::Result<csv::Writer<W>> {
+    let mut csv = csv::WriterBuilder::new().buffer_capacity(1 << 16).from_writer(out);
+    let columns = ["q_l", "q_m", "tau"].into_iter().flat_map(|name| (0..N).map(move |j| format!("{name}_{j}")));
+    csv.write_record(core::iter::once("t".to_string()).chain(columns).chain(core::iter::once("flags".to_string())))?;
+    Ok(csv)
 }
 
-fn write_all<const N: usize>(
-    mut out: BufWriter<impl Write>,
-    rx: Receiver<LogRecord<N>>,
-) -> io::Result<u64> {
+/// Writes every record received until the channel closes, then flushes; returns how
+/// many were written.
+fn write_all<const N: usize, W: Write>(mut out: csv::Writer<W>, rx: Receiver<LogRecord<N>>) -> io::Result<u64> {
     let mut written = 0u64;
     for r in rx {
-        write!(out, "{}", r.t)?;
-        for v in r.link_angle.iter().chain(&r.motor_angle).chain(&r.torque) {
-            write!(out, ",{v}")?;
-        }
-        writeln!(out, ",{}", r.flags.bits())?;
+        let values = r.link_angle.iter().chain(&r.motor_angle).chain(&r.torque).map(f64::to_string);
+        out.write_record(core::iter::once(r.t.to_string()).chain(values).chain(core::iter::once(r.flags.bits().to_string())))?;
         written += 1;
     }
     out.flush()?;

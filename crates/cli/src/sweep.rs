@@ -118,7 +118,7 @@ where
     let stem = args.config.file_stem().map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
     let dir = args.out.join("sweep").join(stem);
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    output::write(&dir.join("runs.csv"), &output::csv(&plan, &results))?;
+    output::write(&dir.join("runs.csv"), &output::csv(&plan, &results)?)?;
     let cells = output::cells(&plan, &results);
     let mc = !plan.draws.is_empty();
     let mut figures = Vec::new();

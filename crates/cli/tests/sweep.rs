@@ -198,3 +198,17 @@ fn every_shipped_sweep_configuration_checks_as_its_header_runs_it() {
     }
     assert_eq!(checked, 7, "the shipped sweep configurations");
 }
+
+/// An axis value with commas and quotes (a whole `[effects]` table) is one quoted CSV
+/// field, its quotes doubled.
+#[test]
+fn a_table_valued_axis_is_one_quoted_csv_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = "duration = 0.05\nrms_window = [0.0, 0.05]\n[[sweep.axis]]\nkey = \"effects\"\nvalues = [{ sensing = \"ideal\" }, { sensing = \"rig\", quantization = {} }]\n";
+    let o = sweep(dir.path(), "tables.toml", body, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("out/sweep/tables/runs.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[1].starts_with("0,\"{ sensing = \"\"ideal\"\" }\",converged,"), "{csv}");
+    assert!(lines[2].starts_with("1,\"{ quantization = {}, sensing = \"\"rig\"\" }\",converged,"), "{csv}");
+}

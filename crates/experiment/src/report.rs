@@ -404,13 +404,16 @@ pub fn write_run_csv<const N: usize>(dir: &Path, o: &Outcome<N>, every: usize) -
     result.with_context(|| format!("writing {}", path.display()))?;
     if !o.probe_names.is_empty() {
         let path = dir.join(format!("{}_adaptive.csv", o.slug));
-        let mut text = format!("t,{}\n", o.probe_names.join(","));
-        for i in kept_rows(o.probe.iter().map(|(t, _)| (t / period).round() as usize), every) {
-            let (t, v) = &o.probe[i];
-            let row: Vec<String> = v.iter().map(|x| x.to_string()).collect();
-            let _ = writeln!(text, "{t},{}", row.join(","));
-        }
-        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+        let write = || -> Result<(), csv::Error> {
+            let mut out = csv::Writer::from_path(&path)?;
+            out.write_record(std::iter::once("t").chain(o.probe_names.iter().map(String::as_str)))?;
+            for i in kept_rows(o.probe.iter().map(|(t, _)| (t / period).round() as usize), every) {
+                let (t, v) = &o.probe[i];
+                out.write_record(std::iter::once(t).chain(v).map(f64::to_string))?;
+            }
+            Ok(out.flush()?)
+        };
+        write().with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

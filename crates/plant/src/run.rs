@@ -223,27 +223,17 @@ impl<const N: usize> RunLog<N> {
     }
 
     /// [`Self::write_csv`] to any writer.
-    pub fn write_csv_to<W: Write>(&self, mut w: W) -> std::io::Result<()> {
+    pub fn write_csv_to<W: Write>(&self, w: W) -> std::io::Result<()> {
         const NAMES: [&str; 9] = ["ql", "qld", "qm", "qmd", "tau_cmd", "tau", "qref", "qrefd", "switch"];
-        write!(w, "t")?;
-        for name in NAMES {
-            for i in 1..=N {
-                write!(w, ",{name}_{i}")?;
-            }
-        }
-        writeln!(w)?;
+        let mut out = csv::Writer::from_writer(w);
+        let header = std::iter::once("t".to_string()).chain(NAMES.iter().flat_map(|name| (1..=N).map(move |i| format!("{name}_{i}"))));
+        out.write_record(header)?;
         for s in &self.samples {
-            write!(w, "{}", s.t)?;
-            for v in [s.ql, s.qld, s.qm, s.qmd, s.tau_commanded, s.tau, s.reference, s.reference_velocity] {
-                for x in v.iter() {
-                    write!(w, ",{x}")?;
-                }
-            }
-            for on in s.limit_switches {
-                write!(w, ",{}", u8::from(on))?;
-            }
-            writeln!(w)?;
+            let values = [s.ql, s.qld, s.qm, s.qmd, s.tau_commanded, s.tau, s.reference, s.reference_velocity];
+            let numbers = std::iter::once(s.t).chain(values.iter().flat_map(|v| v.iter().copied())).map(|x| x.to_string());
+            let switches = s.limit_switches.iter().map(|&on| u8::from(on).to_string());
+            out.write_record(numbers.chain(switches))?;
         }
-        w.flush()
+        out.flush()
     }
 }

@@ -78,15 +78,6 @@ pub fn cells<const N: usize, const P: usize>(plan: &Plan<N, P>, results: &[Optio
     cells
 }
 
-/// A CSV field, quoted when it holds a comma, a quote or a line break.
-fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 /// An optional number as a CSV field (empty when absent).
 fn opt(x: Option<f64>) -> String {
     x.map_or(String::new(), |x| format!("{x}"))
@@ -94,9 +85,9 @@ fn opt(x: Option<f64>) -> String {
 
 /// The CSV: one row per finished run, in plan order: its axis values, its draw and
 /// seeds, its verdict, divergence time, RMS of q̃l per joint and peak |τm| per joint.
-pub fn csv<const N: usize, const P: usize>(plan: &Plan<N, P>, results: &[Option<RunResult>]) -> String {
+pub fn csv<const N: usize, const P: usize>(plan: &Plan<N, P>, results: &[Option<RunResult>]) -> Result<String> {
     let mut head: Vec<String> = vec!["run".into()];
-    head.extend(plan.axes.iter().map(|a| field(&a.title())));
+    head.extend(plan.axes.iter().map(Axis::title));
     let mc = !plan.draws.is_empty();
     if mc {
         head.extend(["draw", "parameter_error_seed", "v_seed"].map(String::from));
@@ -104,11 +95,12 @@ pub fn csv<const N: usize, const P: usize>(plan: &Plan<N, P>, results: &[Option<
     head.extend(["status", "divergence_t"].map(String::from));
     head.extend((1..=N).map(|j| format!("rms_{j}")));
     head.extend((1..=N).map(|j| format!("peak_tau_{j}")));
-    let mut s = head.join(",") + "\n";
+    let mut out = csv::Writer::from_writer(Vec::new());
+    out.write_record(head)?;
     for (k, (run, result)) in plan.runs.iter().zip(results).enumerate() {
         let Some(r) = result else { continue };
         let mut row = vec![k.to_string()];
-        row.extend(plan.axes.iter().zip(&run.cell).map(|(a, &i)| field(&a.values[i].label)));
+        row.extend(plan.axes.iter().zip(&run.cell).map(|(a, &i)| a.values[i].label.clone()));
         if let (true, Some(d)) = (mc, run.draw) {
             let draw = &plan.draws[d];
             let seed = |s: Option<u64>| s.map_or(String::new(), |s| s.to_string());
@@ -117,9 +109,10 @@ pub fn csv<const N: usize, const P: usize>(plan: &Plan<N, P>, results: &[Option<
         row.extend([r.verdict.label().to_string(), opt(r.divergence_t)]);
         row.extend((0..N).map(|j| opt(r.rms.as_ref().map(|v| v[j]))));
         row.extend(r.peak_torque.iter().map(|x| format!("{x}")));
-        s += &(row.join(",") + "\n");
+        out.write_record(row)?;
     }
-    s
+    let bytes = out.into_inner().map_err(|e| anyhow::anyhow!("the sweep's CSV: {}", e.error()))?;
+    Ok(String::from_utf8(bytes)?)
 }
 
 /// What the summary says about the sweep besides its results.
@@ -306,14 +299,8 @@ pub fn write(path: &Path, text: &str) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::{field, short, CellStats};
+    use super::{short, CellStats};
     use crate::sweep::run::Verdict;
-
-    #[test]
-    fn csv_fields_with_commas_or_quotes_are_quoted() {
-        assert_eq!(field("10"), "10");
-        assert_eq!(field("{ sensing = \"rig\", quantization = {} }"), "\"{ sensing = \"\"rig\"\", quantization = {} }\"");
-    }
 
     #[test]
     fn short_numbers_keep_three_significant_digits() {
