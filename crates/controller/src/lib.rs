@@ -1,29 +1,22 @@
-//! Controllers, reference trajectories and derivative filters (no_std, no allocation).
+//! The paper's controllers (no_std, no allocation), over the vocabulary they share with
+//! the plant (`fjr-core`, re-exported here: [`trajectory`], [`filters`], [`controller`],
+//! [`params`], [`spd`], [`rng`]):
 //!
-//! * [`trajectory`]: reference jets, the paper's trajectory (76)–(77);
-//! * [`filters`]: the rig's derivative signals, eqs (71)–(75);
-//! * [`controller`]: the [`Controller`] seam every controller implements;
-//! * [`params`], [`model`]: flexible-joint parameters, gain validation, the
-//!   controllers' robot model and derivative sources;
+//! * [`model`]: the controllers' robot model and derivative sources;
 //! * the five controllers of the paper's comparison (Sec. 5): [`mb`] (20), (31),
 //!   (35)–(36); [`nac`] (38), (39), (43), (44); [`dcbd`] (78)–(79); [`ajtf`]
 //!   (80)–(83); [`ann`] (84)–(88); [`design`]: their default gains from a robot's model;
-//! * [`rng`]: the seeded PRNG for the NAC's input weights.
 #![no_std]
 
 pub mod ajtf;
 pub mod ann;
-pub mod controller;
 pub mod dcbd;
 pub mod design;
-pub mod filters;
 pub mod mb;
 pub mod model;
 pub mod nac;
-pub mod params;
-pub mod rng;
-pub mod spd;
-pub mod trajectory;
+
+pub use fjr_core::{controller, filters, params, rng, spd, trajectory};
 
 pub use ajtf::{Ajtf, AjtfGains};
 pub use ann::{lyapunov_companion, Ann, AnnGains};

@@ -17,7 +17,7 @@
 //! Per-joint values are a number (every joint) or a list (one per joint,
 //! checked against the plant's joint count when the simulator is built).
 
-use fjr_controller::filters::{average_filter_delay, RIG_AVERAGE_ORDER};
+use fjr_core::filters::{average_filter_delay, RIG_AVERAGE_ORDER};
 use nalgebra::SVector;
 use serde::Deserialize;
 

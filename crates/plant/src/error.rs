@@ -28,7 +28,7 @@ pub enum PlantError {
     },
     /// The rig's velocity filter (71)–(73) could not be built.
     #[error("velocity filter: {0}")]
-    Filter(#[from] fjr_controller::FilterError),
+    Filter(#[from] fjr_core::FilterError),
     /// A joint of the robot's description carries no flexible data (eqs (1)–(2) need
     /// k, J, Fvm).
     #[error("robot {robot}: joint \"{joint}\" has no flexible-joint data (stiffness, rotor inertia, rotor friction) in its description")]

@@ -16,8 +16,8 @@
 
 use core::marker::PhantomData;
 
-use fjr_controller::spd::Ldlt;
-use fjr_controller::{FlexibleParameters, GainError};
+use fjr_core::spd::Ldlt;
+use fjr_core::{FlexibleParameters, GainError};
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 use rand::{Rng, SeedableRng};
@@ -251,7 +251,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
     /// Solves (1)–(2) for the accelerations at state `x`, motor torque `tau_m` and
     /// external link torque `tau_link`:
     /// q̈l = M⁻¹(τext − C q̇l − g − Fvl q̇l − Fcl sgn q̇l − K(ql − qm)) by M's
-    /// square-root-free Cholesky factorization LDLᵀ ([`fjr_controller::spd::Ldlt`]),
+    /// square-root-free Cholesky factorization LDLᵀ ([`fjr_core::spd::Ldlt`]),
     /// q̈m = J⁻¹(τm − Fvm q̇m − Fcm sgn q̇m − K(qm − ql)). Errors when M is not
     /// positive definite.
     pub fn accelerations(

@@ -12,7 +12,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use fjr_controller::{Controller, Fault, ReferenceTrajectory};
+use fjr_core::{Controller, Fault, ReferenceTrajectory};
 use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
 use serde::Deserialize;

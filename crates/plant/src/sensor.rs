@@ -7,8 +7,8 @@
 //! when enabled. Noise is drawn per reading in the order q_l, q_m, q̇_l, q̇_m (joint
 //! by joint), only for signals whose σ is non-zero.
 
-use fjr_controller::filters::{RigVelocityFilter, RIG_AVERAGE_ORDER};
-use fjr_controller::Measurement;
+use fjr_core::filters::{RigVelocityFilter, RIG_AVERAGE_ORDER};
+use fjr_core::Measurement;
 use nalgebra::SVector;
 
 use fjr_robots::RigidDynamics;

@@ -86,10 +86,11 @@ fn the_layers_depend_downward_only() {
     let members = members();
     let deps = |package: &str| dependencies(&members[package]);
     let forbidden = [
-        ("fjr-robots", &["fjr-controller", "fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
+        ("fjr-robots", &["fjr-core", "fjr-controller", "fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
+        ("fjr-core", &["fjr-controller", "fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
         ("fjr-controller", &["fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
-        ("fjr-plant", &["fjr-hw", "fjr-experiment", "fjr"][..]),
-        ("fjr-hw", &["fjr-robots", "fjr-controller", "fjr-plant", "fjr-experiment", "fjr"][..]),
+        ("fjr-plant", &["fjr-controller", "fjr-hw", "fjr-experiment", "fjr"][..]),
+        ("fjr-hw", &["fjr-robots", "fjr-core", "fjr-controller", "fjr-plant", "fjr-experiment", "fjr"][..]),
         ("fjr-experiment", &["fjr", "fjr-codegen", "fjr-description", "fjr-numeric"][..]),
     ];
     for (package, not) in forbidden {
@@ -105,7 +106,7 @@ fn the_layers_depend_downward_only() {
 #[test]
 fn nothing_the_fjr_binary_runs_finds_files_through_the_source_tree() {
     let members = members();
-    for package in ["fjr", "fjr-experiment", "fjr-controller", "fjr-plant", "fjr-robots", "fjr-hw"] {
+    for package in ["fjr", "fjr-experiment", "fjr-core", "fjr-controller", "fjr-plant", "fjr-robots", "fjr-hw"] {
         for (path, code) in sources(&members[package]) {
             assert!(!code.contains("CARGO_MANIFEST_DIR"), "{}: reads files through the source tree", path.display());
         }

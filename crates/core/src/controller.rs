@@ -56,7 +56,7 @@ pub trait Controller<const N: usize> {
 }
 
 /// Whether every entry of a reference jet is finite.
-pub(crate) fn jet_is_finite<const N: usize>(r: &Jet<N>) -> bool {
+pub fn jet_is_finite<const N: usize>(r: &Jet<N>) -> bool {
     [r.q, r.qd, r.qdd, r.qddd, r.qdddd]
         .iter()
         .all(|v| v.iter().all(|x| x.is_finite()))
@@ -68,7 +68,7 @@ pub(crate) fn jet_is_finite<const N: usize>(r: &Jet<N>) -> bool {
 /// state only if it and the torque are finite (and `compute` succeeded, i.e. no
 /// singular matrix was met). Otherwise the fault is latched and zero torque is
 /// returned, now and on every later call until the controller is reset.
-pub(crate) fn guarded_step<const N: usize, St: Copy>(
+pub fn guarded_step<const N: usize, St: Copy>(
     fault: &mut Option<Fault>,
     state: &mut St,
     measurement: &Measurement<N>,
@@ -100,6 +100,6 @@ pub(crate) fn guarded_step<const N: usize, St: Copy>(
 }
 
 /// Whether every entry of a matrix is finite (for state checks).
-pub(crate) fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
+pub fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
     m.iter().all(|x| x.is_finite())
 }

@@ -105,7 +105,7 @@ impl From<FilterError> for GainError {
 }
 
 /// Every entry finite.
-pub(crate) fn finite<const R: usize, const C: usize>(
+pub fn finite<const R: usize, const C: usize>(
     name: &'static str,
     m: &SMatrix<f64, R, C>,
 ) -> Result<(), GainError> {
@@ -117,7 +117,7 @@ pub(crate) fn finite<const R: usize, const C: usize>(
 }
 
 /// A finite, positive scalar.
-pub(crate) fn positive_scalar(name: &'static str, x: f64) -> Result<(), GainError> {
+pub fn positive_scalar(name: &'static str, x: f64) -> Result<(), GainError> {
     if !x.is_finite() {
         Err(GainError::NonFinite(name))
     } else if x <= 0.0 {
@@ -128,7 +128,7 @@ pub(crate) fn positive_scalar(name: &'static str, x: f64) -> Result<(), GainErro
 }
 
 /// A finite vector with positive entries (the diagonal of a positive definite matrix).
-pub(crate) fn positive_vector<const R: usize>(
+pub fn positive_vector<const R: usize>(
     name: &'static str,
     v: &SVector<f64, R>,
 ) -> Result<(), GainError> {
@@ -141,7 +141,7 @@ pub(crate) fn positive_vector<const R: usize>(
 }
 
 /// A finite vector with non-negative entries.
-pub(crate) fn nonnegative_vector<const R: usize>(
+pub fn nonnegative_vector<const R: usize>(
     name: &'static str,
     v: &SVector<f64, R>,
 ) -> Result<(), GainError> {
@@ -154,7 +154,7 @@ pub(crate) fn nonnegative_vector<const R: usize>(
 }
 
 /// A finite, diagonal matrix with a positive diagonal (diagonal positive definite).
-pub(crate) fn diagonal_positive<const R: usize>(
+pub fn diagonal_positive<const R: usize>(
     name: &'static str,
     m: &SMatrix<f64, R, R>,
 ) -> Result<(), GainError> {

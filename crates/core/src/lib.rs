@@ -1,0 +1,26 @@
+//! The vocabulary the controllers (`fjr-controller`) and the simulated plant
+//! (`fjr-plant`) share, so that neither depends on the other (no_std, no allocation):
+//!
+//! * [`controller`]: the [`Controller`] seam, its [`Measurement`] and [`Fault`];
+//! * [`trajectory`]: reference jets, the paper's trajectory (76)–(77);
+//! * [`filters`]: the rig's velocity and derivative filters, eqs (71)–(75);
+//! * [`params`]: the flexible-joint parameters K, J, Fvm and the gain checks;
+//! * [`spd`]: the LDLᵀ solve with M;
+//! * [`rng`]: the seeded PRNG of the NAC's input weights and the sweeps' draws.
+#![no_std]
+
+pub mod controller;
+pub mod filters;
+pub mod params;
+pub mod rng;
+pub mod spd;
+pub mod trajectory;
+
+pub use controller::{Controller, Fault, Measurement};
+pub use filters::{
+    AverageVelocityFilter, DerivativeFilter, Discretization, FilterError, FilterSettings, FirstDerivativeFilter,
+    RigVelocityFilter, SecondDerivativeFilter,
+};
+pub use params::{FlexibleParameters, GainError};
+pub use rng::{RandomWeights, SplitMix64, WeightDistribution};
+pub use trajectory::{paper_rig, Jet, PaperTrajectory, ReferenceTrajectory};
