@@ -221,7 +221,7 @@ fn joint_data(joint: &Joint) -> TokenStream {
         Some(l) => {
             let (lower, upper) = (emit::constant(l.lower), emit::constant(l.upper));
             let (velocity, effort) = (optional(l.velocity), optional(l.effort));
-            quote!(Some(Limits { lower: #lower, upper: #upper, velocity: #velocity, effort: #effort }))
+            quote!(Some(JointLimits { lower: #lower, upper: #upper, velocity: #velocity, effort: #effort }))
         }
         None => quote!(None),
     };
@@ -230,7 +230,7 @@ fn joint_data(joint: &Joint) -> TokenStream {
             let [k, j, fvm, gear, link] =
                 [f.stiffness, f.rotor_inertia, f.rotor_friction, f.gear_ratio, f.link_encoder_ratio].map(emit::constant);
             let counts = Literal::u32_unsuffixed(f.encoder_counts_per_rev);
-            quote!(Some(FlexibleData {
+            quote!(Some(FlexibleJoint {
                 stiffness: #k,
                 rotor_inertia: #j,
                 rotor_friction: #fvm,
@@ -316,8 +316,8 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
         let with_limits = info.coordinates.iter().any(|j| j.limits.is_some());
         let with_flexible = info.coordinates.iter().any(|j| j.flexible.is_some());
         let mut names = vec!["Jet", "JointData", "JointJet", "JointMatrix", "JointVector", "ParameterVector"];
-        names.extend(with_flexible.then_some("FlexibleData"));
-        names.extend(with_limits.then_some("Limits"));
+        names.extend(with_flexible.then_some("FlexibleJoint"));
+        names.extend(with_limits.then_some("JointLimits"));
         names.extend(["RigidDynamics", "ScaledRegressor", "SignalJet"]);
         names.sort_unstable();
         names.into_iter().map(|name| format_ident!("{name}"))

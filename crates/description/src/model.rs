@@ -32,35 +32,9 @@ pub enum JointKind {
     Prismatic,
 }
 
-/// Position and velocity limits of a joint (URDF `<limit>`); absent for continuous joints.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimits {
-    /// Lower position limit (rad or m).
-    pub lower: f64,
-    /// Upper position limit (rad or m).
-    pub upper: f64,
-    /// Velocity limit magnitude (rad/s or m/s), if given.
-    pub velocity: Option<f64>,
-    /// Effort limit magnitude (N·m or N), if given.
-    pub effort: Option<f64>,
-}
-
-/// Flexible-joint data of docs/equations.md §1 (eqs (1)–(2)) and the rig's sensing of docs/equations.md §4.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FlexibleJoint {
-    /// Joint stiffness k (diagonal entry of K), N·m/rad; > 0.
-    pub stiffness: f64,
-    /// Rotor inertia reflected to the link side (diagonal entry of J), kg·m²; > 0.
-    pub rotor_inertia: f64,
-    /// Rotor viscous friction (diagonal entry of Fvm), N·m·s/rad; > 0.
-    pub rotor_friction: f64,
-    /// Motor gear ratio (motor turns per rotor-side output turn); > 0.
-    pub gear_ratio: f64,
-    /// Link-encoder gear ratio (encoder turns per link turn); > 0.
-    pub link_encoder_ratio: f64,
-    /// Encoder counts per revolution, before quadrature; > 0.
-    pub encoder_counts_per_rev: u32,
-}
+/// The joint data a description and the generated module share: one definition, in
+/// the robots crate the generated code is compiled against.
+pub use fjr_robots::{FlexibleJoint, JointLimits};
 
 /// Inertial data of one link in its joint frame: mass, centre of mass and the inertia
 /// tensor about the centre of mass. A massless link is all zeros.

@@ -104,7 +104,7 @@ impl CoulombConfig {
 
 /// Encoder quantization of the measured positions (docs/equations.md §4, [`crate::Encoder`]).
 /// What is left out comes from each joint's description (its encoder lines, link-encoder
-/// ratio and motor gear ratio: `fjr_robots::FlexibleData`), the quadrature from
+/// ratio and motor gear ratio: `fjr_robots::FlexibleJoint`), the quadrature from
 /// [`crate::sensing::DEFAULT_QUADRATURE`]; a robot whose description has no such data
 /// must give them here.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]

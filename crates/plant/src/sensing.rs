@@ -1,7 +1,7 @@
 //! The rig's sensors (docs/equations.md §4, paper Sec. 5.1): quadrature encoders and noise.
 //!
 //! Each joint has a link and a motor encoder, with the lines per revolution and the
-//! gearing its description gives (`fjr_robots::FlexibleData`), read in quadrature.
+//! gearing its description gives (`fjr_robots::FlexibleJoint`), read in quadrature.
 //! The rig's four optical encoders have 4096 lines read ×4; each sits on a shaft geared
 //! to the quantity it measures: the link encoders turn 6.4 times per link revolution,
 //! the motor encoders sit on the motor shafts, which turn 100 (shoulder) and 50

@@ -47,9 +47,10 @@ pub struct SignalJet<const N: usize> {
     pub d2: JointVector<N>,
 }
 
-/// A coordinate's range and rate limits, as its description gives them (URDF `<limit>`).
+/// Position and velocity limits of a joint (URDF `<limit>`), as its description gives
+/// them; absent for continuous joints.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
+pub struct JointLimits {
     /// Lower position limit (rad or m).
     pub lower: f64,
     /// Upper position limit (rad or m).
@@ -60,22 +61,21 @@ pub struct Limits {
     pub effort: Option<f64>,
 }
 
-/// A joint's flexible-joint and encoder data, as its description gives them: the
-/// diagonal entries of K, J and Fvm of eqs (1)–(2), the gearing and the encoders
-/// (docs/equations.md §4).
+/// A joint's flexible-joint data of docs/equations.md §1 (eqs (1)–(2)) and its
+/// sensing (docs/equations.md §4), as its description gives them.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FlexibleData {
-    /// Joint stiffness k, N·m/rad.
+pub struct FlexibleJoint {
+    /// Joint stiffness k (diagonal entry of K), N·m/rad; > 0.
     pub stiffness: f64,
-    /// Rotor inertia reflected to the link side, kg·m².
+    /// Rotor inertia reflected to the link side (diagonal entry of J), kg·m²; > 0.
     pub rotor_inertia: f64,
-    /// Rotor viscous friction, N·m·s/rad.
+    /// Rotor viscous friction (diagonal entry of Fvm), N·m·s/rad; > 0.
     pub rotor_friction: f64,
-    /// Motor gear ratio (motor turns per rotor-side output turn): the motor encoder's ratio.
+    /// Motor gear ratio (motor turns per rotor-side output turn): the motor encoder's ratio; > 0.
     pub gear_ratio: f64,
-    /// Link-encoder turns per link turn.
+    /// Link-encoder gear ratio (encoder turns per link turn); > 0.
     pub link_encoder_ratio: f64,
-    /// Encoder lines per revolution, before quadrature decoding.
+    /// Encoder counts per revolution, before quadrature; > 0.
     pub encoder_counts_per_rev: u32,
 }
 
@@ -84,9 +84,9 @@ pub struct FlexibleData {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointData {
     /// Its limits; `None` for a continuous joint.
-    pub limits: Option<Limits>,
+    pub limits: Option<JointLimits>,
     /// Its flexible-joint data; `None` when the description gives none.
-    pub flexible: Option<FlexibleData>,
+    pub flexible: Option<FlexibleJoint>,
 }
 
 /// Rigid link-side dynamics of an N-joint robot in its P base parameters β

@@ -7,7 +7,7 @@ use fjr_codegen::derive::derive;
 use fjr_codegen::emit_robot::module_name;
 use fjr_codegen::numeric::NumericDynamics;
 use fjr_description::RobotModel;
-use fjr_robots::{visit_every_robot, FlexibleData, JointData, JointJet, JointVector, Limits, RobotVisitor, ScaledRegressor, SignalJet};
+use fjr_robots::{visit_every_robot, JointData, JointJet, JointVector, RobotVisitor, ScaledRegressor, SignalJet};
 use nalgebra::{SMatrix, SVector};
 
 /// The description whose generated module is `module`.
@@ -77,16 +77,7 @@ where
     assert_eq!(R::JOINT_NAMES.as_slice(), model.joint_names().as_slice(), "{module}: coordinates");
     assert_eq!(R::DEFAULT_CONFIGURATION, model.default_configuration.as_deref(), "{module}: default configuration");
     for (data, joint) in R::JOINTS.iter().zip(model.coordinate_joints()) {
-        let limits = joint.limits.map(|l| Limits { lower: l.lower, upper: l.upper, velocity: l.velocity, effort: l.effort });
-        let flexible = joint.flexible.map(|f| FlexibleData {
-            stiffness: f.stiffness,
-            rotor_inertia: f.rotor_inertia,
-            rotor_friction: f.rotor_friction,
-            gear_ratio: f.gear_ratio,
-            link_encoder_ratio: f.link_encoder_ratio,
-            encoder_counts_per_rev: f.encoder_counts_per_rev,
-        });
-        assert_eq!(*data, JointData { limits, flexible }, "{module}: joint {}'s data", joint.name);
+        assert_eq!(*data, JointData { limits: joint.limits, flexible: joint.flexible }, "{module}: joint {}'s data", joint.name);
     }
     for k in 0..5 {
         let t = 0.37 * k as f64;

@@ -4,7 +4,7 @@
 //!Rigid link dynamics of `gripper_arm`: n = 4 joints, P = 33 base parameters, S = 94 columns of Φ; 8281 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointData, JointJet, JointMatrix, JointVector, Limits, ParameterVector,
+    Jet, JointData, JointJet, JointLimits, JointMatrix, JointVector, ParameterVector,
     RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
@@ -90,7 +90,7 @@ impl RigidDynamics<4, 33> for GripperArm {
     ];
     const JOINTS: [JointData; 4] = [
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-3.0),
                 upper: 3.0,
                 velocity: Some(3.0),
@@ -99,7 +99,7 @@ impl RigidDynamics<4, 33> for GripperArm {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-2.0),
                 upper: 2.0,
                 velocity: Some(3.0),
@@ -108,7 +108,7 @@ impl RigidDynamics<4, 33> for GripperArm {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-2.5),
                 upper: 2.5,
                 velocity: Some(3.0),
@@ -117,7 +117,7 @@ impl RigidDynamics<4, 33> for GripperArm {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: 0.0,
                 upper: 0.6,
                 velocity: Some(2.0),

@@ -4,7 +4,7 @@
 //!Rigid link dynamics of `quanser_2dof`: n = 2 joints, P = 5 base parameters, S = 7 columns of Φ; 173 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    FlexibleData, Jet, JointData, JointJet, JointMatrix, JointVector, Limits,
+    FlexibleJoint, Jet, JointData, JointJet, JointLimits, JointMatrix, JointVector,
     ParameterVector, RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
@@ -29,13 +29,13 @@ impl RigidDynamics<2, 5> for Quanser2dof {
     ];
     const JOINTS: [JointData; 2] = [
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-1.5707963267948966),
                 upper: 1.5707963267948966,
                 velocity: None,
                 effort: None,
             }),
-            flexible: Some(FlexibleData {
+            flexible: Some(FlexibleJoint {
                 stiffness: 9.35873,
                 rotor_inertia: 0.216776,
                 rotor_friction: 0.002959,
@@ -45,13 +45,13 @@ impl RigidDynamics<2, 5> for Quanser2dof {
             }),
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-1.5707963267948966),
                 upper: 1.5707963267948966,
                 velocity: None,
                 effort: None,
             }),
-            flexible: Some(FlexibleData {
+            flexible: Some(FlexibleJoint {
                 stiffness: 4.212811,
                 rotor_inertia: 0.216776,
                 rotor_friction: 0.135564,

@@ -4,7 +4,7 @@
 //!Rigid link dynamics of `scara_rrpr`: n = 4 joints, P = 12 base parameters, S = 23 columns of Φ; 966 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointData, JointJet, JointMatrix, JointVector, Limits, ParameterVector,
+    Jet, JointData, JointJet, JointLimits, JointMatrix, JointVector, ParameterVector,
     RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
@@ -43,7 +43,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
     ];
     const JOINTS: [JointData; 4] = [
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-2.5),
                 upper: 2.5,
                 velocity: Some(6.0),
@@ -52,7 +52,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-2.5),
                 upper: 2.5,
                 velocity: Some(6.0),
@@ -61,7 +61,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: 0.0,
                 upper: 0.2,
                 velocity: Some(1.0),
@@ -70,7 +70,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-3.141592653589793),
                 upper: 3.141592653589793,
                 velocity: Some(10.0),

@@ -4,7 +4,7 @@
 //!Rigid link dynamics of `ur5`: n = 6 joints, P = 42 base parameters, S = 147 columns of Φ; 14173 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointData, JointJet, JointMatrix, JointVector, Limits, ParameterVector,
+    Jet, JointData, JointJet, JointLimits, JointMatrix, JointVector, ParameterVector,
     RigidDynamics, ScaledRegressor, SignalJet,
 };
 use nalgebra::SMatrix;
@@ -110,7 +110,7 @@ impl RigidDynamics<6, 42> for Ur5 {
     ];
     const JOINTS: [JointData; 6] = [
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-6.283185307179586),
                 upper: 6.283185307179586,
                 velocity: Some(3.15),
@@ -119,7 +119,7 @@ impl RigidDynamics<6, 42> for Ur5 {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-6.283185307179586),
                 upper: 6.283185307179586,
                 velocity: Some(3.15),
@@ -128,7 +128,7 @@ impl RigidDynamics<6, 42> for Ur5 {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-6.283185307179586),
                 upper: 6.283185307179586,
                 velocity: Some(3.15),
@@ -137,7 +137,7 @@ impl RigidDynamics<6, 42> for Ur5 {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-6.283185307179586),
                 upper: 6.283185307179586,
                 velocity: Some(3.2),
@@ -146,7 +146,7 @@ impl RigidDynamics<6, 42> for Ur5 {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-6.283185307179586),
                 upper: 6.283185307179586,
                 velocity: Some(3.2),
@@ -155,7 +155,7 @@ impl RigidDynamics<6, 42> for Ur5 {
             flexible: None,
         },
         JointData {
-            limits: Some(Limits {
+            limits: Some(JointLimits {
                 lower: (-6.283185307179586),
                 upper: 6.283185307179586,
                 velocity: Some(3.2),
