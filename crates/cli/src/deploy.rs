@@ -22,7 +22,7 @@ use std::time::Duration;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use fjr_controller::{Controller, DerivativeSource, Setup};
+use fjr_controller::{Controller, Setup};
 use fjr_hw::bring_up::{BringUpConfig, LimitCheck, ReportFile};
 use fjr_hw::control_loop::{install_ctrlc_handler, run_loop, LoopConfig};
 use fjr_hw::daq_url::DaqUrl;
@@ -36,7 +36,7 @@ use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, Nac
 use fjr_experiment::robot::{self, ControllerName};
 use fjr_experiment::rig_adapter::{PlantRig, RigController};
 use fjr_experiment::runner::{derivatives_for, run_searched, DerivativePolicy, Env, SensingMode};
-use fjr_experiment::settings::{Config, Derivatives};
+use fjr_experiment::settings::Config;
 use backend::{identity, with_daq, BackendArgs};
 use gate::{default_report, require_bring_up, rig_file};
 
@@ -251,10 +251,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
 fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env: &Env<2, 5>, plan: &Plan) -> Result<()> {
     // `None`: the controller needs no derivatives (DC-BD).
     let chosen = derivatives_for::<K, Quanser2dof, 2, 5, 7>(config, env);
-    let derivatives = match chosen {
-        Some(Derivatives::Filtered) => DerivativeSource::Filtered,
-        _ => DerivativeSource::Analytic,
-    };
+    let derivatives = chosen.unwrap_or_default();
     let setup = Setup { beta: env.nominal.beta, flexible: env.nominal.flexible, period: env.simulator.period, derivatives, filter: env.filter };
     let controller = K::build(&K::gains(config, &env.nominal)?, setup)?;
     let mut adapter = RigController::new(controller, env.trajectory, env.simulator.period)?;

@@ -23,7 +23,7 @@ use crate::spd::Ldlt;
 /// Where a controller takes the time derivatives of its internal signals from
 /// (q̇md, q̈md for MB and NAC; q̈l, q⃛l for ANN; τ̇sd, v̇τ, q̈l for AJTF).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
 pub enum DerivativeSource {
     /// From the generated jets (Ṁ, M̈, Ċ, C̈, Ẏ, Ÿ, Φ̇, Φ̈) and the model: q̈l and q⃛l
     /// are the model's forward dynamics evaluated at the measurement

@@ -9,7 +9,7 @@
 
 use anyhow::{anyhow, Result};
 use fjr_controller::{
-    Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DesignModel, FlexibleParameters, Mb, MbGains, Nac,
+    Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeSource, DesignModel, FlexibleParameters, Mb, MbGains, Nac,
     NacGains, OutputGains, RandomWeights, Setup, WeightDistribution,
     design::DesignError,
 };
@@ -17,7 +17,7 @@ use fjr_plant::PerJoint;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::{SMatrix, SVector};
 
-use crate::settings::{Config, Derivatives, Distribution, OutputGainsConfig};
+use crate::settings::{Config, Distribution, OutputGainsConfig};
 
 /// Neurons of the NAC's network and of each ANN network (L = L_y = 10, Sec. 5.1).
 pub const NEURONS: usize = 10;
@@ -50,7 +50,7 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
     /// The file-name stem of its outputs, e.g. `dcbd`.
     const SLUG: &'static str;
     /// The derivative source the paper used on the rig; `None`: it needs none.
-    const RIG_DERIVATIVES: Option<Derivatives>;
+    const PAPER_DERIVATIVES: Option<DerivativeSource>;
     /// The gains the divergence search scales, as written in the report.
     const ADJUSTED: &'static str;
     /// The factors the search scales [`Kind::ADJUSTED`] by, in order: down by default
@@ -58,7 +58,7 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
     const FACTORS: [f64; 3] = [0.5, 0.25, 0.125];
 
     /// The configured derivative source, if any.
-    fn configured_derivatives(config: &Config) -> Option<Derivatives>;
+    fn configured_derivatives(config: &Config) -> Option<DerivativeSource>;
     /// The gains from the configuration and the defaults.
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains>;
     /// The gains with [`Kind::ADJUSTED`] scaled by `factor`.
@@ -202,10 +202,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     type Ctl = Mb<R, N, P>;
     const NAME: &'static str = "MB";
     const SLUG: &'static str = "mb";
-    const RIG_DERIVATIVES: Option<Derivatives> = Some(Derivatives::Analytic);
+    const PAPER_DERIVATIVES: Option<DerivativeSource> = Some(DerivativeSource::Analytic);
     const ADJUSTED: &'static str = "Kp0";
 
-    fn configured_derivatives(config: &Config) -> Option<Derivatives> {
+    fn configured_derivatives(config: &Config) -> Option<DerivativeSource> {
         config.mb.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
@@ -237,10 +237,10 @@ where
     type Ctl = Nac<R, N, P, S, NEURONS, X>;
     const NAME: &'static str = "NAC";
     const SLUG: &'static str = "nac";
-    const RIG_DERIVATIVES: Option<Derivatives> = Some(Derivatives::Filtered);
+    const PAPER_DERIVATIVES: Option<DerivativeSource> = Some(DerivativeSource::Filtered);
     const ADJUSTED: &'static str = "Kp0 and α";
 
-    fn configured_derivatives(config: &Config) -> Option<Derivatives> {
+    fn configured_derivatives(config: &Config) -> Option<DerivativeSource> {
         config.nac.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
@@ -326,13 +326,13 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     type Ctl = Dcbd<R, N, P>;
     const NAME: &'static str = "DC-BD";
     const SLUG: &'static str = "dcbd";
-    const RIG_DERIVATIVES: Option<Derivatives> = None;
+    const PAPER_DERIVATIVES: Option<DerivativeSource> = None;
     // Evidence (rig, paper gains): scaling Kpζ, Kdζ down diverges sooner (5.7 s at
     // × 0.5, 3.1 s at × 0.25); twice the rotor damping Kdζ converges.
     const ADJUSTED: &'static str = "Kdζ (rotor damping)";
     const FACTORS: [f64; 3] = [2.0, 4.0, 8.0];
 
-    fn configured_derivatives(_config: &Config) -> Option<Derivatives> {
+    fn configured_derivatives(_config: &Config) -> Option<DerivativeSource> {
         None
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
@@ -376,10 +376,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     type Ctl = Ajtf<R, N, P>;
     const NAME: &'static str = "AJTF";
     const SLUG: &'static str = "ajtf";
-    const RIG_DERIVATIVES: Option<Derivatives> = Some(Derivatives::Filtered);
+    const PAPER_DERIVATIVES: Option<DerivativeSource> = Some(DerivativeSource::Filtered);
     const ADJUSTED: &'static str = "KτD and Λτ";
 
-    fn configured_derivatives(config: &Config) -> Option<Derivatives> {
+    fn configured_derivatives(config: &Config) -> Option<DerivativeSource> {
         config.ajtf.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
@@ -440,10 +440,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     type Ctl = Ann<R, N, P, NEURONS>;
     const NAME: &'static str = "ANN";
     const SLUG: &'static str = "ann";
-    const RIG_DERIVATIVES: Option<Derivatives> = Some(Derivatives::Filtered);
+    const PAPER_DERIVATIVES: Option<DerivativeSource> = Some(DerivativeSource::Filtered);
     const ADJUSTED: &'static str = "the poles of A_T (K1·s⁴, K2·s³, K3·s², K4·s)";
 
-    fn configured_derivatives(config: &Config) -> Option<Derivatives> {
+    fn configured_derivatives(config: &Config) -> Option<DerivativeSource> {
         config.ann.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {

@@ -12,7 +12,7 @@ use fjr_robots::RigidDynamics;
 use crate::divergence::{self, Anatomy, ENVELOPE_WINDOW_S, GROWTH_FACTOR, PHASE_SPAN, SMOOTHING_S};
 use crate::plots::Figure;
 use crate::runner::{Env, Outcome, Searched};
-use crate::settings::Derivatives;
+use fjr_controller::DerivativeSource;
 
 /// The paper's hardware result, Table 2: RMS of q̃l over 20–50 s per joint.
 pub const PAPER_TABLE2: [(&str, [f64; 2]); 5] = [
@@ -107,8 +107,8 @@ fn relative_error<const N: usize, const P: usize>(env: &Env<N, P>) -> f64 {
 /// The settings column: derivative source and what the search changed.
 fn settings_text<const N: usize>(o: &Outcome<N>) -> String {
     let source = match o.derivatives {
-        Some(Derivatives::Analytic) => "analytic derivatives",
-        Some(Derivatives::Filtered) => "filtered derivatives (74)–(75)",
+        Some(DerivativeSource::Analytic) => "analytic derivatives",
+        Some(DerivativeSource::Filtered) => "filtered derivatives (74)–(75)",
         None => "no derivative signal",
     };
     match &o.change {
@@ -272,7 +272,7 @@ fn divergence_notes<const N: usize>(runs: &[Searched<N>]) -> Vec<String> {
 fn diagnosis_notes<const N: usize>(runs: &[Searched<N>]) -> Vec<String> {
     runs.iter()
         .map(|s| &s.configured)
-        .filter(|o| o.controller == "NAC" && !o.converged() && o.default_gains && o.derivatives == Some(Derivatives::Filtered))
+        .filter(|o| o.controller == "NAC" && !o.converged() && o.default_gains && o.derivatives == Some(DerivativeSource::Filtered))
         .map(|_| {
             "Where the NAC's divergence comes from (measured with the paper's gains; runs, numbers and commands in \
              `configs/nac-diagnosis/README.md`): not from the rig's sensing — with exact positions and velocities the \
@@ -423,10 +423,10 @@ mod tests {
     use super::{anatomy_summary, diagnosis_notes, kept_rows, parse_log_every};
     use crate::divergence::{Anatomy, Growth, Signal};
     use crate::runner::{Outcome, Searched};
-    use crate::settings::Derivatives;
+    use fjr_controller::DerivativeSource;
     use fjr_plant::{Divergence, DivergenceCause, RunLog};
 
-    fn searched(controller: &'static str, diverged: bool, default_gains: bool, derivatives: Derivatives) -> Searched<2> {
+    fn searched(controller: &'static str, diverged: bool, default_gains: bool, derivatives: DerivativeSource) -> Searched<2> {
         let divergence = diverged.then(|| Divergence { t: 6.5, cause: DivergenceCause::PositionBound { joint: 0, value: -1e3 } });
         let log = RunLog { controller, period: 1e-3, samples: Vec::new(), divergence, rms_window: [20.0, 50.0], rms: None };
         let configured = Outcome {
@@ -445,12 +445,12 @@ mod tests {
 
     #[test]
     fn the_diagnosis_is_given_only_for_the_case_it_measured() {
-        let f = Derivatives::Filtered;
+        let f = DerivativeSource::Filtered;
         assert_eq!(diagnosis_notes(&[searched("NAC", true, true, f)]).len(), 1);
         assert!(diagnosis_notes(&[searched("NAC", true, true, f)])[0].contains("configs/nac-diagnosis/README.md"));
         assert!(diagnosis_notes(&[searched("NAC", false, true, f)]).is_empty());
         assert!(diagnosis_notes(&[searched("NAC", true, false, f)]).is_empty());
-        assert!(diagnosis_notes(&[searched("NAC", true, true, Derivatives::Analytic)]).is_empty());
+        assert!(diagnosis_notes(&[searched("NAC", true, true, DerivativeSource::Analytic)]).is_empty());
         assert!(diagnosis_notes(&[searched("AJTF", true, true, f)]).is_empty());
     }
 

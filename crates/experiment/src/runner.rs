@@ -26,7 +26,7 @@ use indicatif::ProgressBar;
 use nalgebra::SVector;
 
 use crate::controllers::{Kind, RobotContext};
-use crate::settings::{self, Config, Derivatives};
+use crate::settings::{self, Config};
 
 /// The first candidate of the search for a run with filtered derivatives: λ × 3
 /// (30 rad/s for the rig's 10). Why 3: the NAC's divergence with the rig's filters is
@@ -79,7 +79,7 @@ pub struct Outcome<const N: usize> {
     /// The log.
     pub log: RunLog<N>,
     /// Its derivative source (`None`: it needs none).
-    pub derivatives: Option<Derivatives>,
+    pub derivatives: Option<DerivativeSource>,
     /// Every gain, named.
     pub gains: Vec<(&'static str, String)>,
     /// Whether the gains are the defaults (the paper's on the rig).
@@ -198,15 +198,15 @@ pub fn samples_per_run<const N: usize, const P: usize>(env: &Env<N, P>) -> u64 {
 }
 
 /// The derivative source kind `K` runs with under `env`'s policy (`None`: it needs none).
-pub fn derivatives_for<K, R, const N: usize, const P: usize, const S: usize>(config: &Config, env: &Env<N, P>) -> Option<Derivatives>
+pub fn derivatives_for<K, R, const N: usize, const P: usize, const S: usize>(config: &Config, env: &Env<N, P>) -> Option<DerivativeSource>
 where
     K: Kind<R, N, P, S>,
 {
-    let uses = K::RIG_DERIVATIVES.is_some();
+    let uses = K::PAPER_DERIVATIVES.is_some();
     let chosen = match env.derivatives {
-        DerivativePolicy::Analytic => Derivatives::Analytic,
-        DerivativePolicy::Paper => K::configured_derivatives(config).or(K::RIG_DERIVATIVES)?,
-        DerivativePolicy::Configured => K::configured_derivatives(config).unwrap_or(Derivatives::Analytic),
+        DerivativePolicy::Analytic => DerivativeSource::Analytic,
+        DerivativePolicy::Paper => K::configured_derivatives(config).or(K::PAPER_DERIVATIVES)?,
+        DerivativePolicy::Configured => K::configured_derivatives(config).unwrap_or(DerivativeSource::Analytic),
     };
     uses.then_some(chosen)
 }
@@ -248,11 +248,11 @@ where
     let mut candidates = Vec::new();
     let mut source = derivatives;
     let mut prefix = String::new();
-    if derivatives == Some(Derivatives::Filtered) {
+    if derivatives == Some(DerivativeSource::Filtered) {
         let wide = FilterSettings { lambda: env.filter.lambda * FILTER_WIDENING, ..env.filter };
         let what = format!("derivative filters' λ × {FILTER_WIDENING} ({} rad/s)", wide.lambda);
         candidates.push((gains.clone(), source, wide, what));
-        source = Some(Derivatives::Analytic);
+        source = Some(DerivativeSource::Analytic);
         prefix = "analytic derivatives instead of filtered".into();
         candidates.push((gains.clone(), source, env.filter, prefix.clone()));
     }
@@ -292,7 +292,7 @@ where
 /// The controller of kind `K` with `gains`, `derivatives` and `filter`, for `env`'s model.
 fn controller<K, R, const N: usize, const P: usize, const S: usize>(
     gains: &K::Gains,
-    derivatives: Option<Derivatives>,
+    derivatives: Option<DerivativeSource>,
     filter: FilterSettings,
     env: &Env<N, P>,
 ) -> Result<K::Ctl>
@@ -300,10 +300,8 @@ where
     K: Kind<R, N, P, S>,
     R: RigidDynamics<N, P>,
 {
-    let source = match derivatives {
-        Some(Derivatives::Filtered) => DerivativeSource::Filtered,
-        _ => DerivativeSource::Analytic,
-    };
+    // A controller that needs no derivatives (`None`) is built with the default.
+    let source = derivatives.unwrap_or_default();
     let setup = Setup {
         beta: env.nominal.beta,
         flexible: env.nominal.flexible,
@@ -323,7 +321,7 @@ fn plant<R: RigidDynamics<N, P>, const N: usize, const P: usize>(env: &Env<N, P>
 /// One run of kind `K` with `gains` and `derivatives`.
 fn run_once<K, R, const N: usize, const P: usize, const S: usize>(
     gains: &K::Gains,
-    derivatives: Option<Derivatives>,
+    derivatives: Option<DerivativeSource>,
     filter: FilterSettings,
     change: Option<String>,
     env: &Env<N, P>,

@@ -47,7 +47,7 @@
 use std::path::Path;
 
 use anyhow::{anyhow, Context, Result};
-use fjr_controller::PaperTrajectory;
+use fjr_controller::{DerivativeSource, PaperTrajectory};
 use fjr_plant::{Integrator, PerJoint, Perturbation, PlantEffects};
 use fjr_robots::RigidDynamics;
 use serde::Deserialize;
@@ -167,16 +167,6 @@ pub fn overlay(base: &mut Table, top: &Table) {
     }
 }
 
-/// Where a controller takes its derivative signals from (docs/equations.md §3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Derivatives {
-    /// From the generated jets and the model.
-    Analytic,
-    /// The rig's filters (74)–(75), λ = 10 rad/s.
-    Filtered,
-}
-
 /// K, J, Fvm diagonals.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -206,7 +196,7 @@ pub struct TrajectoryConfig {
 #[serde(deny_unknown_fields)]
 pub struct MbConfig {
     /// Derivative source of q̇md, q̈md.
-    pub derivatives: Option<Derivatives>,
+    pub derivatives: Option<DerivativeSource>,
     /// Kp0, Kp, Kd, α1, α2, β1, β2.
     #[serde(default)]
     pub output: OutputGainsConfig,
@@ -227,7 +217,7 @@ pub enum Distribution {
 #[serde(deny_unknown_fields)]
 pub struct NacConfig {
     /// Derivative source of q̇md, q̈md.
-    pub derivatives: Option<Derivatives>,
+    pub derivatives: Option<DerivativeSource>,
     /// Its output gains (defaults: the paper's, the same as MB's).
     #[serde(default)]
     pub output: OutputGainsConfig,
@@ -297,7 +287,7 @@ pub struct DcbdConfig {
 #[serde(deny_unknown_fields)]
 pub struct AjtfConfig {
     /// Derivative source of q̈l, τ̇sd, v̇τ.
-    pub derivatives: Option<Derivatives>,
+    pub derivatives: Option<DerivativeSource>,
     /// K_LD.
     pub k_ld: Option<PerJoint>,
     /// KτD.
@@ -332,7 +322,7 @@ impl AjtfConfig {
 #[serde(deny_unknown_fields)]
 pub struct AnnConfig {
     /// Derivative source of q̈l, q⃛l.
-    pub derivatives: Option<Derivatives>,
+    pub derivatives: Option<DerivativeSource>,
     /// K1.
     pub k1: Option<PerJoint>,
     /// K2.
