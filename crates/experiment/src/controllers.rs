@@ -109,8 +109,8 @@ fn matrix<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: 
     }
 }
 
-/// The diagonal of a matrix gain, as a slice-backed vector.
-fn d<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<f64> {
+/// The diagonal of a matrix gain, as a list.
+fn diagonal<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<f64> {
     m.diagonal().iter().copied().collect()
 }
 
@@ -120,24 +120,17 @@ fn list(v: impl IntoIterator<Item = f64>) -> String {
     format!("[{}]", items.join(", "))
 }
 
-/// The configuration key of output gain `k` (`kp0`, …) of `prefix` (`mb` or `nac`).
-fn output_key(prefix: &str, k: &str) -> &'static str {
-    match (prefix, k) {
-        ("mb", "kp0") => "mb.output.kp0",
-        ("mb", "kp") => "mb.output.kp",
-        ("mb", "kd") => "mb.output.kd",
-        ("mb", "alpha1") => "mb.output.alpha1",
-        ("mb", "alpha2") => "mb.output.alpha2",
-        ("mb", "beta1") => "mb.output.beta1",
-        ("mb", "beta2") => "mb.output.beta2",
-        (_, "kp0") => "nac.output.kp0",
-        (_, "kp") => "nac.output.kp",
-        (_, "kd") => "nac.output.kd",
-        (_, "alpha1") => "nac.output.alpha1",
-        (_, "alpha2") => "nac.output.alpha2",
-        (_, "beta1") => "nac.output.beta1",
-        _ => "nac.output.beta2",
-    }
+/// The configuration keys of the seven output gains Kp0, Kp, Kd, α1, α2, β1, β2 of
+/// MB (`[mb.output]`) and of the NAC (`[nac.output]`), in that order.
+const MB_OUTPUT_KEYS: [&str; 7] =
+    ["mb.output.kp0", "mb.output.kp", "mb.output.kd", "mb.output.alpha1", "mb.output.alpha2", "mb.output.beta1", "mb.output.beta2"];
+/// See [`MB_OUTPUT_KEYS`].
+const NAC_OUTPUT_KEYS: [&str; 7] =
+    ["nac.output.kp0", "nac.output.kp", "nac.output.kd", "nac.output.alpha1", "nac.output.alpha2", "nac.output.beta1", "nac.output.beta2"];
+
+/// The seven output gains in the order of [`MB_OUTPUT_KEYS`].
+fn output_matrices<const N: usize>(g: &OutputGains<N>) -> [&SMatrix<f64, N, N>; 7] {
+    [&g.kp0, &g.kp, &g.kd, &g.alpha1, &g.alpha2, &g.beta1, &g.beta2]
 }
 
 /// A number as a configuration value.
@@ -150,43 +143,33 @@ fn numbers(v: impl IntoIterator<Item = f64>) -> toml::Value {
     toml::Value::Array(v.into_iter().map(number).collect())
 }
 
-/// The output gains of `prefix` (`mb` or `nac`) under their configuration keys.
-fn output_settings<const N: usize>(prefix: &str, g: &OutputGains<N>) -> Vec<(&'static str, toml::Value)> {
-    [("kp0", &g.kp0), ("kp", &g.kp), ("kd", &g.kd), ("alpha1", &g.alpha1), ("alpha2", &g.alpha2), ("beta1", &g.beta1), ("beta2", &g.beta2)]
-        .into_iter()
-        .map(|(k, m)| (output_key(prefix, k), numbers(d(m))))
-        .collect()
+/// The output gains under their configuration keys (`keys`: [`MB_OUTPUT_KEYS`] or
+/// [`NAC_OUTPUT_KEYS`]).
+fn output_settings<const N: usize>(keys: &[&'static str; 7], g: &OutputGains<N>) -> Vec<(&'static str, toml::Value)> {
+    keys.iter().zip(output_matrices(g)).map(|(&key, m)| (key, numbers(diagonal(m)))).collect()
 }
 
-/// The output gains: configured, or the designed ones.
+/// The output gains under `keys` ([`MB_OUTPUT_KEYS`] or [`NAC_OUTPUT_KEYS`]):
+/// configured, or the designed ones.
 fn output_gains<const N: usize, const P: usize>(
-    prefix: &'static str,
+    keys: &[&'static str; 7],
     c: &OutputGainsConfig,
     ctx: &RobotContext<N, P>,
 ) -> Result<OutputGains<N>> {
-    let key = |k| output_key(prefix, k);
     let designed = ctx.design.output();
-    Ok(OutputGains {
-        kp0: diag(key("kp0"), &c.kp0, &designed.kp0)?,
-        kp: diag(key("kp"), &c.kp, &designed.kp)?,
-        kd: diag(key("kd"), &c.kd, &designed.kd)?,
-        alpha1: diag(key("alpha1"), &c.alpha1, &designed.alpha1)?,
-        alpha2: diag(key("alpha2"), &c.alpha2, &designed.alpha2)?,
-        beta1: diag(key("beta1"), &c.beta1, &designed.beta1)?,
-        beta2: diag(key("beta2"), &c.beta2, &designed.beta2)?,
-    })
+    let given = [&c.kp0, &c.kp, &c.kd, &c.alpha1, &c.alpha2, &c.beta1, &c.beta2];
+    let mut gains = [SMatrix::zeros(); 7];
+    for (i, default) in output_matrices(&designed).into_iter().enumerate() {
+        gains[i] = diag(keys[i], given[i], default)?;
+    }
+    let [kp0, kp, kd, alpha1, alpha2, beta1, beta2] = gains;
+    Ok(OutputGains { kp0, kp, kd, alpha1, alpha2, beta1, beta2 })
 }
 
+/// The output gains by the report's names.
 fn describe_output<const N: usize>(g: &OutputGains<N>) -> Vec<(&'static str, String)> {
-    vec![
-        ("Kp0", list(d(&g.kp0))),
-        ("Kp", list(d(&g.kp))),
-        ("Kd", list(d(&g.kd))),
-        ("alpha1", list(d(&g.alpha1))),
-        ("alpha2", list(d(&g.alpha2))),
-        ("beta1", list(d(&g.beta1))),
-        ("beta2", list(d(&g.beta2))),
-    ]
+    let names = ["Kp0", "Kp", "Kd", "alpha1", "alpha2", "beta1", "beta2"];
+    names.into_iter().zip(output_matrices(g)).map(|(name, m)| (name, list(diagonal(m)))).collect()
 }
 
 /// The gain error of a controller constructor, as an error naming the controller.
@@ -210,7 +193,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         refuse_unless_complete(ctx.design.mb().map(|_| ()), config.mb.output.complete())?;
-        output_gains("mb", &config.mb.output, ctx)
+        output_gains(&MB_OUTPUT_KEYS, &config.mb.output, ctx)
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
         MbGains { kp0: g.kp0 * factor, ..*g }
@@ -219,7 +202,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         describe_output(g)
     }
     fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
-        output_settings("mb", g)
+        output_settings(&MB_OUTPUT_KEYS, g)
     }
     fn build(g: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl> {
         built("MB", Mb::new(*g, setup))
@@ -251,7 +234,7 @@ where
         };
         let designed: NacGains<N, S, NEURONS> = ctx.design.nac(&R::THETA_LAYOUT);
         Ok(NacGains {
-            output: output_gains("nac", &c.output, ctx)?,
+            output: output_gains(&NAC_OUTPUT_KEYS, &c.output, ctx)?,
             alpha: diag("nac.alpha", &c.alpha, &designed.alpha)?,
             delta: diag("nac.delta", &c.delta, &designed.delta)?,
             kappa: c.kappa.unwrap_or(designed.kappa),
@@ -272,13 +255,13 @@ where
     fn describe(g: &Self::Gains) -> Vec<(&'static str, String)> {
         let mut v = describe_output(&g.output);
         v.extend([
-            ("alpha", list(d(&g.alpha))),
-            ("Delta", list(d(&g.delta))),
+            ("alpha", list(diagonal(&g.alpha))),
+            ("Delta", list(diagonal(&g.delta))),
             ("kappa", format!("{}", g.kappa)),
             ("N", list(g.n.iter().copied())),
             ("Gamma", list(g.gamma_theta.iter().copied())),
             ("gamma", format!("{}", g.gamma)),
-            ("K (44)", list(d(&g.k_theta))),
+            ("K (44)", list(diagonal(&g.k_theta))),
             ("V", format!("{:?} scale {}, seed {}", g.weights.distribution, g.weights.scale, g.weights.seed)),
         ]);
         v
@@ -288,15 +271,15 @@ where
             WeightDistribution::Uniform => "uniform",
             WeightDistribution::Normal => "normal",
         };
-        let mut v = output_settings("nac", &g.output);
+        let mut v = output_settings(&NAC_OUTPUT_KEYS, &g.output);
         v.extend([
-            ("nac.alpha", numbers(d(&g.alpha))),
-            ("nac.delta", numbers(d(&g.delta))),
+            ("nac.alpha", numbers(diagonal(&g.alpha))),
+            ("nac.delta", numbers(diagonal(&g.delta))),
             ("nac.kappa", number(g.kappa)),
             ("nac.n", numbers(g.n.iter().copied())),
             ("nac.gamma_theta", numbers(g.gamma_theta.iter().copied())),
             ("nac.gamma", number(g.gamma)),
-            ("nac.k_theta", numbers(d(&g.k_theta))),
+            ("nac.k_theta", numbers(diagonal(&g.k_theta))),
             ("nac.v_scale", number(g.weights.scale)),
             ("nac.v_distribution", toml::Value::String(distribution.into())),
             ("seed", toml::Value::Integer(i64::try_from(g.weights.seed).unwrap_or(i64::MAX))),
@@ -349,18 +332,18 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn describe(g: &Self::Gains) -> Vec<(&'static str, String)> {
         vec![
-            ("Lambda", list(d(&g.lambda))),
-            ("Kp_zeta", list(d(&g.kp_zeta))),
-            ("Kd_zeta", list(d(&g.kd_zeta))),
-            ("Ks", list(d(&g.ks))),
+            ("Lambda", list(diagonal(&g.lambda))),
+            ("Kp_zeta", list(diagonal(&g.kp_zeta))),
+            ("Kd_zeta", list(diagonal(&g.kd_zeta))),
+            ("Ks", list(diagonal(&g.ks))),
         ]
     }
     fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
         vec![
-            ("dcbd.lambda", numbers(d(&g.lambda))),
-            ("dcbd.kp_zeta", numbers(d(&g.kp_zeta))),
-            ("dcbd.kd_zeta", numbers(d(&g.kd_zeta))),
-            ("dcbd.ks", numbers(d(&g.ks))),
+            ("dcbd.lambda", numbers(diagonal(&g.lambda))),
+            ("dcbd.kp_zeta", numbers(diagonal(&g.kp_zeta))),
+            ("dcbd.kd_zeta", numbers(diagonal(&g.kd_zeta))),
+            ("dcbd.ks", numbers(diagonal(&g.ks))),
         ]
     }
     fn build(g: &Self::Gains, setup: Setup<N, P>) -> Result<Self::Ctl> {
@@ -403,10 +386,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn describe(g: &Self::Gains) -> Vec<(&'static str, String)> {
         vec![
-            ("K_LD", list(d(&g.k_ld))),
-            ("K_tauD", list(d(&g.k_tau_d))),
-            ("Lambda", list(d(&g.lambda))),
-            ("Lambda_tau", list(d(&g.lambda_tau))),
+            ("K_LD", list(diagonal(&g.k_ld))),
+            ("K_tauD", list(diagonal(&g.k_tau_d))),
+            ("Lambda", list(diagonal(&g.lambda))),
+            ("Lambda_tau", list(diagonal(&g.lambda_tau))),
             ("Gamma2", list(g.gamma2.iter().copied())),
             ("l", list(g.lower.iter().copied())),
             ("b", list(g.upper.iter().copied())),
@@ -416,10 +399,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
         vec![
-            ("ajtf.k_ld", numbers(d(&g.k_ld))),
-            ("ajtf.k_tau_d", numbers(d(&g.k_tau_d))),
-            ("ajtf.lambda", numbers(d(&g.lambda))),
-            ("ajtf.lambda_tau", numbers(d(&g.lambda_tau))),
+            ("ajtf.k_ld", numbers(diagonal(&g.k_ld))),
+            ("ajtf.k_tau_d", numbers(diagonal(&g.k_tau_d))),
+            ("ajtf.lambda", numbers(diagonal(&g.lambda))),
+            ("ajtf.lambda_tau", numbers(diagonal(&g.lambda_tau))),
             ("ajtf.gamma2", numbers(g.gamma2.iter().copied())),
             ("ajtf.lower", numbers(g.lower.iter().copied())),
             ("ajtf.upper", numbers(g.upper.iter().copied())),
@@ -475,10 +458,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn describe(g: &Self::Gains) -> Vec<(&'static str, String)> {
         vec![
-            ("K1", list(d(&g.k[0]))),
-            ("K2", list(d(&g.k[1]))),
-            ("K3", list(d(&g.k[2]))),
-            ("K4", list(d(&g.k[3]))),
+            ("K1", list(diagonal(&g.k[0]))),
+            ("K2", list(diagonal(&g.k[1]))),
+            ("K3", list(diagonal(&g.k[2]))),
+            ("K4", list(diagonal(&g.k[3]))),
             ("Q", list(g.q.iter().flat_map(|q| q.iter().copied()))),
             ("gamma_i0", list(g.gamma_phi.iter().copied())),
             ("gamma_ik", list(g.gamma_psi.transpose().iter().copied())),
@@ -489,10 +472,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn settings(g: &Self::Gains) -> Vec<(&'static str, toml::Value)> {
         vec![
-            ("ann.k1", numbers(d(&g.k[0]))),
-            ("ann.k2", numbers(d(&g.k[1]))),
-            ("ann.k3", numbers(d(&g.k[2]))),
-            ("ann.k4", numbers(d(&g.k[3]))),
+            ("ann.k1", numbers(diagonal(&g.k[0]))),
+            ("ann.k2", numbers(diagonal(&g.k[1]))),
+            ("ann.k3", numbers(diagonal(&g.k[2]))),
+            ("ann.k4", numbers(diagonal(&g.k[3]))),
             ("ann.q", toml::Value::Array(g.q.iter().map(|q| numbers(q.iter().copied())).collect())),
             ("ann.gamma_phi", numbers(g.gamma_phi.iter().copied())),
             ("ann.gamma_psi", numbers(g.gamma_psi.transpose().iter().copied())),

@@ -289,6 +289,10 @@ mod tests {
     #[test]
     fn every_controllers_gains_survive_being_written_into_the_configuration() {
         round_trip::<MbKind, Quanser2dof, 2, 5, 7>("");
+        // Seven different output gains: a key written under another gain's name shows.
+        const OUTPUT: &str = "kp0 = 1.0\nkp = 2.0\nkd = 3.0\nalpha1 = 4.0\nalpha2 = 5.0\nbeta1 = 6.0\nbeta2 = 7.0\n";
+        round_trip::<MbKind, Quanser2dof, 2, 5, 7>(&format!("[mb.output]\n{OUTPUT}"));
+        round_trip::<NacKind<13>, Quanser2dof, 2, 5, 7>(&format!("[nac.output]\n{OUTPUT}"));
         round_trip::<NacKind<13>, Quanser2dof, 2, 5, 7>("seed = 4\n[nac]\nv_scale = 0.05\nv_distribution = 'normal'\n");
         round_trip::<DcbdKind, Quanser2dof, 2, 5, 7>("[dcbd]\nkp_zeta = 3.0\n");
         round_trip::<AjtfKind, Quanser2dof, 2, 5, 7>("");
