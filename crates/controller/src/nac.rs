@@ -197,6 +197,8 @@ const TANH_RATIONAL_BELOW: f64 = 0.625;
 /// [`tanh`] for |x| < [`TANH_RATIONAL_BELOW`]: branch-free (a select keeps −0), so a
 /// whole vector of small arguments is evaluated with packed arithmetic.
 #[inline]
+// The coefficients as the source prints them (Cephes' tanh), 21 digits.
+#[allow(clippy::excessive_precision)]
 fn tanh_rational(x: f64) -> f64 {
     const P: [f64; 3] = [-9.64399179425052238628e-1, -9.92877231001918586564e1, -1.61468768441708447952e3];
     const Q: [f64; 3] = [1.12811678491632931402e2, 2.23548839060100448583e3, 4.84406305325125486048e3];

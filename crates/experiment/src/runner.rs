@@ -251,10 +251,10 @@ where
     if derivatives == Some(DerivativeSource::Filtered) {
         let wide = FilterSettings { lambda: env.filter.lambda * FILTER_WIDENING, ..env.filter };
         let what = format!("derivative filters' λ × {FILTER_WIDENING} ({} rad/s)", wide.lambda);
-        candidates.push((gains.clone(), source, wide, what));
+        candidates.push((gains, source, wide, what));
         source = Some(DerivativeSource::Analytic);
         prefix = "analytic derivatives instead of filtered".into();
-        candidates.push((gains.clone(), source, env.filter, prefix.clone()));
+        candidates.push((gains, source, env.filter, prefix.clone()));
     }
     for f in K::FACTORS {
         let what = format!("{} × {f}", K::ADJUSTED);
