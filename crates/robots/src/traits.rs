@@ -36,16 +36,9 @@ pub struct JointJet<const N: usize> {
     pub qddd: JointVector<N>,
 }
 
-/// A signal with its first two time derivatives (the Slotine–Li v or a arguments).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SignalJet<const N: usize> {
-    /// The signal.
-    pub value: JointVector<N>,
-    /// Its first time derivative.
-    pub d1: JointVector<N>,
-    /// Its second time derivative.
-    pub d2: JointVector<N>,
-}
+/// A joint-space signal with its first two time derivatives (the Slotine–Li v or a
+/// arguments of the regressor's jet): a [`Jet`] of joint vectors.
+pub type SignalJet<const N: usize> = Jet<JointVector<N>>;
 
 /// Position and velocity limits of a joint (URDF `<limit>`), as its description gives
 /// them; absent for continuous joints.
