@@ -7,10 +7,13 @@
 //! paper's Sec. 5.1 values on the rig) leaves out is designed from the robot's model
 //! ([`fjr_controller::design`], `docs/gains.md`). A configured gain always wins.
 
+use std::cell::LazyCell;
+use std::sync::OnceLock;
+
 use anyhow::{anyhow, Result};
 use fjr_controller::{
     Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeSource, DesignModel, FlexibleParameters, Mb, MbGains, Nac,
-    NacGains, OutputGains, RandomWeights, Setup, WeightDistribution,
+    NacGains, OutputGains, PaperTrajectory, RandomWeights, Setup, WeightDistribution,
     design::DesignError,
 };
 use fjr_plant::PerJoint;
@@ -31,11 +34,48 @@ pub struct RobotContext<const N: usize, const P: usize> {
     pub beta: SVector<f64, P>,
     /// The nominal flexible-joint parameters K, J, Fvm.
     pub flexible: FlexibleParameters<N>,
-    /// What the model-derived default gains are designed from.
-    pub design: DesignModel<N>,
     /// The robot's default configuration alone (no run's own settings): the gains it
     /// gives are the robot's default gains.
     pub defaults: Config,
+    design: Design<N, P>,
+}
+
+/// [`DesignModel::of`] for one robot.
+type DesignOf<const N: usize, const P: usize> =
+    fn(&SVector<f64, P>, FlexibleParameters<N>, &[(f64, f64); N], &PaperTrajectory<N>, f64) -> DesignModel<N>;
+
+/// The design's inputs, and the model, sampled on first use: sampling M and Y takes
+/// about a millisecond, which planning a sweep would otherwise pay at every point even
+/// where the configuration gives every gain (as the rig's defaults do).
+#[derive(Debug, Clone)]
+struct Design<const N: usize, const P: usize> {
+    of: DesignOf<N, P>,
+    ranges: [(f64, f64); N],
+    reference: PaperTrajectory<N>,
+    duration: f64,
+    velocity_delay: f64,
+    model: OnceLock<DesignModel<N>>,
+}
+
+impl<const N: usize, const P: usize> RobotContext<N, P> {
+    /// The context of robot `R`: the nominal model, the default configuration, and
+    /// what its gains are designed from — `ranges` of the joints, the `reference` over
+    /// `duration`, and the measured velocity's lag `velocity_delay`
+    /// ([`DesignModel::with_velocity_delay`]).
+    pub fn new<R: RigidDynamics<N, P>>(
+        (beta, flexible): (SVector<f64, P>, FlexibleParameters<N>),
+        defaults: Config,
+        (ranges, reference, duration, velocity_delay): ([(f64, f64); N], PaperTrajectory<N>, f64, f64),
+    ) -> Self {
+        let of: DesignOf<N, P> = DesignModel::of::<R, P>;
+        Self { beta, flexible, defaults, design: Design { of, ranges, reference, duration, velocity_delay, model: OnceLock::new() } }
+    }
+
+    /// What the model-derived default gains are designed from (sampled on first use).
+    pub fn design(&self) -> &DesignModel<N> {
+        let d = &self.design;
+        d.model.get_or_init(|| (d.of)(&self.beta, self.flexible, &d.ranges, &d.reference, d.duration).with_velocity_delay(d.velocity_delay))
+    }
 }
 
 /// One controller of the comparison, for robot `R` (N joints, P base parameters,
@@ -81,31 +121,31 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
 
 /// The design's refusal `check` (MB's friction pole, AJTF's and ANN's velocity lag),
 /// unless the configuration gives every gain the design would default (`complete`):
-/// a configured gain always wins over its default.
-fn refuse_unless_complete(check: Result<(), DesignError>, complete: bool) -> Result<()> {
-    match check {
-        Err(e) if !complete => Err(anyhow!("{e}")),
-        _ => Ok(()),
+/// a configured gain always wins over its default, and the design is then not sampled.
+fn refuse_unless_complete(check: impl FnOnce() -> Result<(), DesignError>, complete: bool) -> Result<()> {
+    match complete {
+        true => Ok(()),
+        false => check().map_err(|e| anyhow!("{e}")),
     }
 }
 
-/// A vector of D entries: configured, or the default.
-fn vector<const D: usize>(key: &'static str, given: &Option<PerJoint>, default: SVector<f64, D>) -> Result<SVector<f64, D>> {
-    given.as_ref().map_or(Ok(default), |v| Ok(v.resolve::<D>(key)?))
+/// A vector of D entries: configured, or the default (evaluated only when needed).
+fn vector<const D: usize>(key: &'static str, given: &Option<PerJoint>, default: impl FnOnce() -> SVector<f64, D>) -> Result<SVector<f64, D>> {
+    given.as_ref().map_or_else(|| Ok(default()), |v| Ok(v.resolve::<D>(key)?))
 }
 
 /// A diagonal matrix gain: its configured diagonal, or the default's.
-fn diag<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: &SMatrix<f64, N, N>) -> Result<SMatrix<f64, N, N>> {
-    Ok(SMatrix::from_diagonal(&vector(key, given, default.diagonal())?))
+fn diag<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: impl FnOnce() -> SMatrix<f64, N, N>) -> Result<SMatrix<f64, N, N>> {
+    Ok(SMatrix::from_diagonal(&vector(key, given, || default().diagonal())?))
 }
 
 /// A full N × N gain, row by row in the file (n² numbers) or one number for all.
-fn matrix<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: SMatrix<f64, N, N>) -> Result<SMatrix<f64, N, N>> {
+fn matrix<const N: usize>(key: &'static str, given: &Option<PerJoint>, default: impl FnOnce() -> SMatrix<f64, N, N>) -> Result<SMatrix<f64, N, N>> {
     match given {
         Some(PerJoint::All(x)) => Ok(SMatrix::repeat(*x)),
         Some(PerJoint::Each(v)) if v.len() == N * N => Ok(SMatrix::from_row_slice(v)),
         Some(PerJoint::Each(v)) => Err(anyhow!("{key}: {} values given, expected {} (n × n, row by row)", v.len(), N * N)),
-        None => Ok(default),
+        None => Ok(default()),
     }
 }
 
@@ -156,11 +196,11 @@ fn output_gains<const N: usize, const P: usize>(
     c: &OutputGainsConfig,
     ctx: &RobotContext<N, P>,
 ) -> Result<OutputGains<N>> {
-    let designed = ctx.design.output();
+    let designed = LazyCell::new(|| ctx.design().output());
     let given = [&c.kp0, &c.kp, &c.kd, &c.alpha1, &c.alpha2, &c.beta1, &c.beta2];
     let mut gains = [SMatrix::zeros(); 7];
-    for (i, default) in output_matrices(&designed).into_iter().enumerate() {
-        gains[i] = diag(keys[i], given[i], default)?;
+    for (i, (gain, key)) in gains.iter_mut().zip(keys).enumerate() {
+        *gain = diag(key, given[i], || *output_matrices(&designed)[i])?;
     }
     let [kp0, kp, kd, alpha1, alpha2, beta1, beta2] = gains;
     Ok(OutputGains { kp0, kp, kd, alpha1, alpha2, beta1, beta2 })
@@ -192,7 +232,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         config.mb.derivatives
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
-        refuse_unless_complete(ctx.design.mb().map(|_| ()), config.mb.output.complete())?;
+        refuse_unless_complete(|| ctx.design().mb().map(|_| ()), config.mb.output.complete())?;
         output_gains(&MB_OUTPUT_KEYS, &config.mb.output, ctx)
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -232,20 +272,20 @@ where
             Distribution::Uniform => WeightDistribution::Uniform,
             Distribution::Normal => WeightDistribution::Normal,
         };
-        let designed: NacGains<N, S, NEURONS> = ctx.design.nac(&R::THETA_LAYOUT);
+        let designed: LazyCell<NacGains<N, S, NEURONS>, _> = LazyCell::new(|| ctx.design().nac(&R::THETA_LAYOUT));
         Ok(NacGains {
             output: output_gains(&NAC_OUTPUT_KEYS, &c.output, ctx)?,
-            alpha: diag("nac.alpha", &c.alpha, &designed.alpha)?,
-            delta: diag("nac.delta", &c.delta, &designed.delta)?,
-            kappa: c.kappa.unwrap_or(designed.kappa),
-            n: vector("nac.n", &c.n, designed.n)?,
-            gamma_theta: vector("nac.gamma_theta", &c.gamma_theta, designed.gamma_theta)?,
-            gamma: c.gamma.unwrap_or(designed.gamma),
-            k_theta: diag("nac.k_theta", &c.k_theta, &SMatrix::from_diagonal(&ctx.flexible.k))?,
+            alpha: diag("nac.alpha", &c.alpha, || designed.alpha)?,
+            delta: diag("nac.delta", &c.delta, || designed.delta)?,
+            kappa: c.kappa.unwrap_or_else(|| designed.kappa),
+            n: vector("nac.n", &c.n, || designed.n)?,
+            gamma_theta: vector("nac.gamma_theta", &c.gamma_theta, || designed.gamma_theta)?,
+            gamma: c.gamma.unwrap_or_else(|| designed.gamma),
+            k_theta: diag("nac.k_theta", &c.k_theta, || SMatrix::from_diagonal(&ctx.flexible.k))?,
             weights: RandomWeights {
                 seed: config.seed.unwrap_or(1),
                 distribution,
-                scale: c.v_scale.unwrap_or(designed.weights.scale),
+                scale: c.v_scale.unwrap_or_else(|| designed.weights.scale),
             },
         })
     }
@@ -319,12 +359,12 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         None
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
-        let (c, designed) = (&config.dcbd, ctx.design.dcbd());
+        let (c, designed) = (&config.dcbd, LazyCell::new(|| ctx.design().dcbd()));
         Ok(DcbdGains {
-            lambda: diag("dcbd.lambda", &c.lambda, &designed.lambda)?,
-            kp_zeta: diag("dcbd.kp_zeta", &c.kp_zeta, &designed.kp_zeta)?,
-            kd_zeta: diag("dcbd.kd_zeta", &c.kd_zeta, &designed.kd_zeta)?,
-            ks: diag("dcbd.ks", &c.ks, &designed.ks)?,
+            lambda: diag("dcbd.lambda", &c.lambda, || designed.lambda)?,
+            kp_zeta: diag("dcbd.kp_zeta", &c.kp_zeta, || designed.kp_zeta)?,
+            kd_zeta: diag("dcbd.kd_zeta", &c.kd_zeta, || designed.kd_zeta)?,
+            ks: diag("dcbd.ks", &c.ks, || designed.ks)?,
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -367,18 +407,18 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         let c = &config.ajtf;
-        refuse_unless_complete(ctx.design.velocity_lag("AJTF"), c.complete())?;
-        let designed = ctx.design.ajtf(&ctx.beta);
+        refuse_unless_complete(|| ctx.design().velocity_lag("AJTF"), c.complete())?;
+        let designed = LazyCell::new(|| ctx.design().ajtf(&ctx.beta));
         Ok(AjtfGains {
-            k_ld: diag("ajtf.k_ld", &c.k_ld, &designed.k_ld)?,
-            k_tau_d: diag("ajtf.k_tau_d", &c.k_tau_d, &designed.k_tau_d)?,
-            lambda: diag("ajtf.lambda", &c.lambda, &designed.lambda)?,
-            lambda_tau: diag("ajtf.lambda_tau", &c.lambda_tau, &designed.lambda_tau)?,
-            gamma2: vector("ajtf.gamma2", &c.gamma2, designed.gamma2)?,
-            lower: vector("ajtf.lower", &c.lower, designed.lower)?,
-            upper: vector("ajtf.upper", &c.upper, designed.upper)?,
-            rho: c.rho.unwrap_or(designed.rho),
-            eps2: c.eps2.unwrap_or(designed.eps2),
+            k_ld: diag("ajtf.k_ld", &c.k_ld, || designed.k_ld)?,
+            k_tau_d: diag("ajtf.k_tau_d", &c.k_tau_d, || designed.k_tau_d)?,
+            lambda: diag("ajtf.lambda", &c.lambda, || designed.lambda)?,
+            lambda_tau: diag("ajtf.lambda_tau", &c.lambda_tau, || designed.lambda_tau)?,
+            gamma2: vector("ajtf.gamma2", &c.gamma2, || designed.gamma2)?,
+            lower: vector("ajtf.lower", &c.lower, || designed.lower)?,
+            upper: vector("ajtf.upper", &c.upper, || designed.upper)?,
+            rho: c.rho.unwrap_or_else(|| designed.rho),
+            eps2: c.eps2.unwrap_or_else(|| designed.eps2),
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -431,22 +471,22 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn gains(config: &Config, ctx: &RobotContext<N, P>) -> Result<Self::Gains> {
         let c = &config.ann;
-        refuse_unless_complete(ctx.design.velocity_lag("ANN"), c.complete())?;
-        let designed: AnnGains<N, NEURONS> = ctx.design.ann();
-        let [q0, q1, q2, q3] = [0, 1, 2, 3].map(|o| vector("ann.q", &c.q.as_ref().map(|q| q[o].clone()), designed.q[o]));
+        refuse_unless_complete(|| ctx.design().velocity_lag("ANN"), c.complete())?;
+        let designed: LazyCell<AnnGains<N, NEURONS>, _> = LazyCell::new(|| ctx.design().ann());
+        let [q0, q1, q2, q3] = [0, 1, 2, 3].map(|o| vector("ann.q", &c.q.as_ref().map(|q| q[o].clone()), || designed.q[o]));
         Ok(AnnGains {
             k: [
-                diag("ann.k1", &c.k1, &designed.k[0])?,
-                diag("ann.k2", &c.k2, &designed.k[1])?,
-                diag("ann.k3", &c.k3, &designed.k[2])?,
-                diag("ann.k4", &c.k4, &designed.k[3])?,
+                diag("ann.k1", &c.k1, || designed.k[0])?,
+                diag("ann.k2", &c.k2, || designed.k[1])?,
+                diag("ann.k3", &c.k3, || designed.k[2])?,
+                diag("ann.k4", &c.k4, || designed.k[3])?,
             ],
             q: [q0?, q1?, q2?, q3?],
-            gamma_phi: vector("ann.gamma_phi", &c.gamma_phi, designed.gamma_phi)?,
-            gamma_psi: matrix("ann.gamma_psi", &c.gamma_psi, designed.gamma_psi)?,
-            centres: vector("ann.centres", &c.centres, designed.centres)?,
-            width2: c.width2.unwrap_or(designed.width2),
-            delta: c.delta.unwrap_or(designed.delta),
+            gamma_phi: vector("ann.gamma_phi", &c.gamma_phi, || designed.gamma_phi)?,
+            gamma_psi: matrix("ann.gamma_psi", &c.gamma_psi, || designed.gamma_psi)?,
+            centres: vector("ann.centres", &c.centres, || designed.centres)?,
+            width2: c.width2.unwrap_or_else(|| designed.width2),
+            delta: c.delta.unwrap_or_else(|| designed.delta),
         })
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {

@@ -9,7 +9,7 @@
 //! the paper's.
 
 use anyhow::{anyhow, Result};
-use fjr_controller::{DesignModel, FlexibleParameters, PaperTrajectory};
+use fjr_controller::{FlexibleParameters, PaperTrajectory};
 use fjr_plant::{PlantParameters, SimulatorConfig};
 use fjr_robots::generated::ENABLED;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
@@ -80,9 +80,8 @@ pub fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, cons
     let reference = settings::configured_trajectory(config, trajectory::<R, N, P>())?;
     let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
     let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
-    let design = DesignModel::of::<R, P>(&beta, flexible, &joint_ranges::<R, N, P>(), &reference, duration).with_velocity_delay(velocity_delay);
     let defaults = settings::for_robot::<R, N, P>(&Default::default())?;
-    Ok(RobotContext { beta, flexible, design, defaults })
+    Ok(RobotContext::new::<R>((beta, flexible), defaults, (joint_ranges::<R, N, P>(), reference, duration, velocity_delay)))
 }
 
 /// Each coordinate's range: its limits, or ±π for a joint without limits.
