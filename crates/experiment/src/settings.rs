@@ -107,12 +107,6 @@ pub fn configured_trajectory<const N: usize>(config: &Config, default: PaperTraj
     ))
 }
 
-/// Loads and parses a configuration file; errors name the file and the offending key.
-pub fn load(path: &Path) -> Result<Config> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    parse(&text).with_context(|| format!("{}: invalid configuration", path.display()))
-}
-
 /// Parses configuration text.
 pub fn parse(text: &str) -> Result<Config> {
     Ok(toml::from_str(text)?)
@@ -122,9 +116,10 @@ pub fn parse(text: &str) -> Result<Config> {
 /// configuration first (errors name the file and the key), or empty without one.
 pub fn load_table(path: Option<&Path>) -> Result<Table> {
     let Some(path) = path else { return Ok(Table::new()) };
-    load(path)?;
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    text.parse().with_context(|| format!("{}: invalid configuration", path.display()))
+    let invalid = || format!("{}: invalid configuration", path.display());
+    parse(&text).with_context(invalid)?;
+    text.parse().with_context(invalid)
 }
 
 /// A configuration from its table.
