@@ -110,7 +110,7 @@ impl OpCount {
 }
 
 /// How joint angle i, the argument of the atoms `Sin(i)` and `Cos(i)`, follows the
-/// coordinates: θ_i = multiplier · q[coordinate] + offset (a joint that mimics another).
+/// coordinates: θ_i = multiplier · q_coordinate + offset (a joint that mimics another).
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct JointAngle {
     /// The coordinate it follows.
@@ -259,7 +259,7 @@ impl Graph {
         self.coupled.get(&i).copied().unwrap_or(JointAngle::coordinate(i))
     }
 
-    /// dθ_i/dt = multiplier · q̇[coordinate].
+    /// dθ_i/dt = multiplier · q̇_coordinate.
     pub fn angle_rate(&mut self, i: u16) -> Expr {
         let angle = self.angle(i);
         let (k, qd) = (self.constant(angle.multiplier), self.qd(angle.coordinate));

@@ -1,5 +1,5 @@
 //! **AJTF** — adaptive control with joint torque feedback, eqs (80)–(83) (Tian &
-//! Goldenberg 1995, ref. [72]), read as in docs/equations.md §3 ("read in full"):
+//! Goldenberg 1995, ref. \[72\]), read as in docs/equations.md §3 ("read in full"):
 //!
 //! * τs = K(qm − ql), el = ql − qld, vl = q̇ld − Λ el, rl = q̇l − vl;
 //! * (80) τsd = Y(ql, q̇l, vl, v̇l) θ̂ − K_LD rl, Y the generated Slotine–Li regressor

@@ -1,5 +1,5 @@
 //! **ANN** — adaptive neural-network feedback linearization, eqs (84)–(88) (Ge, Lee
-//! & Tan 1998, ref. [65]), read as in docs/equations.md §3 ("read in full").
+//! & Tan 1998, ref. \[65\]), read as in docs/equations.md §3 ("read in full").
 //!
 //! Outputs y = (ql, q̇l, q̈l, q⃛l), y⁽⁴⁾ = f_y + M_y τm with M_y = M⁻¹KJ⁻¹ and f_y
 //! re-derived ([`RobotModel::fourth_order`]; the printed (86) is garbled). With

@@ -1,5 +1,5 @@
 //! **DC-BD** — desired compensation with backward difference, eqs (78)–(79)
-//! (de Queiroz et al. 1998, ref. [9]), read as in docs/equations.md §3 ("read in full"):
+//! (de Queiroz et al. 1998, ref. \[9\]), read as in docs/equations.md §3 ("read in full"):
 //!
 //! * ζ = qm − ql, ζ̇ by backward difference at T (ζ̇ = 0 on the first sample);
 //! * (78) τm = K⁻¹(K + Kpζ) τd − Kpζ ζ − Kdζ ζ̇;

@@ -10,10 +10,10 @@
 //! **No model parameter at run time.** The K of (44) is a *gain* here, Kθ, taken
 //! from configuration ([`NacGains::k_theta`]; Sec. 5.1 uses Table 1's K). Φ is the
 //! generated K⁻¹-scaled regressor (docs/equations.md §2), a function of the measured and desired
-//! signals only. The one exception is [`DerivativeSource::Analytic`]: the analytic
+//! signals only. The one exception is [`DerivativeSource::Analytic`](crate::DerivativeSource::Analytic): the analytic
 //! q̇md, q̈md below need q̈l and q⃛l, which are taken from the *model's* forward
-//! dynamics at the measurement ([`RobotModel::link_jet`], β and K of the
-//! [`Setup`]); in [`DerivativeSource::Filtered`] (the rig) the model is unused.
+//! dynamics at the measurement ([`RobotModel::link_jet`](crate::RobotModel::link_jet), β and K of the
+//! [`Setup`]); in [`DerivativeSource::Filtered`](crate::DerivativeSource::Filtered) (the rig) the model is unused.
 //!
 //! Analytic q̇md, q̈md (the expressions after (44)), with e := γKθ q̃l + Kθ q̃̇l:
 //!

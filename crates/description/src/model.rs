@@ -249,7 +249,7 @@ impl LinkInertia {
     }
 }
 
-/// How one joint's position follows the coordinates: q_joint = multiplier · q[coordinate]
+/// How one joint's position follows the coordinates: q_joint = multiplier · q_coordinate
 /// + offset (1 and 0 for the joint that is the coordinate).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointCoordinate {

@@ -88,7 +88,7 @@ pub struct Outcome<const N: usize> {
     pub change: Option<String>,
     /// Names of the logged internal signals.
     pub probe_names: Vec<String>,
-    /// (t, internal signals) every [`PROBE_EVERY`] samples.
+    /// (t, internal signals) every `PROBE_EVERY` samples.
     pub probe: Vec<(f64, Vec<f64>)>,
 }
 

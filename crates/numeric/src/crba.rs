@@ -13,7 +13,7 @@ use crate::spatial::{spatial_inertia, Inertia};
 /// tip to root, then `M_ij = S_jᵀ ʲX_i^* Iᶜ_i S_i` for every ancestor `j` of `i`.
 ///
 /// With joints that follow others, the joints' matrix carried to the coordinates
-/// (`Jᵀ M J`, see [`crate::coupling`]).
+/// (`Jᵀ M J`, see `coupling.rs`).
 ///
 /// Panics if `q` does not have one entry per coordinate.
 pub fn mass_matrix(model: &RobotModel, q: &[f64]) -> DMatrix<f64> {

@@ -53,7 +53,7 @@ pub(crate) fn forward_pass(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64
 
 /// Joint forces `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)` of the rigid links (no friction), by
 /// the recursive Newton–Euler algorithm (Table 5.1) on the joints, carried to the
-/// coordinates (`Jᵀ τ`, see [`crate::coupling`]).
+/// coordinates (`Jᵀ τ`, see `coupling.rs`).
 ///
 /// Panics if `q`, `qd` or `qdd` does not have one entry per coordinate.
 pub fn inverse_dynamics(model: &RobotModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {

@@ -221,7 +221,7 @@ pub trait ScaledRegressor<const N: usize, const P: usize, const S: usize>:
         out
     }
     /// Φᵀ x for the Φ split from `y` (`split_rows(y)ᵀ x`), without forming Φ: entry s
-    /// is y[(row, b)] x[row] for (b, row) = `THETA_LAYOUT[s]` (as in the adaptation law (44)).
+    /// is `y[(row, b)] x[row]` for (b, row) = `THETA_LAYOUT[s]` (as in the adaptation law (44)).
     fn split_tr_mul(y: &SMatrix<f64, N, P>, x: &JointVector<N>) -> SVector<f64, S> {
         let at = const { storage_indices::<N, S>(&Self::THETA_LAYOUT) };
         let run_end = const { run_ends(&Self::THETA_LAYOUT) };
