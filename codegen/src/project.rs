@@ -174,7 +174,7 @@ fn format_tokens(robot: &str, tokens: proc_macro2::TokenStream) -> Result<String
 /// The registry `generated/mod.rs`: one module per robot, each behind the cargo
 /// feature of its name (so a crate can build only the robots it needs), their types
 /// re-exported, the list of enabled robots and `visit_robot` to run a
-/// [`RobotVisitor`](../../fjr_robots/trait.RobotVisitor.html) for one of them by name.
+/// `fjr_robots::RobotVisitor` for one of them by name.
 pub fn registry(modules: &[GeneratedModule]) -> String {
     let items = modules.iter().map(|m| {
         let (module, ty) = (format_ident!("{}", m.module), format_ident!("{}", m.type_name));
@@ -262,12 +262,13 @@ pub fn with_features(manifest: &str, modules: &[GeneratedModule]) -> Result<Stri
         .get_mut("features")
         .and_then(toml_edit::Item::as_table_mut)
         .ok_or("no `[features]` table (the generator writes one feature per robot there)")?;
+    let names = |list: &[&str]| toml_edit::value(list.iter().copied().collect::<toml_edit::Array>());
+    let all: Vec<&str> = modules.iter().map(|m| m.module.as_str()).collect();
     features.clear();
-    let names = |list: &mut dyn Iterator<Item = &str>| toml_edit::value(list.collect::<toml_edit::Array>());
-    features.insert("default", names(&mut std::iter::once("all")));
-    features.insert("all", names(&mut modules.iter().map(|m| m.module.as_str())));
+    features.insert("default", names(&["all"]));
+    features.insert("all", names(&all));
     for m in modules {
-        features.insert(&m.module, names(&mut std::iter::empty()));
+        features.insert(&m.module, names(&[]));
     }
     Ok(document.to_string())
 }

@@ -123,10 +123,10 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
 /// unless the configuration gives every gain the design would default (`complete`):
 /// a configured gain always wins over its default, and the design is then not sampled.
 fn refuse_unless_complete(check: impl FnOnce() -> Result<(), DesignError>, complete: bool) -> Result<()> {
-    match complete {
-        true => Ok(()),
-        false => check().map_err(|e| anyhow!("{e}")),
+    if complete {
+        return Ok(());
     }
+    check().map_err(|e| anyhow!("{e}"))
 }
 
 /// A vector of D entries: configured, or the default (evaluated only when needed).

@@ -6,13 +6,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use fjr_controller::DerivativeSource;
 use fjr_plant::{PerJoint, Sensing};
 use fjr_robots::RigidDynamics;
 
 use crate::divergence::{self, Anatomy, ENVELOPE_WINDOW_S, GROWTH_FACTOR, PHASE_SPAN, SMOOTHING_S};
 use crate::plots::Figure;
 use crate::runner::{Env, Outcome, Searched};
-use fjr_controller::DerivativeSource;
 
 /// The paper's hardware result, Table 2: RMS of q̃l over 20–50 s per joint.
 pub const PAPER_TABLE2: [(&str, [f64; 2]); 5] = [

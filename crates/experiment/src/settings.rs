@@ -117,9 +117,14 @@ pub fn parse(text: &str) -> Result<Config> {
 pub fn load_table(path: Option<&Path>) -> Result<Table> {
     let Some(path) = path else { return Ok(Table::new()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let invalid = || format!("{}: invalid configuration", path.display());
-    parse(&text).with_context(invalid)?;
-    text.parse().with_context(invalid)
+    checked_table(&text).with_context(|| format!("{}: invalid configuration", path.display()))
+}
+
+/// Configuration text as a table, once it has parsed as a whole configuration (so an
+/// unknown key or a wrong type is an error naming the key, with its line).
+fn checked_table(text: &str) -> Result<Table> {
+    parse(text)?;
+    Ok(text.parse()?)
 }
 
 /// A configuration from its table.
@@ -132,9 +137,7 @@ pub fn from_table(table: Table) -> Result<Config> {
 /// reference), empty when it names none.
 pub fn robot_defaults<R: RigidDynamics<N, P>, const N: usize, const P: usize>() -> Result<Table> {
     let Some(text) = R::DEFAULT_CONFIGURATION else { return Ok(Table::new()) };
-    let what = || format!("robot {}'s default configuration", R::NAME);
-    parse(text).with_context(what)?;
-    text.parse().with_context(what)
+    checked_table(text).with_context(|| format!("robot {}'s default configuration", R::NAME))
 }
 
 /// The layers of robot `R`'s configuration as one table: its defaults with `own`

@@ -18,14 +18,13 @@
 //! checked against the plant's joint count when the simulator is built).
 
 use fjr_core::filters::{average_filter_delay, RIG_AVERAGE_ORDER};
+use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
 use serde::Deserialize;
 
-use fjr_robots::RigidDynamics;
-
 use crate::error::{nonnegative, positive, PlantError};
-use crate::sensing::DEFAULT_QUADRATURE;
 use crate::model::CoulombFriction;
+use crate::sensing::DEFAULT_QUADRATURE;
 use crate::stops::JointLimitsConfig;
 
 /// A per-joint value: one for every joint, or a list of n.

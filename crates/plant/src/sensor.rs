@@ -9,9 +9,8 @@
 
 use fjr_core::filters::{RigVelocityFilter, RIG_AVERAGE_ORDER};
 use fjr_core::Measurement;
-use nalgebra::SVector;
-
 use fjr_robots::RigidDynamics;
+use nalgebra::SVector;
 
 use crate::effects::{EncoderConfig, NoiseConfig, Sensing};
 use crate::error::PlantError;
