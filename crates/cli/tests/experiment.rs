@@ -61,7 +61,7 @@ fn experiment_writes_report_csvs_and_figures_and_prints_the_table() {
 
 #[test]
 fn experiment_is_deterministic_for_a_seed() {
-    let config = format!("{SHORT}seed = 5\n[effects]\nsensing = \"rig\"\n[effects.quantization]\n[effects.noise]\nseed = 3\nposition = 1e-5\n");
+    let config = format!("{SHORT}[nac.v]\nseed = 5\n[effects]\nsensing = \"rig\"\n[effects.quantization]\n[effects.noise]\nseed = 3\nposition = 1e-5\n");
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     for d in [&a, &b] {
         let o = experiment(d.path(), &config, &[]);
@@ -320,7 +320,7 @@ fn the_design_leaves_room_for_the_rigs_velocity_filter() {
     }
     // Given every gain the design would default, the refusal does not stand (as MB's).
     let ajtf = "[ajtf]\nk_ld = 1.0\nk_tau_d = 0.001\nlambda = 1.0\nlambda_tau = 10.0\ngamma2 = 0.01\nlower = -1e3\nupper = 1e3\nrho = 0.001\neps2 = 0.001\n";
-    let ann = "[ann]\nk1 = 1e4\nk2 = 4e3\nk3 = 600.0\nk4 = 40.0\nq = [1000.0, 10.0, 10.0, 10.0]\ngamma_phi = 5.0\ngamma_psi = 0.01\n";
+    let ann = "[ann]\nk = [1e4, 4e3, 600.0, 40.0]\nq = [1000.0, 10.0, 10.0, 10.0]\ngamma_phi = 5.0\ngamma_psi = 0.01\ncentres = 0.0\nwidth2 = 10.0\ndelta = 0.01\n";
     for (controller, gains) in [("AJTF", ajtf), ("ANN", ann)] {
         let run = simulate_arm_with(dir.path(), "iiwa14", controller, 0.01, &format!("{RIG_SENSING}{gains}"));
         // It runs (a run that ends in divergence prints its result line; an error, "error: …").

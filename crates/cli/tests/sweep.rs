@@ -92,12 +92,12 @@ fn a_sweep_gives_the_same_csv_on_one_thread_and_on_two() {
 fn monte_carlo_draws_give_each_run_its_own_v_and_the_summary_a_probability() {
     let dir = tempfile::tempdir().unwrap();
     // Analytic derivatives, ideal sensing: converging, with an RMS that depends on V.
-    let body = "duration = 3.0\nrms_window = [2.0, 3.0]\n[[sweep.axis]]\nkey = \"nac.v_scale\"\nvalues = [0.05, 0.1]\n\
+    let body = "duration = 3.0\nrms_window = [2.0, 3.0]\n[[sweep.axis]]\nkey = \"nac.v.scale\"\nvalues = [0.05, 0.1]\n\
                 [sweep.monte_carlo]\ndraws = 3\nseed = 9\nv = true\nparameter_error = 0.1\n";
     let o = sweep(dir.path(), "mc.toml", body, &[]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let csv = std::fs::read_to_string(dir.path().join("out/sweep/mc/runs.csv")).unwrap();
-    assert!(csv.starts_with("run,nac.v_scale,draw,parameter_error_seed,v_seed,status,"), "{csv}");
+    assert!(csv.starts_with("run,nac.v.scale,draw,parameter_error_seed,v_seed,status,"), "{csv}");
     let r = rows(&csv);
     assert_eq!(r.len(), 6);
     let seeds: std::collections::BTreeSet<(&str, &str)> = r.iter().map(|x| (x[3].as_str(), x[4].as_str())).collect();
@@ -124,7 +124,7 @@ fn bad_specifications_are_refused_before_any_run_naming_the_key() {
         (axis("key = \"filter.lambda\"\nvalues = [10.0, -1.0]"), "`filter.lambda` = -1", "lambda"),
         (axis("key = \"nac.output.kp0\"\nvalues = [-1.0]"), "`nac.output.kp0` = -1", "Kp0"),
         ("duration = 1.0\n[sweep]\n".to_string(), "[sweep]", "one or two"),
-        (axis("key = \"seed\"\nvalues = [1]\nstep = 3"), "[sweep]", "unknown field `step`"),
+        (axis("key = \"nac.v.seed\"\nvalues = [1]\nstep = 3"), "[sweep]", "unknown field `step`"),
     ];
     for (i, (body, key, why)) in cases.iter().enumerate() {
         let dir = tempfile::tempdir().unwrap();

@@ -35,27 +35,55 @@ use crate::params::{diagonal_positive, finite, positive_scalar, positive_vector,
 use crate::trajectory::Jet;
 
 /// The AJTF gains of (80)–(83).
+///
+/// In a configuration (feature `serde`) matrix gains are written as their diagonals
+/// (`fjr_core::gain_format`). `Default` is every gain zero: the shape a configuration
+/// is checked against, not gains a controller accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct AjtfGains<const N: usize, const P: usize> {
     /// K_LD of (80) (printed K_ID in Sec. 5.1).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub k_ld: SMatrix<f64, N, N>,
     /// KτD of (83).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub k_tau_d: SMatrix<f64, N, N>,
     /// Λ of vl.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub lambda: SMatrix<f64, N, N>,
     /// Λτ of vτ.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub lambda_tau: SMatrix<f64, N, N>,
     /// Diagonal of Γ2 (81).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries"))]
     pub gamma2: SVector<f64, P>,
     /// Lower bounds l of (82).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries"))]
     pub lower: SVector<f64, P>,
     /// Upper bounds b of (82).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries"))]
     pub upper: SVector<f64, P>,
     /// ρ of Δμ.
     pub rho: f64,
     /// ε2 of Δμ.
     pub eps2: f64,
+}
+
+impl<const N: usize, const P: usize> Default for AjtfGains<N, P> {
+    /// Every gain zero.
+    fn default() -> Self {
+        Self {
+            k_ld: SMatrix::zeros(),
+            k_tau_d: SMatrix::zeros(),
+            lambda: SMatrix::zeros(),
+            lambda_tau: SMatrix::zeros(),
+            gamma2: SVector::zeros(),
+            lower: SVector::zeros(),
+            upper: SVector::zeros(),
+            rho: 0.0,
+            eps2: 0.0,
+        }
+    }
 }
 
 impl AjtfGains<2, 5> {

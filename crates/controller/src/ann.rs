@@ -34,23 +34,47 @@ use crate::params::{diagonal_positive, finite, positive_scalar, positive_vector,
 use crate::trajectory::Jet;
 
 /// The ANN gains of (84)–(88), N joints, LY neurons per network.
+///
+/// In a configuration (feature `serde`) K1 … K4 are written as their diagonals, γ_ik row by row
+/// (`fjr_core::gain_format`). `Default` is every gain zero: the shape a configuration
+/// is checked against, not gains a controller accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct AnnGains<const N: usize, const LY: usize> {
     /// K1 … K4 of u_nn and A_T (diagonal).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonals"))]
     pub k: [SMatrix<f64, N, N>; 4],
     /// Diagonal of Q per derivative order: q\[0\] for e, … q\[3\] for e⃛.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries_each"))]
     pub q: [SVector<f64, N>; 4],
     /// γ_i0 of (87).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries"))]
     pub gamma_phi: SVector<f64, N>,
     /// γ_ik of (88).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::rows"))]
     pub gamma_psi: SMatrix<f64, N, N>,
     /// RBF centres μ_j (each the vector μ_j·1).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries"))]
     pub centres: SVector<f64, LY>,
     /// RBF width σ².
     pub width2: f64,
     /// δ of u_rb (not printed in Sec. 5.1).
     pub delta: f64,
+}
+
+impl<const N: usize, const LY: usize> Default for AnnGains<N, LY> {
+    /// Every gain zero.
+    fn default() -> Self {
+        Self {
+            k: [SMatrix::zeros(); 4],
+            q: [SVector::zeros(); 4],
+            gamma_phi: SVector::zeros(),
+            gamma_psi: SMatrix::zeros(),
+            centres: SVector::zeros(),
+            width2: 0.0,
+            delta: 0.0,
+        }
+    }
 }
 
 impl AnnGains<2, 10> {

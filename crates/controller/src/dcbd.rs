@@ -21,17 +21,37 @@ use crate::params::{diagonal_positive, GainError};
 use crate::trajectory::Jet;
 
 /// The DC-BD gains of (78)–(79) (all diagonal positive definite).
+///
+/// In a configuration (feature `serde`) matrix gains are written as their diagonals
+/// (`fjr_core::gain_format`). `Default` is every gain zero: the shape a configuration
+/// is checked against, not gains a controller accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct DcbdGains<const N: usize> {
     /// Λ.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub lambda: SMatrix<f64, N, N>,
     /// Kpζ.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub kp_zeta: SMatrix<f64, N, N>,
     /// Kdζ.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub kd_zeta: SMatrix<f64, N, N>,
     /// Ks.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub ks: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Default for DcbdGains<N> {
+    /// Every gain zero.
+    fn default() -> Self {
+        Self {
+            lambda: SMatrix::zeros(),
+            kp_zeta: SMatrix::zeros(),
+            kd_zeta: SMatrix::zeros(),
+            ks: SMatrix::zeros(),
+        }
+    }
 }
 
 impl DcbdGains<2> {

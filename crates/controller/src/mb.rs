@@ -35,23 +35,49 @@ use crate::trajectory::Jet;
 
 /// The gains of the output function and the internal-dynamics stabilizer shared by
 /// MB (20), (31) and NAC (38), (43): Kp0, Kp, Kd, α1, α2, β1, β2 (all diagonal).
+///
+/// In a configuration (feature `serde`) matrix gains are written as their diagonals
+/// (`fjr_core::gain_format`). `Default` is every gain zero: the shape a configuration
+/// is checked against, not gains a controller accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct OutputGains<const N: usize> {
     /// Kp0, the output gain of (20)/(35) and (38) (printed Kp in (35) and (38)).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub kp0: SMatrix<f64, N, N>,
     /// Kp of qmd (31)/(36)/(43).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub kp: SMatrix<f64, N, N>,
     /// Kd of qmd (31)/(36)/(43) (the list labelled Kv in Sec. 5.1).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub kd: SMatrix<f64, N, N>,
     /// α1 of the output y (the paper sets α1 = γβ1, eq (63)).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub alpha1: SMatrix<f64, N, N>,
     /// α2 of the output y.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub alpha2: SMatrix<f64, N, N>,
     /// β1 of the output y.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub beta1: SMatrix<f64, N, N>,
     /// β2 of the output y.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub beta2: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Default for OutputGains<N> {
+    /// Every gain zero.
+    fn default() -> Self {
+        Self {
+            kp0: SMatrix::zeros(),
+            kp: SMatrix::zeros(),
+            kd: SMatrix::zeros(),
+            alpha1: SMatrix::zeros(),
+            alpha2: SMatrix::zeros(),
+            beta1: SMatrix::zeros(),
+            beta2: SMatrix::zeros(),
+        }
+    }
 }
 
 /// The MB controller's gains (the output gains of Sec. 5.1).

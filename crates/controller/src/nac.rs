@@ -40,27 +40,54 @@ use crate::trajectory::Jet;
 
 /// The NAC's gains: the output gains of (38)/(43) and the adaptation gains of (39)
 /// and (44), for N joints, S columns of Φ and L neurons.
+///
+/// In a configuration (feature `serde`) matrix gains are written as their diagonals
+/// (`fjr_core::gain_format`). `Default` is every gain zero: the shape a configuration
+/// is checked against, not gains a controller accepts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct NacGains<const N: usize, const S: usize, const L: usize> {
     /// Kp0, Kp, Kd, α1, α2, β1, β2.
     pub output: OutputGains<N>,
     /// α of (39) (diagonal).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub alpha: SMatrix<f64, N, N>,
     /// Δ of (38) (diagonal).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub delta: SMatrix<f64, N, N>,
     /// κ of (39).
     pub kappa: f64,
     /// Diagonal of N (L × L) in (39).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries"))]
     pub n: SVector<f64, L>,
     /// Diagonal of Γ (S × S) in (44).
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::entries"))]
     pub gamma_theta: SVector<f64, S>,
     /// γ of (44).
     pub gamma: f64,
     /// Kθ, the K of (44), a gain (diagonal) — not the plant's stiffness at run time.
+    #[cfg_attr(feature = "serde", serde(with = "fjr_core::gain_format::diagonal"))]
     pub k_theta: SMatrix<f64, N, N>,
     /// How V is drawn: seed, distribution, scale.
+    #[cfg_attr(feature = "serde", serde(rename = "v"))]
     pub weights: RandomWeights,
+}
+
+impl<const N: usize, const S: usize, const L: usize> Default for NacGains<N, S, L> {
+    /// Every gain zero.
+    fn default() -> Self {
+        Self {
+            output: OutputGains::default(),
+            alpha: SMatrix::zeros(),
+            delta: SMatrix::zeros(),
+            kappa: 0.0,
+            n: SVector::zeros(),
+            gamma_theta: SVector::zeros(),
+            gamma: 0.0,
+            k_theta: SMatrix::zeros(),
+            weights: RandomWeights::default(),
+        }
+    }
 }
 
 impl NacGains<2, 7, 10> {

@@ -453,7 +453,8 @@ fn flexible_non_positive() {
 // TOML: the `serde` feature (on for the tests, see Cargo.toml)
 
 /// The paper's Sec. 5.1 gains and Table 1 as TOML: parsed from text written out from
-/// the paper, and round-tripped. Matrices are stored column-major as flat arrays.
+/// the paper, and round-tripped. Matrix gains are written as their diagonals (γ_ik row
+/// by row), each a list or one number for all (`fjr_core::gain_format`).
 #[cfg(feature = "serde")]
 mod toml_text {
     use super::*;
@@ -492,10 +493,10 @@ mod toml_text {
     #[test]
     fn dcbd_paper_gains_from_toml() {
         let text = r#"
-            lambda = [0.5, 0.0, 0.0, 4.333]
-            kp_zeta = [7.125, 0.0, 0.0, 1.825]
-            kd_zeta = [7.8, 0.0, 0.0, 0.55]
-            ks = [12.0, 0.0, 0.0, 0.7]
+            lambda = [0.5, 4.333]
+            kp_zeta = [7.125, 1.825]
+            kd_zeta = [7.8, 0.55]
+            ks = [12.0, 0.7]
         "#;
         check(text, &DcbdGains::paper_rig());
     }
@@ -504,10 +505,10 @@ mod toml_text {
     #[test]
     fn ajtf_paper_gains_from_toml() {
         let text = r#"
-            k_ld = [1.4, 0.0, 0.0, 0.5]
-            k_tau_d = [0.7, 0.0, 0.0, 0.08]
-            lambda = [8.0, 0.0, 0.0, 10.0]
-            lambda_tau = [9.0, 0.0, 0.0, 13.0]
+            k_ld = [1.4, 0.5]
+            k_tau_d = [0.7, 0.08]
+            lambda = [8.0, 10.0]
+            lambda_tau = [9.0, 13.0]
             gamma2 = [0.03, 0.03, 0.01, 0.02, 0.03]
             lower = [0.157184, 0.01258, 0.008163, -0.013158, 0.036675]
             upper = [0.257184, 0.02258, 0.018163, 0.026842, 0.038675]
@@ -518,13 +519,13 @@ mod toml_text {
     }
 
     const OUTPUT: &str = r#"
-        kp0 = [1.1, 0.0, 0.0, 0.08]
-        kp = [2.0, 0.0, 0.0, 1.5]
-        kd = [0.1, 0.0, 0.0, 0.05]
-        alpha1 = [0.576, 0.0, 0.0, 0.12]
-        alpha2 = [80.0, 0.0, 0.0, 10.0]
-        beta1 = [2.4, 0.0, 0.0, 0.5]
-        beta2 = [3.0, 0.0, 0.0, 0.8]
+        kp0 = [1.1, 0.08]
+        kp = [2.0, 1.5]
+        kd = [0.1, 0.05]
+        alpha1 = [0.576, 0.12]
+        alpha2 = [80.0, 10.0]
+        beta1 = [2.4, 0.5]
+        beta2 = [3.0, 0.8]
     "#;
 
     /// α1 = γβ1 with γ = 0.24.
@@ -538,14 +539,14 @@ mod toml_text {
     fn nac_paper_gains_from_toml() {
         let text = format!(
             r#"
-            alpha = [45.0, 0.0, 0.0, 40.0]
-            delta = [0.01, 0.0, 0.0, 0.01]
+            alpha = [45.0, 40.0]
+            delta = [0.01, 0.01]
             kappa = 15.0
-            n = [0.22, 0.22, 0.22, 0.22, 0.22, 0.22, 0.22, 0.22, 0.22, 0.22]
+            n = 0.22
             gamma_theta = [0.005, 0.0004, 0.004, 0.005, 0.0009, 0.0008, 0.0008]
             gamma = 0.24
-            k_theta = [9.358730, 0.0, 0.0, 4.212811]
-            weights = {{ seed = 1, distribution = "Uniform", scale = 0.1 }}
+            k_theta = [9.358730, 4.212811]
+            v = {{ seed = 1, distribution = "uniform", scale = 0.1 }}
             [output]
             {OUTPUT}
         "#
@@ -556,15 +557,48 @@ mod toml_text {
     #[test]
     fn ann_paper_gains_from_toml() {
         let text = r#"
-            k = [[58320.0, 0.0, 0.0, 233280.0], [15336.0, 0.0, 0.0, 30672.0], [1908.0, 0.0, 0.0, 1908.0], [78.0, 0.0, 0.0, 78.0]]
-            q = [[1000.0, 1000.0], [10.0, 10.0], [10.0, 10.0], [10.0, 10.0]]
+            k = [[58320.0, 233280.0], [15336.0, 30672.0], 1908.0, 78.0]
+            q = [[1000.0, 1000.0], 10.0, 10.0, 10.0]
             gamma_phi = [5.0, 10.0]
             gamma_psi = [0.01, 0.05, 0.05, 0.01]
-            centres = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+            centres = 0
             width2 = 10.0
             delta = 0.01
         "#;
         check(text, &AnnGains::paper_rig());
+    }
+
+    /// The written form: a diagonal gain as its diagonal, γ_ik row by row (γ12 is row 1,
+    /// column 2), one number for every entry.
+    #[test]
+    fn gains_are_written_by_diagonal_and_row() {
+        let mut g = AnnGains::paper_rig();
+        g.gamma_psi = SMatrix::from([[1.0, 3.0], [2.0, 4.0]]); // columns: γ11 = 1, γ12 = 2
+        let written = toml::Value::try_from(g).unwrap();
+        assert_eq!(written["gamma_psi"], toml::Value::try_from([1.0, 2.0, 3.0, 4.0]).unwrap());
+        assert_eq!(written["k"][0], toml::Value::try_from([58320.0, 233280.0]).unwrap());
+        let read: AnnGains<2, 10> = toml::from_str(&toml::to_string(&g).unwrap().replace("gamma_psi = [1.0, 2.0, 3.0, 4.0]", "gamma_psi = 7")).unwrap();
+        assert_eq!(read.gamma_psi, SMatrix::<f64, 2, 2>::repeat(7.0));
+        assert_eq!(read.k, g.k);
+    }
+
+    /// A list of the wrong length, a key that is no gain and a missing gain are errors
+    /// that say so.
+    #[test]
+    fn malformed_gains_are_refused_with_the_reason() {
+        let dcbd = |text: &str| toml::from_str::<DcbdGains<2>>(text).unwrap_err().to_string();
+        let e = dcbd("lambda = [1.0, 2.0, 3.0]\nkp_zeta = 1\nkd_zeta = 1\nks = 1\n");
+        assert!(e.contains("invalid length 3, expected one number or a list of 2"), "{e}");
+        let e = dcbd("lambda = [1.0]\nkp_zeta = 1\nkd_zeta = 1\nks = 1\n");
+        assert!(e.contains("invalid length 1, expected one number or a list of 2"), "{e}");
+        let e = dcbd("lambda = 1\nkp_zeta = 1\nkd_zeta = 1\nks = 1\nkz = 2\n");
+        assert!(e.contains("unknown field `kz`"), "{e}");
+        let e = dcbd("lambda = 1\nkp_zeta = 1\nkd_zeta = 1\n");
+        assert!(e.contains("missing field `ks`"), "{e}");
+        let e = dcbd("lambda = 'fast'\nkp_zeta = 1\nkd_zeta = 1\nks = 1\n");
+        assert!(e.contains("expected one number or a list of 2"), "{e}");
+        let e = toml::from_str::<AnnGains<2, 10>>(&toml::to_string(&AnnGains::paper_rig()).unwrap().replace("q = [", "q = [1.0, ")).unwrap_err();
+        assert!(e.to_string().contains("invalid length 5, expected a list of 4 items"), "{e}");
     }
 
     /// Table 1: K = (θ10, θ11), J = (θ4, θ5), Fvm = (θ8, θ9).

@@ -6,11 +6,14 @@
 //! * [`filters`]: the rig's velocity and derivative filters, eqs (71)–(75);
 //! * [`params`]: the flexible-joint parameters K, J, Fvm and the gain checks;
 //! * [`spd`]: the LDLᵀ solve with M;
-//! * [`rng`]: the seeded PRNG of the NAC's input weights and the sweeps' draws.
+//! * [`rng`]: the seeded PRNG of the NAC's input weights and the sweeps' draws;
+//! * `gain_format` (feature `serde`): how gains are written in a configuration.
 #![no_std]
 
 pub mod controller;
 pub mod filters;
+#[cfg(feature = "serde")]
+pub mod gain_format;
 pub mod params;
 pub mod rng;
 pub mod spd;

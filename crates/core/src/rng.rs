@@ -41,7 +41,7 @@ impl SplitMix64 {
 
 /// How the NAC's constant input weights V are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
 pub enum WeightDistribution {
     /// Uniform on \[−scale, scale\].
     #[default]
@@ -51,8 +51,8 @@ pub enum WeightDistribution {
 }
 
 /// The input-weight configuration of the NAC's network: seed, distribution, scale.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct RandomWeights {
     /// PRNG seed.
     pub seed: u64,

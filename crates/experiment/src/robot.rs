@@ -15,7 +15,7 @@ use fjr_robots::generated::ENABLED;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::SVector;
 
-use crate::controllers::RobotContext;
+use crate::controllers::{check_tables, RobotContext};
 use crate::settings::{self, Config};
 
 /// The five controllers of the comparison by name, as every command line option
@@ -75,6 +75,7 @@ fn flexible<R: RigidDynamics<N, P>, const N: usize, const P: usize>(config: &Con
 pub fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
     config: &Config,
 ) -> Result<RobotContext<N, P>> {
+    check_tables::<R, N, P, S>(config)?;
     let flexible = flexible::<R, N, P>(config)?;
     let beta = R::nominal_base_parameters();
     let reference = settings::configured_trajectory(config, trajectory::<R, N, P>())?;

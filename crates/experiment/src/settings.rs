@@ -7,7 +7,6 @@
 //! Unknown keys are errors that name the key.
 //!
 //! ```toml
-//! seed = 1                    # the NAC's input weights V (noise and parameter error have their own)
 //! duration = 50.0             # s
 //! rms_window = [20.0, 50.0]   # s
 //! parameter_error = { uniform = { fraction = 0.10, seed = 7 } }  # or { scale = { fraction = 0.1 } }
@@ -32,17 +31,23 @@
 //! discretization = "zoh"      # or "tustin"
 //!
 //! [mb]                        # derivatives = "analytic" | "filtered"
-//! [mb.output]                 # Kp0, Kp, Kd, α1, α2, β1, β2
+//! [mb.output]                 # Kp0, Kp, Kd, α1, α2, β1, β2: kp0, kp, kd, alpha1, …
 //! kp0 = [1.1, 0.08]
-//! [nac]                       # adaptation gains, V, and [nac.output] for its output gains
-//! v_scale = 0.1
-//! v_distribution = "uniform"  # or "normal"
-//! [dcbd]
-//! [ajtf]
-//! [ann]
+//! [nac]                       # alpha, delta, kappa, n, gamma_theta, gamma, k_theta
+//! [nac.output]                # its output gains, as [mb.output]
+//! [nac.v]                     # its input weights V
+//! seed = 1
+//! distribution = "uniform"    # or "normal"
+//! scale = 0.1
+//! [dcbd]                      # lambda, kp_zeta, kd_zeta, ks
+//! [ajtf]                      # k_ld, k_tau_d, lambda, lambda_tau, gamma2, lower, upper, rho, eps2
+//! [ann]                       # k = [K1, K2, K3, K4], q = [Q for e, ė, ë, e⃛], gamma_phi,
+//!                             # gamma_psi (row by row), centres, width2, delta
 //! ```
 //!
-//! Matrix gains are diagonal: give the diagonal, one number for every joint or a list.
+//! A controller's table holds its gain type's fields (`fjr_controller::NacGains`, …)
+//! under their names: matrix gains are diagonal and given by the diagonal, a vector by
+//! its entries, each a list or one number for all (`fjr_core::gain_format`).
 
 use std::path::Path;
 
@@ -57,8 +62,6 @@ use toml::{Table, Value};
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
-    /// Seed of the NAC's input weights V; default 1.
-    pub seed: Option<u64>,
     /// Run length \[s\]; default 50 (docs/equations.md §5).
     pub duration: Option<f64>,
     /// The RMS window \[s\]; default [20, 50].
@@ -77,21 +80,21 @@ pub struct Config {
     /// λ and discretization of the derivative filters (74)–(75) that every controller
     /// with filtered derivatives builds; default the rig's (λ = 10 rad/s, ZOH).
     pub filter: Option<fjr_controller::FilterSettings>,
-    /// MB gains.
+    /// MB: `[mb]`.
     #[serde(default)]
-    pub mb: MbConfig,
-    /// NAC gains.
+    pub mb: ControllerTable,
+    /// NAC: `[nac]`.
     #[serde(default)]
-    pub nac: NacConfig,
-    /// DC-BD gains.
+    pub nac: ControllerTable,
+    /// DC-BD: `[dcbd]`.
     #[serde(default)]
-    pub dcbd: DcbdConfig,
-    /// AJTF gains.
+    pub dcbd: ControllerTable,
+    /// AJTF: `[ajtf]`.
     #[serde(default)]
-    pub ajtf: AjtfConfig,
-    /// ANN gains.
+    pub ajtf: ControllerTable,
+    /// ANN: `[ann]`.
     #[serde(default)]
-    pub ann: AnnConfig,
+    pub ann: ControllerTable,
 }
 
 /// The run length when the configuration gives none \[s\] (docs/equations.md §5).
@@ -165,6 +168,16 @@ pub fn overlay(base: &mut Table, top: &Table) {
     }
 }
 
+/// `value` under the nested keys `path` (`["nac", "v", "seed"]`), as a table to lay
+/// over another ([`overlay`]); empty for an empty path.
+pub fn nested(path: &[&str], value: Value) -> Table {
+    let wrapped = path.iter().rev().fold(value, |inner, key| Value::Table(Table::from_iter([(key.to_string(), inner)])));
+    match wrapped {
+        Value::Table(table) if !path.is_empty() => table,
+        _ => Table::new(),
+    }
+}
+
 /// K, J, Fvm diagonals.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -189,164 +202,14 @@ pub struct TrajectoryConfig {
     pub w: Option<PerJoint>,
 }
 
-/// The MB table: the derivative source and `[mb.output]`, the output gains.
+/// A controller's table (`[mb]`, `[nac]`, `[dcbd]`, `[ajtf]`, `[ann]`): its derivative
+/// source and, as given, its gains, which are read into the controller's gain types
+/// once every layer is laid over the ones below ([`crate::controllers::Kind::gains`]).
 #[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MbConfig {
-    /// Derivative source of q̇md, q̈md.
+pub struct ControllerTable {
+    /// Derivative source of the signals the controller differentiates.
     pub derivatives: Option<DerivativeSource>,
-    /// Kp0, Kp, Kd, α1, α2, β1, β2.
-    #[serde(default)]
-    pub output: OutputGainsConfig,
-}
-
-/// How the NAC's V is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Distribution {
-    /// Uniform on [−scale, scale].
-    Uniform,
-    /// Normal, standard deviation `scale`.
-    Normal,
-}
-
-/// The NAC's gains (38), (39), (43), (44).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NacConfig {
-    /// Derivative source of q̇md, q̈md.
-    pub derivatives: Option<DerivativeSource>,
-    /// Its output gains (defaults: the paper's, the same as MB's).
-    #[serde(default)]
-    pub output: OutputGainsConfig,
-    /// α of (39).
-    pub alpha: Option<PerJoint>,
-    /// Δ of (38).
-    pub delta: Option<PerJoint>,
-    /// κ of (39).
-    pub kappa: Option<f64>,
-    /// Diagonal of N (one entry per neuron, or one for all).
-    pub n: Option<PerJoint>,
-    /// Diagonal of Γ (one per column of Φ, or one for all).
-    pub gamma_theta: Option<PerJoint>,
-    /// γ of (44).
-    pub gamma: Option<f64>,
-    /// Kθ, the K of (44) (default: the nominal stiffness).
-    pub k_theta: Option<PerJoint>,
-    /// Scale of V (default 0.1: the paper gives none).
-    pub v_scale: Option<f64>,
-    /// Distribution of V (default uniform).
-    pub v_distribution: Option<Distribution>,
-}
-
-/// The output gains of MB (20), (31) and NAC (38), (43): `[mb.output]`, `[nac.output]`.
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OutputGainsConfig {
-    /// Kp0.
-    pub kp0: Option<PerJoint>,
-    /// Kp.
-    pub kp: Option<PerJoint>,
-    /// Kd.
-    pub kd: Option<PerJoint>,
-    /// α1.
-    pub alpha1: Option<PerJoint>,
-    /// α2.
-    pub alpha2: Option<PerJoint>,
-    /// β1.
-    pub beta1: Option<PerJoint>,
-    /// β2.
-    pub beta2: Option<PerJoint>,
-}
-
-impl OutputGainsConfig {
-    /// Whether every gain is given (then no default is needed).
-    pub fn complete(&self) -> bool {
-        [&self.kp0, &self.kp, &self.kd, &self.alpha1, &self.alpha2, &self.beta1, &self.beta2].iter().all(|g| g.is_some())
-    }
-}
-
-/// DC-BD gains (78)–(79).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DcbdConfig {
-    /// Λ.
-    pub lambda: Option<PerJoint>,
-    /// Kpζ.
-    pub kp_zeta: Option<PerJoint>,
-    /// Kdζ.
-    pub kd_zeta: Option<PerJoint>,
-    /// Ks.
-    pub ks: Option<PerJoint>,
-}
-
-/// AJTF gains (80)–(83).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AjtfConfig {
-    /// Derivative source of q̈l, τ̇sd, v̇τ.
-    pub derivatives: Option<DerivativeSource>,
-    /// K_LD.
-    pub k_ld: Option<PerJoint>,
-    /// KτD.
-    pub k_tau_d: Option<PerJoint>,
-    /// Λ.
-    pub lambda: Option<PerJoint>,
-    /// Λτ.
-    pub lambda_tau: Option<PerJoint>,
-    /// Γ2 (one per base parameter).
-    pub gamma2: Option<PerJoint>,
-    /// Lower bounds l of (82) (one per base parameter).
-    pub lower: Option<PerJoint>,
-    /// Upper bounds b of (82).
-    pub upper: Option<PerJoint>,
-    /// ρ.
-    pub rho: Option<f64>,
-    /// ε2.
-    pub eps2: Option<f64>,
-}
-
-impl AjtfConfig {
-    /// Whether every gain the design would default is given (then no design is needed).
-    pub fn complete(&self) -> bool {
-        [&self.k_ld, &self.k_tau_d, &self.lambda, &self.lambda_tau, &self.gamma2, &self.lower, &self.upper].iter().all(|g| g.is_some())
-            && self.rho.is_some()
-            && self.eps2.is_some()
-    }
-}
-
-/// ANN gains (84)–(88).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AnnConfig {
-    /// Derivative source of q̈l, q⃛l.
-    pub derivatives: Option<DerivativeSource>,
-    /// K1.
-    pub k1: Option<PerJoint>,
-    /// K2.
-    pub k2: Option<PerJoint>,
-    /// K3.
-    pub k3: Option<PerJoint>,
-    /// K4.
-    pub k4: Option<PerJoint>,
-    /// Diagonal of Q for e, ė, ë, e⃛: four per-joint entries.
-    pub q: Option<[PerJoint; 4]>,
-    /// γ_i0.
-    pub gamma_phi: Option<PerJoint>,
-    /// γ_ik, row by row (n × n numbers) or one for all.
-    pub gamma_psi: Option<PerJoint>,
-    /// RBF centres μ_j (one per neuron, or one for all).
-    pub centres: Option<PerJoint>,
-    /// σ².
-    pub width2: Option<f64>,
-    /// δ.
-    pub delta: Option<f64>,
-}
-
-impl AnnConfig {
-    /// Whether every gain the design would default is given (then no design is needed;
-    /// μ, σ² and δ default to the rig's values, not the design's).
-    pub fn complete(&self) -> bool {
-        [&self.k1, &self.k2, &self.k3, &self.k4, &self.gamma_phi, &self.gamma_psi].iter().all(|g| g.is_some()) && self.q.is_some()
-    }
+    /// Every other key: the gains.
+    #[serde(flatten)]
+    pub gains: Table,
 }

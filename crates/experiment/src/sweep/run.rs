@@ -15,7 +15,7 @@ use indicatif::ProgressBar;
 use rayon::prelude::*;
 use toml::{Table, Value};
 
-use super::spec::{Axis, Draw, KeyPath, SweepTable};
+use super::spec::{Axis, Draw, SweepTable};
 use crate::controllers::Kind;
 use crate::runner::{check_configured, run_configured, samples_per_run, DerivativePolicy, Env, Outcome, SensingMode};
 use crate::settings::{self, Config};
@@ -128,9 +128,7 @@ where
 {
     let ctx = robot::context::<R, N, P, S>(config)?;
     let mut table = base.clone();
-    for (key, value) in K::settings(&K::gains(config, &ctx)?) {
-        KeyPath::parse(key)?.set(&mut table, value, N)?;
-    }
+    settings::overlay(&mut table, &K::configuration(&K::gains(config, &ctx)?)?);
     let filter = Value::try_from(config.filter.unwrap_or_default()).map_err(|e| anyhow!("the filter settings: {e}"))?;
     table.insert("filter".into(), filter);
     Ok(table)
@@ -269,8 +267,8 @@ mod tests {
     use fjr_robots::ScaledRegressor;
 
     /// The effective configuration gives kind `K` on robot `R` the gains of the
-    /// configuration it was made from: every gain key `Kind::settings` writes is a
-    /// configuration key, and holds that gain.
+    /// configuration it was made from: every gain `Kind::configuration` writes is
+    /// under its configuration key.
     fn round_trip<K, R, const N: usize, const P: usize, const S: usize>(config_text: &str)
     where
         K: Kind<R, N, P, S>,
@@ -293,7 +291,7 @@ mod tests {
         const OUTPUT: &str = "kp0 = 1.0\nkp = 2.0\nkd = 3.0\nalpha1 = 4.0\nalpha2 = 5.0\nbeta1 = 6.0\nbeta2 = 7.0\n";
         round_trip::<MbKind, Quanser2dof, 2, 5, 7>(&format!("[mb.output]\n{OUTPUT}"));
         round_trip::<NacKind<13>, Quanser2dof, 2, 5, 7>(&format!("[nac.output]\n{OUTPUT}"));
-        round_trip::<NacKind<13>, Quanser2dof, 2, 5, 7>("seed = 4\n[nac]\nv_scale = 0.05\nv_distribution = 'normal'\n");
+        round_trip::<NacKind<13>, Quanser2dof, 2, 5, 7>("[nac.v]\nseed = 4\nscale = 0.05\ndistribution = 'normal'\n");
         round_trip::<DcbdKind, Quanser2dof, 2, 5, 7>("[dcbd]\nkp_zeta = 3.0\n");
         round_trip::<AjtfKind, Quanser2dof, 2, 5, 7>("");
         round_trip::<AnnKind, Quanser2dof, 2, 5, 7>("");

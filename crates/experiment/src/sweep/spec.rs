@@ -82,7 +82,7 @@ pub struct MonteCarloTable {
     /// Draws the plant's parameter error: every β, K, J, Fvm off by its own uniform
     /// factor in ± this fraction (`parameter_error = { uniform = { fraction, seed } }`).
     pub parameter_error: Option<f64>,
-    /// Draws the seed of the NAC's V (`seed`).
+    /// Draws the seed of the NAC's V (`nac.v.seed`).
     #[serde(default)]
     pub v: bool,
 }
@@ -424,7 +424,7 @@ impl MonteCarloTable {
             table.insert("parameter_error".into(), Value::Table(pe));
         }
         if let Some(seed) = d.v_seed {
-            table.insert("seed".into(), Value::Integer(seed as i64));
+            crate::settings::overlay(table, &crate::settings::nested(&["nac", "v", "seed"], Value::Integer(seed as i64)));
         }
     }
 }
