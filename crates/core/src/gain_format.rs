@@ -7,7 +7,7 @@
 use core::fmt;
 
 use nalgebra::{SMatrix, SVector};
-use serde::de::{DeserializeSeed, Deserializer, Error, IgnoredAny, SeqAccess, Visitor};
+use serde::de::{DeserializeSeed, Deserializer, Error, Expected, IgnoredAny, SeqAccess, Visitor};
 use serde::ser::{Serialize, Serializer};
 
 /// Fills its slice from one number (every entry) or a list of exactly its length.
@@ -35,26 +35,38 @@ impl<'de> Visitor<'de> for Fill<'_> {
     fn visit_u64<E: Error>(self, x: u64) -> Result<(), E> {
         self.visit_f64(x as f64)
     }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<(), A::Error> {
         let len = self.0.len();
-        for (i, entry) in self.0.iter_mut().enumerate() {
-            *entry = seq.next_element()?.ok_or_else(|| Error::invalid_length(i, &Expecting(len)))?;
-        }
-        let mut given = len;
-        while seq.next_element::<IgnoredAny>()?.is_some() {
-            given += 1;
-        }
-        if given != len {
-            return Err(Error::invalid_length(given, &Expecting(len)));
-        }
+        exactly(seq, len, &Expecting(len), |i, seq| Ok(seq.next_element()?.map(|x| self.0[i] = x)))
+    }
+}
+
+/// Reads a list of exactly `len` items, item i by `item(i, …)` (`None`: the list
+/// ended); a shorter or longer list is an error expecting `expected`.
+fn exactly<'de, A: SeqAccess<'de>>(
+    mut seq: A,
+    len: usize,
+    expected: &dyn Expected,
+    mut item: impl FnMut(usize, &mut A) -> Result<Option<()>, A::Error>,
+) -> Result<(), A::Error> {
+    for i in 0..len {
+        item(i, &mut seq)?.ok_or_else(|| Error::invalid_length(i, expected))?;
+    }
+    let mut given = len;
+    while seq.next_element::<IgnoredAny>()?.is_some() {
+        given += 1;
+    }
+    if given == len {
         Ok(())
+    } else {
+        Err(Error::invalid_length(given, expected))
     }
 }
 
 /// "one number or a list of N", for [`Error::invalid_length`].
 struct Expecting(usize);
 
-impl serde::de::Expected for Expecting {
+impl Expected for Expecting {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         write!(f, "one number or a list of {}", self.0)
     }
@@ -68,26 +80,16 @@ impl<'de> Visitor<'de> for FillEach<'_, '_> {
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
         write!(f, "a list of {} items, each one number or a list", self.0.len())
     }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+    fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<(), A::Error> {
         let len = self.0.len();
-        for (i, slice) in self.0.iter_mut().enumerate() {
-            seq.next_element_seed(Fill(slice))?.ok_or_else(|| Error::invalid_length(i, &Items(len)))?;
-        }
-        let mut given = len;
-        while seq.next_element::<IgnoredAny>()?.is_some() {
-            given += 1;
-        }
-        if given != len {
-            return Err(Error::invalid_length(given, &Items(len)));
-        }
-        Ok(())
+        exactly(seq, len, &Items(len), |i, seq| seq.next_element_seed(Fill(&mut *self.0[i])))
     }
 }
 
 /// "a list of K items", for [`Error::invalid_length`].
 struct Items(usize);
 
-impl serde::de::Expected for Items {
+impl Expected for Items {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         write!(f, "a list of {} items", self.0)
     }
