@@ -11,7 +11,7 @@ use crate::expr::{Expr, Family, Graph, Node, OpCount, Var};
 
 /// How the arguments of one generated function are spelled.
 struct Arguments {
-    /// Per derivative order of q: the array holding it (e.g. `q`, `qd`, `jq.qdd`).
+    /// Per derivative order of q: the array holding it (e.g. `q`, `qd`, `jq[2]`).
     q: Vec<TokenStream>,
     /// Per derivative order of v.
     v: Vec<TokenStream>,
@@ -30,9 +30,9 @@ impl Arguments {
 
     fn jets() -> Self {
         Arguments {
-            q: vec![quote!(jq.q), quote!(jq.qd), quote!(jq.qdd), quote!(jq.qddd)],
-            v: vec![quote!(jv.value), quote!(jv.d1), quote!(jv.d2)],
-            a: vec![quote!(ja.value), quote!(ja.d1), quote!(ja.d2)],
+            q: vec![quote!(jq[0]), quote!(jq[1]), quote!(jq[2]), quote!(jq[3])],
+            v: vec![quote!(jv[0]), quote!(jv[1]), quote!(jv[2])],
+            a: vec![quote!(ja[0]), quote!(ja[1]), quote!(ja[2])],
         }
     }
 }
@@ -315,10 +315,10 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
     let imports = {
         let with_limits = info.coordinates.iter().any(|j| j.limits.is_some());
         let with_flexible = info.coordinates.iter().any(|j| j.flexible.is_some());
-        let mut names = vec!["Jet", "JointData", "JointJet", "JointMatrix", "JointVector", "ParameterVector"];
+        let mut names = vec!["Jet", "JointData", "JointMatrix", "JointVector", "ParameterVector"];
         names.extend(with_flexible.then_some("FlexibleJoint"));
         names.extend(with_limits.then_some("JointLimits"));
-        names.extend(["RigidDynamics", "ScaledRegressor", "SignalJet"]);
+        names.extend(["RigidDynamics", "ScaledRegressor"]);
         names.sort_unstable();
         names.into_iter().map(|name| format_ident!("{name}"))
     };
@@ -410,16 +410,16 @@ pub fn robot_module(info: &ModuleInfo<'_>, dynamics: &mut Dynamics) -> (TokenStr
                 out
             }
 
-            fn mass_matrix_jet(beta: &ParameterVector<#p_lit>, jq: &JointJet<#n_lit>) -> Jet<JointMatrix<#n_lit>> {
+            fn mass_matrix_jet(beta: &ParameterVector<#p_lit>, jq: &Jet<JointVector<#n_lit>, 4>) -> Jet<JointMatrix<#n_lit>, 3> {
                 let (mut value, mut d1, mut d2) = (JointMatrix::zeros(), JointMatrix::zeros(), JointMatrix::zeros());
                 #mass_jet
-                Jet { value, d1, d2 }
+                Jet([value, d1, d2])
             }
 
-            fn regressor_jet(jq: &JointJet<#n_lit>, jv: &SignalJet<#n_lit>, ja: &SignalJet<#n_lit>) -> Jet<SMatrix<f64, #n_lit, #p_lit>> {
+            fn regressor_jet(jq: &Jet<JointVector<#n_lit>, 4>, jv: &Jet<JointVector<#n_lit>, 3>, ja: &Jet<JointVector<#n_lit>, 3>) -> Jet<SMatrix<f64, #n_lit, #p_lit>, 3> {
                 let (mut value, mut d1, mut d2) = (SMatrix::zeros(), SMatrix::zeros(), SMatrix::zeros());
                 #regressor_jet
-                Jet { value, d1, d2 }
+                Jet([value, d1, d2])
             }
         }
 

@@ -67,7 +67,7 @@ pub(crate) struct Sample<'a> {
     /// The plant state at t.
     pub state: &'a PlantState<2>,
     /// The reference jet at t.
-    pub reference: &'a fjr_controller::Jet<2>,
+    pub reference: &'a fjr_controller::Jet<SVector<f64, 2>, 5>,
     /// The controller after its step at t (signals of t, state of t + T).
     pub nac: &'a RigNac,
     /// Ŵ(t), the weights the torque of t used (before the step's Euler update).
@@ -101,7 +101,7 @@ pub(crate) fn nac_simulate(
     let period = setup.period;
     let r0 = reference.jet(0.0);
     let e = |i: usize| -> V2d { x0.fixed_rows::<2>(2 * i).into() };
-    let (ql, qld) = (r0.q - e(0), r0.qd - e(1));
+    let (ql, qld) = (r0[0] - e(0), r0[1] - e(1));
     // qmd(0) does not depend on qm; q̇md(0) depends on qm (through q̈l) but not on q̇m:
     // probe for qmd, set qm(0), probe again for q̇md.
     let new = || RigNac::new(gains, setup).expect("paper gains are valid").with_initial_estimate(*theta0);
@@ -122,7 +122,7 @@ pub(crate) fn nac_simulate(
         let tau = nac.step(&measurement(t, &s), &r);
         let sig = nac.signals();
         let mut x = SVector::<f64, 8>::zeros();
-        for (i, v) in [r.q - s.ql, r.qd - s.qld, sig.qmd - s.qm, sig.qmd_d - s.qmd].iter().enumerate() {
+        for (i, v) in [r[0] - s.ql, r[1] - s.qld, sig.qmd - s.qm, sig.qmd_d - s.qmd].iter().enumerate() {
             x.fixed_rows_mut::<2>(2 * i).copy_from(v);
         }
         if nac.fault().is_some() || !x.iter().all(|v| v.is_finite()) || x.norm() > 10.0 {
@@ -165,7 +165,7 @@ fn normal_form(mb: &mut Mb<Rig, 2, P>, t: f64, s: &PlantState<2>, reference: &im
     let tau = mb.step(&measurement(t, s), &r);
     let sig = mb.signals();
     let mut z = Normal::zeros();
-    for (i, v) in [r.q - s.ql, r.qd - s.qld, sig.qmd - s.qm, sig.y].iter().enumerate() {
+    for (i, v) in [r[0] - s.ql, r[1] - s.qld, sig.qmd - s.qm, sig.y].iter().enumerate() {
         z.fixed_rows_mut::<2>(2 * i).copy_from(v);
     }
     (z, tau)
@@ -176,7 +176,7 @@ pub fn linear_rate(gains: &OutputGains<2>, kp0: &SMatrix<f64, 2, 2>, t: f64, z: 
     let f = flexible();
     let part = |i: usize| -> V2d { z.fixed_rows::<2>(2 * i).into() };
     let (e1, e2, e3, y) = (part(0), part(1), part(2), part(3));
-    let m = Rig::mass_matrix(&beta(), &(reference.jet(t).q - e1));
+    let m = Rig::mass_matrix(&beta(), &(reference.jet(t)[0] - e1));
     let k = SMatrix::from_diagonal(&f.k);
     let b2inv = gains.beta2.try_inverse().expect("β2 diagonal positive");
     let e2d = m.try_inverse().expect("M invertible") * k * (-gains.kp * e1 - gains.kd * e2 + e3);

@@ -26,7 +26,7 @@
 //! tensor grid in n − 1 angles is too large).
 
 use fjr_controller::ReferenceTrajectory;
-use fjr_robots::{JointJet, RigidDynamics, RobotVisitor, ScaledRegressor};
+use fjr_robots::{Jet, RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::{DMatrix, SMatrix, SVector, SymmetricEigen};
 
 use crate::search::{maximize, minimize, Extremum};
@@ -82,8 +82,8 @@ pub fn mass_partials<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
     q: &SVector<f64, N>,
 ) -> [SMatrix<f64, N, N>; N] {
     core::array::from_fn(|k| {
-        let jet = JointJet { q: *q, qd: SVector::from_fn(|i, _| if i == k { 1.0 } else { 0.0 }), qdd: SVector::zeros(), qddd: SVector::zeros() };
-        R::mass_matrix_jet(beta, &jet).d1
+        let jet = Jet([*q, SVector::from_fn(|i, _| if i == k { 1.0 } else { 0.0 }), SVector::zeros(), SVector::zeros()]);
+        R::mass_matrix_jet(beta, &jet)[1]
     })
 }
 
@@ -121,7 +121,7 @@ pub fn christoffel_bound_range<R: RigidDynamics<N, P>, const N: usize, const P: 
 /// sup ‖q̇ld(t)‖ over t ∈ [0, t_end], with the analytic jet, on a 1 ms grid plus refinement.
 pub fn reference_speed<const N: usize>(reference: &impl ReferenceTrajectory<N>, t_end: f64) -> Extremum {
     let points = (t_end * 1000.0).round() as usize + 1;
-    maximize(|t| reference.jet(t).qd.norm(), 0.0, t_end, points)
+    maximize(|t| reference.jet(t)[1].norm(), 0.0, t_end, points)
 }
 
 /// The constants of Sec. 5.1 recomputed for the rig: tight kC1, workspace λ's and

@@ -2,7 +2,7 @@
 //! docs/equations.md §2) as relative residuals of the generated code of any robot, and the
 //! Christoffel structure of C (C(q, x)_ij = Σ_k c_ijk x_k with c from ∂M/∂q).
 
-use fjr_robots::{JointJet, RigidDynamics, RobotVisitor, ScaledRegressor};
+use fjr_robots::{Jet, JointVector, RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::{SMatrix, SVector};
 
 /// Relative residuals (max-entry norms, divided by the scale of the terms) at one state.
@@ -36,13 +36,13 @@ fn relative(residual: f64, scale: f64) -> f64 {
 pub fn residuals<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, const S: usize>(
     beta: &SVector<f64, P>,
     k: &SVector<f64, N>,
-    jet: &JointJet<N>,
+    jet: &Jet<JointVector<N>, 4>,
     v: &SVector<f64, N>,
     a: &SVector<f64, N>,
 ) -> Residuals {
-    let (q, qd) = (&jet.q, &jet.qd);
+    let (q, qd) = (&jet[0], &jet[1]);
     let m = R::mass_matrix(beta, q);
-    let m_dot = R::mass_matrix_jet(beta, jet).d1;
+    let m_dot = R::mass_matrix_jet(beta, jet)[1];
     let c = R::coriolis_matrix(beta, q, qd);
     let mc = m_dot - c * 2.0;
     let scale = m_dot.amax() + c.amax();
@@ -81,7 +81,7 @@ pub fn worst_residuals<R: ScaledRegressor<N, P, S>, const N: usize, const P: usi
     let mut worst = Residuals { skew: 0.0, split: 0.0, christoffel: 0.0, regressor: 0.0, scaled: 0.0 };
     for c in 0..cases as u64 {
         let s = (seed << 32) + 8 * c;
-        let jet = JointJet { q: uniform(s, 3.2), qd: uniform(s + 1, 2.0), qdd: uniform(s + 2, 5.0), qddd: SVector::zeros() };
+        let jet = Jet([uniform(s, 3.2), uniform(s + 1, 2.0), uniform(s + 2, 5.0), SVector::zeros()]);
         let k = uniform::<N>(s + 5, 1.0).map(|x| 1.0 + 10.0 * x.abs());
         let r = residuals::<R, N, P, S>(&beta, &k, &jet, &uniform(s + 3, 2.0), &uniform(s + 4, 5.0));
         worst = Residuals {

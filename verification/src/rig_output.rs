@@ -75,12 +75,12 @@ pub fn record(gains: NacGains<2, 7, NEURONS>, x0: &SVector<f64, 8>, t_end: f64, 
         let e = |i: usize| -> V2d { s.errors.fixed_rows::<2>(2 * i).into() };
         let (el, eld, em, emd) = (e(0), e(1), e(2), e(3));
         let qldd = model.accelerations(s.state, &s.torque, &V2d::zeros()).map_or(V2d::repeat(f64::NAN), |a| a.qldd);
-        let f = jb.component_mul(&(o.alpha1 * eld + o.alpha2 * emd + o.beta1 * (s.reference.qdd - qldd)))
+        let f = jb.component_mul(&(o.alpha1 * eld + o.alpha2 * emd + o.beta1 * (s.reference[2] - qldd)))
             + flex.j.component_mul(&sig.qmd_dd)
             + flex.fvm.component_mul(&s.state.qmd)
             + flex.k.component_mul(&(s.state.qm - s.state.ql));
         let mut xf = SVector::<f64, INPUTS>::zeros();
-        for (i, part) in [el, em, eld, emd, s.reference.qdd, sig.qmd_dd].iter().enumerate() {
+        for (i, part) in [el, em, eld, emd, s.reference[2], sig.qmd_dd].iter().enumerate() {
             xf.fixed_rows_mut::<2>(2 * i).copy_from(part);
         }
         xf[INPUTS - 1] = 1.0;

@@ -24,7 +24,7 @@
 
 use fjr_controller::{NacGains, ReferenceTrajectory};
 use fjr_plant::{FlexibleJointModel, PlantParameters, PlantState};
-use fjr_robots::{JointJet, RigidDynamics, ScaledRegressor};
+use fjr_robots::{Jet, RigidDynamics, ScaledRegressor};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::conditions::{radius, Config};
@@ -84,7 +84,7 @@ impl<T: ReferenceTrajectory<2>> ZeroDynamics<T> {
     fn link(&self, t: f64, x: &State) -> (V2d, V2d) {
         let r = self.reference.jet(t);
         let (e1, e2, _, _) = split(x);
-        (r.q - e1, r.qd - e2)
+        (r[0] - e1, r[1] - e2)
     }
 
     /// ẋ from the true model (see the module docs).
@@ -93,7 +93,7 @@ impl<T: ReferenceTrajectory<2>> ZeroDynamics<T> {
         let r = self.reference.jet(t);
         let (e1, e2, e3, tt) = split(x);
         let (ql, qld) = self.link(t, x);
-        let phi = Rig::scaled_regressor(&ql, &qld, &r.qdd);
+        let phi = Rig::scaled_regressor(&ql, &qld, &r[2]);
         let qmd = phi * (self.theta() - tt) + ql + o.kp * e1 + o.kd * e2;
         let plant = FlexibleJointModel::<Rig, 2, P>::new(
             PlantParameters::new(self.beta, self.config.flexible).expect("Table 1 is valid"),
@@ -103,7 +103,7 @@ impl<T: ReferenceTrajectory<2>> ZeroDynamics<T> {
         let b2inv = o.beta2.try_inverse().expect("β2 diagonal positive");
         let e3d = -b2inv * (o.alpha1 * e1 + o.beta1 * e2 + o.alpha2 * e3);
         let td = -g.gamma_theta.component_mul(&(phi.transpose() * (g.k_theta * (e1 * g.gamma + e2))));
-        join(e2, r.qdd - acc.qldd, e3d, td)
+        join(e2, r[2] - acc.qldd, e3d, td)
     }
 
     /// V2 of (59), M = M(qld − η1).
@@ -123,9 +123,9 @@ impl<T: ReferenceTrajectory<2>> ZeroDynamics<T> {
     /// (M, Ṁ) at (t, x): Ṁ along q̇l.
     fn mass_and_rate(&self, t: f64, x: &State) -> (M2, M2) {
         let (ql, qld) = self.link(t, x);
-        let jet = JointJet { q: ql, qd: qld, qdd: V2d::zeros(), qddd: V2d::zeros() };
+        let jet = Jet([ql, qld, V2d::zeros(), V2d::zeros()]);
         let mj = Rig::mass_matrix_jet(&self.beta, &jet);
-        (mj.value, mj.d1)
+        (mj[0], mj[1])
     }
 
     /// The re-derived V̇2 (module docs).

@@ -6,7 +6,7 @@
 use fjr_controller::{lyapunov_companion, AjtfGains, AnnGains, Measurement, RobotModel};
 use fjr_plant::sensing::DEFAULT_QUADRATURE;
 use fjr_plant::{Encoder, FlexibleJointModel, PlantParameters, PlantState};
-use fjr_robots::{JointJet, RigidDynamics};
+use fjr_robots::{Jet, JointVector, RigidDynamics};
 use fjr_verification::rig::{beta, flexible, Rig};
 use fjr_verification::rounds_to;
 use nalgebra::{SMatrix, SVector, Vector4};
@@ -207,8 +207,8 @@ fn fourth_order_link_dynamics_match_finite_differences() {
     let x = SMatrix::<f64, 2, 4>::from_columns(&[x0.ql, x0.qld, x0.qm, x0.qmd]);
     let h = 1e-5;
     let step = |s: f64| fjr_plant::integrate_fixed(|_, x: &SMatrix<f64, 2, 4>| flow(x), 0.0, x, s, 4);
-    let numeric = (jerk(&step(h)).0.qddd - jerk(&step(-h)).0.qddd) / (2.0 * h);
-    let (lj, m): (JointJet<2>, Measurement<2>) = jerk(&x);
+    let numeric = (jerk(&step(h)).0[3] - jerk(&step(-h)).0[3]) / (2.0 * h);
+    let (lj, m): (Jet<JointVector<2>, 4>, Measurement<2>) = jerk(&x);
     let fourth = model.fourth_order(&lj, &m).unwrap();
     let analytic = fourth.f + fourth.m * tau;
     assert!((analytic - numeric).amax() < 1e-5 * (1.0 + analytic.amax()), "{analytic} vs {numeric}");

@@ -101,7 +101,7 @@ fn mb_on_sim_runs_a_second_and_tracks() {
     assert_eq!(rows.len(), 1000);
     let trajectory = paper_rig();
     for (t, q) in rows {
-        let r = trajectory.jet(t).q;
+        let r = trajectory.jet(t)[0];
         for j in 0..2 {
             assert!((q[j] - r[j]).abs() < 0.02, "joint {j} off by {} at t = {t}", q[j] - r[j]);
         }

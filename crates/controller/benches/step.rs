@@ -16,7 +16,7 @@ use nalgebra::SVector;
 fn measurement(t: f64) -> Measurement<2> {
     let jet = paper_rig().jet(t);
     let offset = SVector::<f64, 2>::new(0.01, -0.02);
-    Measurement { t, ql: jet.q + offset, qld: jet.qd, qm: jet.q + offset * 0.5, qmd: jet.qd }
+    Measurement { t, ql: jet[0] + offset, qld: jet[1], qm: jet[0] + offset * 0.5, qmd: jet[1] }
 }
 
 fn bench_step(c: &mut Criterion, name: &str, controller: &mut impl Controller<2>) {

@@ -25,14 +25,14 @@
 //! τ̈sd = Ÿθ̂ + 2Ẏθ̂̇ + Yθ̂̈ − K_LD r̈l, v̇τ = τ̈sd − Λτ(τ̇s − τ̇sd). Filtered (the rig):
 //! q̈l = G1²(ql) (75), τ̇sd = G1(τsd), v̇τ = G1(vτ) (74), no model.
 
-use fjr_robots::{RigidDynamics, SignalJet};
+use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
 use crate::filters::DerivativeFilter;
 use crate::model::{DerivativeSource, RobotModel, Setup};
 use crate::params::{diagonal_positive, finite, positive_scalar, positive_vector, GainError};
-use crate::trajectory::Jet;
+use crate::jet::Jet;
 
 /// The AJTF gains of (80)–(83).
 ///
@@ -216,14 +216,14 @@ fn compute<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
     model: &RobotModel<R, N, P>,
     period: f64,
     m: &Measurement<N>,
-    r: &Jet<N>,
+    r: &Jet<SVector<f64, N>, 5>,
     st: &AjtfState<N, P>,
 ) -> Option<(SVector<f64, N>, AjtfState<N, P>)> {
     {
         let fl = &model.flexible;
-        let (el, eld) = (m.ql - r.q, m.qld - r.qd);
-        let vl = r.qd - g.lambda * el;
-        let vld = r.qdd - g.lambda * eld;
+        let (el, eld) = (m.ql - r[0], m.qld - r[1]);
+        let vl = r[1] - g.lambda * el;
+        let vld = r[2] - g.lambda * eld;
         let rl = m.qld - vl;
         let tau_s = fl.k.component_mul(&(m.qm - m.ql));
         let tau_s_d = fl.k.component_mul(&(m.qmd - m.qld));
@@ -231,23 +231,23 @@ fn compute<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
         let (qdd, v_tau, v_tau_d, theta_d) = match &mut next.filters {
             None => {
                 let lj = model.link_jet(m)?;
-                let (eldd, elddd) = (lj.qdd - r.qdd, lj.qddd - r.qddd);
-                let vldd = r.qddd - g.lambda * eldd;
-                let vlddd = r.qdddd - g.lambda * elddd;
-                let (rld, rldd) = (lj.qdd - vld, lj.qddd - vldd);
-                let yj = R::regressor_jet(&lj, &SignalJet { value: vl, d1: vld, d2: vldd }, &SignalJet { value: vld, d1: vldd, d2: vlddd });
-                let rate = -g.gamma2.component_mul(&(yj.value.transpose() * rl));
+                let (eldd, elddd) = (lj[2] - r[2], lj[3] - r[3]);
+                let vldd = r[3] - g.lambda * eldd;
+                let vlddd = r[4] - g.lambda * elddd;
+                let (rld, rldd) = (lj[2] - vld, lj[3] - vldd);
+                let yj = R::regressor_jet(&lj, &Jet([vl, vld, vldd]), &Jet([vld, vldd, vlddd]));
+                let rate = -g.gamma2.component_mul(&(yj[0].transpose() * rl));
                 let theta_d = projected(rate, &st.theta, &g.lower, &g.upper);
                 // θ̂̈ is zero only where (82) holds θ̂ — not wherever θ̂̇ happens to be 0
                 // (rl = 0 gives θ̂̇ = 0 with θ̂̈ = −Γ2 Yᵀ ṙl ≠ 0).
-                let theta_dd_raw = -g.gamma2.component_mul(&(yj.d1.transpose() * rl + yj.value.transpose() * rld));
+                let theta_dd_raw = -g.gamma2.component_mul(&(yj[1].transpose() * rl + yj[0].transpose() * rld));
                 let theta_dd = SVector::from_fn(|i, _| if held(i, &rate, &st.theta, &g.lower, &g.upper) { 0.0 } else { theta_dd_raw[i] });
-                let tau_sd = yj.value * st.theta - g.k_ld * rl;
-                let tau_sd_d = yj.d1 * st.theta + yj.value * theta_d - g.k_ld * rld;
-                let tau_sd_dd = yj.d2 * st.theta + yj.d1 * theta_d * 2.0 + yj.value * theta_dd - g.k_ld * rldd;
+                let tau_sd = yj[0] * st.theta - g.k_ld * rl;
+                let tau_sd_d = yj[1] * st.theta + yj[0] * theta_d - g.k_ld * rld;
+                let tau_sd_dd = yj[2] * st.theta + yj[1] * theta_d * 2.0 + yj[0] * theta_dd - g.k_ld * rldd;
                 let v_tau = tau_sd_d - g.lambda_tau * (tau_s - tau_sd);
                 let v_tau_d = tau_sd_dd - g.lambda_tau * (tau_s_d - tau_sd_d);
-                (lj.qdd, v_tau, v_tau_d, theta_d)
+                (lj[2], v_tau, v_tau_d, theta_d)
             }
             Some(f) => {
                 let y = R::regressor(&m.ql, &m.qld, &vl, &vld);
@@ -269,7 +269,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Controller<N> for A
         "AJTF"
     }
 
-    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N> {
+    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N> {
         let (g, model, period) = (&self.gains, &self.model, self.period);
         guarded_step(&mut self.fault, &mut self.state, measurement, reference, |s| all_finite(&s.theta), |s| {
             compute(g, model, period, measurement, reference, s)

@@ -24,14 +24,14 @@
 //! [`RobotModel::link_jet`]) or G1²(ql), G1³(ql) ((75) and one more stage;
 //! [`DerivativeSource::Filtered`]). Integration: explicit Euler at T.
 
-use fjr_robots::{JointJet, RigidDynamics};
+use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
 use crate::filters::DerivativeFilter;
 use crate::model::{DerivativeSource, RobotModel, Setup};
 use crate::params::{diagonal_positive, finite, positive_scalar, positive_vector, GainError};
-use crate::trajectory::Jet;
+use crate::jet::Jet;
 
 /// The ANN gains of (84)–(88), N joints, LY neurons per network.
 ///
@@ -261,20 +261,20 @@ struct AnnCore<'a, R, const N: usize, const P: usize, const LY: usize> {
 }
 
 impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const LY: usize> AnnCore<'_, R, N, P, LY> {
-    fn compute(&self, m: &Measurement<N>, r: &Jet<N>, st: &AnnState<N, LY>) -> Option<(SVector<f64, N>, AnnState<N, LY>)> {
+    fn compute(&self, m: &Measurement<N>, r: &Jet<SVector<f64, N>, 5>, st: &AnnState<N, LY>) -> Option<(SVector<f64, N>, AnnState<N, LY>)> {
         let g = self.g;
         let mut next = *st;
         let jq = match &mut next.filters {
             None => self.model.link_jet(m)?,
-            Some(f) => JointJet { q: m.ql, qd: m.qld, qdd: f.qdd.update(m.ql), qddd: f.qddd.update(m.ql) },
+            Some(f) => Jet([m.ql, m.qld, f.qdd.update(m.ql), f.qddd.update(m.ql)]),
         };
-        let x = [r.q - jq.q, r.qd - jq.qd, r.qdd - jq.qdd, r.qddd - jq.qddd];
+        let x = [r[0] - jq[0], r[1] - jq[1], r[2] - jq[2], r[3] - jq[3]];
         let fo = self.model.fourth_order(&jq, m)?;
         let eta = rbf(&[m.ql, m.qld, m.qm, m.qmd], &g.centres, g.width2);
         let xi = rbf(&[m.ql], &g.centres, g.width2);
         let f_hat = fo.f + st.phi.transpose() * eta;
         let m_hat = fo.m + SMatrix::<f64, N, N>::from_fn(|i, k| st.psi[k].column(i).dot(&xi));
-        let v = r.qdddd + g.k[0] * x[0] + g.k[1] * x[1] + g.k[2] * x[2] + g.k[3] * x[3] - f_hat;
+        let v = r[4] + g.k[0] * x[0] + g.k[1] * x[1] + g.k[2] * x[2] + g.k[3] * x[3] - f_hat;
         let u_nn = solve(m_hat, v)?;
         let s = SVector::<f64, N>::from_fn(|i, _| (0..4).map(|o| self.p[i][(3, o)] * x[o][i]).sum());
         let ns = s.norm();
@@ -296,7 +296,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const LY: usize> Co
         "ANN"
     }
 
-    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N> {
+    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N> {
         let core = AnnCore { g: &self.gains, model: &self.model, p: &self.p, period: self.period };
         guarded_step(
             &mut self.fault,

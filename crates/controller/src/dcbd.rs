@@ -18,7 +18,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
 use crate::model::{RobotModel, Setup};
 use crate::params::{diagonal_positive, GainError};
-use crate::trajectory::Jet;
+use crate::jet::Jet;
 
 /// The DC-BD gains of (78)–(79) (all diagonal positive definite).
 ///
@@ -109,19 +109,19 @@ fn law<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
     g: &DcbdGains<N>,
     model: &RobotModel<R, N, P>,
     m: &Measurement<N>,
-    r: &Jet<N>,
+    r: &Jet<SVector<f64, N>, 5>,
     zeta_d: &SVector<f64, N>,
 ) -> SVector<f64, N> {
     let (beta, fl) = (&model.beta, &model.flexible);
-    let (e, ed) = (r.q - m.ql, r.qd - m.qld);
-    let a = r.qdd + g.lambda * ed;
+    let (e, ed) = (r[0] - m.ql, r[1] - m.qld);
+    let a = r[2] + g.lambda * ed;
     let k = SMatrix::from_diagonal(&fl.k);
     let k_kp = k + g.kp_zeta;
     let k_kp_inv = SMatrix::from_diagonal(&k_kp.diagonal().map(|x| 1.0 / x));
-    let tau_d = R::mass_matrix(beta, &r.q) * a
-        + R::coriolis_matrix(beta, &r.q, &r.qd) * (r.qd + g.lambda * e)
-        + R::friction(beta, &r.qd)
-        + R::gravity(beta, &r.q)
+    let tau_d = R::mass_matrix(beta, &r[0]) * a
+        + R::coriolis_matrix(beta, &r[0], &r[1]) * (r[1] + g.lambda * e)
+        + R::friction(beta, &r[1])
+        + R::gravity(beta, &r[0])
         + k * k_kp_inv * (fl.j.component_mul(&a) + fl.fvm.component_mul(&m.qmd))
         + g.ks * (ed + g.lambda * e);
     let zeta = m.qm - m.ql;
@@ -133,7 +133,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Controller<N> for D
         "DC-BD"
     }
 
-    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N> {
+    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N> {
         let (g, model, period) = (&self.gains, &self.model, self.period);
         guarded_step(
             &mut self.fault,

@@ -196,7 +196,7 @@ impl<const N: usize> DesignModel<N> {
         let steps = libm::ceil(duration / REFERENCE_STEP) as usize;
         let regressor_row_norm2 = (0..=steps).fold(SVector::zeros(), |m: SVector<f64, N>, k| {
             let r = reference.jet(k as f64 * REFERENCE_STEP);
-            let y = R::regressor(&r.q, &r.qd, &r.qd, &r.qdd);
+            let y = R::regressor(&r[0], &r[1], &r[1], &r[2]);
             m.sup(&SVector::from_fn(|i, _| y.row(i).norm_squared()))
         });
         let link_friction = SVector::from_fn(|i, _| R::friction(beta, &SVector::from_fn(|k, _| if k == i { 1.0 } else { 0.0 }))[i]);

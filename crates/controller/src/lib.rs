@@ -16,7 +16,7 @@ pub mod mb;
 pub mod model;
 pub mod nac;
 
-pub use fjr_core::{controller, filters, params, rng, spd, trajectory};
+pub use fjr_core::{controller, filters, jet, params, rng, spd, trajectory};
 
 pub use ajtf::{Ajtf, AjtfGains};
 pub use ann::{lyapunov_companion, Ann, AnnGains};
@@ -32,4 +32,5 @@ pub use model::{DerivativeSource, FourthOrder, RobotModel, Setup};
 pub use nac::{Nac, NacGains};
 pub use params::{FlexibleParameters, GainError};
 pub use rng::{RandomWeights, SplitMix64, WeightDistribution};
-pub use trajectory::{paper_rig, Jet, PaperTrajectory, ReferenceTrajectory};
+pub use jet::Jet;
+pub use trajectory::{paper_rig, PaperTrajectory, ReferenceTrajectory};

@@ -25,13 +25,13 @@
 //! q⃛l = M⁻¹(K(q̇m − q̇l) − ḣ − Ṁ q̈l)). f2 is model-based in both modes (it *is*
 //! q̃̈l of the model: f2 = q̈ld − q̈l).
 
-use fjr_robots::{RigidDynamics, SignalJet};
+use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
 use crate::model::{DerivativeSource, Differentiator, RobotModel, Setup};
 use crate::params::{diagonal_positive, GainError};
-use crate::trajectory::Jet;
+use crate::jet::Jet;
 
 /// The gains of the output function and the internal-dynamics stabilizer shared by
 /// MB (20), (31) and NAC (38), (43): Kp0, Kp, Kd, α1, α2, β1, β2 (all diagonal).
@@ -233,28 +233,28 @@ struct MbCore<R, const N: usize, const P: usize> {
 }
 
 impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> MbCore<R, N, P> {
-    fn compute(&self, m: &Measurement<N>, r: &Jet<N>, st: &MbState<N>) -> Option<(SVector<f64, N>, MbState<N>)> {
+    fn compute(&self, m: &Measurement<N>, r: &Jet<SVector<f64, N>, 5>, st: &MbState<N>) -> Option<(SVector<f64, N>, MbState<N>)> {
         let g = &self.gains;
         let fl = &self.model.flexible;
         let beta = &self.model.beta;
         let lj = self.model.link_jet(m)?;
-        let (e, ed, edd, eddd) = (r.q - m.ql, r.qd - m.qld, r.qdd - lj.qdd, r.qddd - lj.qddd);
-        let a = SignalJet { value: r.qdd, d1: r.qddd, d2: r.qdddd };
+        let (e, ed, edd, eddd) = (r[0] - m.ql, r[1] - m.qld, r[2] - lj[2], r[3] - lj[3]);
+        let a = Jet([r[2], r[3], r[4]]);
         let base = m.ql + g.kp * e + g.kd * ed;
         let mut next = *st;
         let (qmd, qmd_d, qmd_dd) = match &mut next.source {
             QmdSource::Analytic => {
-                let v = SignalJet { value: m.qld, d1: lj.qdd, d2: lj.qddd };
+                let v = Jet([m.qld, lj[2], lj[3]]);
                 let yj = R::regressor_jet(&lj, &v, &a);
                 let kinv = |w: SVector<f64, N>| w.component_div(&fl.k);
                 (
-                    kinv(yj.value * beta) + base,
-                    kinv(yj.d1 * beta) + m.qld + g.kp * ed + g.kd * edd,
-                    kinv(yj.d2 * beta) + lj.qdd + g.kp * edd + g.kd * eddd,
+                    kinv(yj[0] * beta) + base,
+                    kinv(yj[1] * beta) + m.qld + g.kp * ed + g.kd * edd,
+                    kinv(yj[2] * beta) + lj[2] + g.kp * edd + g.kd * eddd,
                 )
             }
             QmdSource::Filtered(d) => {
-                let w = R::regressor(&m.ql, &m.qld, &m.qld, &r.qdd) * beta;
+                let w = R::regressor(&m.ql, &m.qld, &m.qld, &r[2]) * beta;
                 let qmd = w.component_div(&fl.k) + base;
                 let (d1, d2) = d.update(qmd);
                 (qmd, d1, d2)
@@ -276,7 +276,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Controller<N> for M
         "MB"
     }
 
-    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N> {
+    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N> {
         guarded_step(
             &mut self.fault,
             &mut self.state,

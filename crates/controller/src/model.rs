@@ -12,10 +12,11 @@
 
 use core::marker::PhantomData;
 
-use fjr_robots::{JointJet, RigidDynamics, SignalJet};
+use fjr_robots::{JointVector, RigidDynamics};
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::Measurement;
+use crate::jet::Jet;
 use crate::filters::{DerivativeFilter, FilterSettings, RIG_PERIOD};
 use crate::params::{positive_scalar, FlexibleParameters, GainError};
 use crate::spd::Ldlt;
@@ -130,18 +131,18 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// on q̈_l, not on q⃛_l, so the jets are evaluated with q⃛ = 0. M is factored once
     /// (LDLᵀ) and used for both solves. These are *model-based* signals (the
     /// paper's remark after (36)). `None` if M is not positive definite at q_l.
-    pub fn link_jet(&self, m: &Measurement<N>) -> Option<JointJet<N>> {
+    pub fn link_jet(&self, m: &Measurement<N>) -> Option<Jet<JointVector<N>, 4>> {
         let zero = SVector::zeros();
         let (mass, h) = R::mass_matrix_and_bias(&self.beta, &m.ql, &m.qld);
         let chol = Ldlt::new(&mass)?;
         let k = &self.flexible.k;
         let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
-        let jq = JointJet { q: m.ql, qd: m.qld, qdd, qddd: zero };
-        let v = SignalJet { value: m.qld, d1: qdd, d2: zero };
-        let a = SignalJet { value: qdd, d1: zero, d2: zero };
-        let mqdd_hd = R::regressor_jet(&jq, &v, &a).d1 * self.beta;
+        let jq = Jet([m.ql, m.qld, qdd, zero]);
+        let v = Jet([m.qld, qdd, zero]);
+        let a = Jet([qdd, zero, zero]);
+        let mqdd_hd = R::regressor_jet(&jq, &v, &a)[1] * self.beta;
         let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - mqdd_hd));
-        Some(JointJet { qddd, ..jq })
+        Some(jq.with(3, qddd))
     }
 
     /// The fourth derivative of q_l, y⁽⁴⁾ = f_y + M_y τm (eq (86), re-derived),
@@ -157,18 +158,18 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// where ḧ (= C̈ q̇_l + 2Ċ q̈_l + C q⃛_l + Fvl q⃛_l + g̈) + M̈ q̈_l + 2 Ṁ q⃛_l is one
     /// generated evaluation, Ÿβ with v = q̇_l and the a-jet (q̈_l, q⃛_l, 0).
     /// `None` if M is not positive definite.
-    pub fn fourth_order(&self, jq: &JointJet<N>, m: &Measurement<N>) -> Option<FourthOrder<N>> {
-        let chol = Ldlt::new(&R::mass_matrix(&self.beta, &jq.q))?;
+    pub fn fourth_order(&self, jq: &Jet<JointVector<N>, 4>, m: &Measurement<N>) -> Option<FourthOrder<N>> {
+        let chol = Ldlt::new(&R::mass_matrix(&self.beta, &jq[0]))?;
         // M̈ q̈_l + 2Ṁ q⃛_l + ḧ in one generated evaluation: the second total derivative
         // of Y(q, q̇, q̇, a) β = M a + h with the a-jet (q̈_l, q⃛_l, 0), i.e. a = q̈_l
         // with ä = 0 dropping the M q_l⁽⁴⁾ term.
-        let v = SignalJet { value: jq.qd, d1: jq.qdd, d2: jq.qddd };
-        let a = SignalJet { value: jq.qdd, d1: jq.qddd, d2: SVector::zeros() };
-        let mqdd_hdd = R::regressor_jet(jq, &v, &a).d2 * self.beta;
+        let v = Jet([jq[1], jq[2], jq[3]]);
+        let a = Jet([jq[2], jq[3], SVector::zeros()]);
+        let mqdd_hdd = R::regressor_jet(jq, &v, &a)[2] * self.beta;
         let fl = &self.flexible;
         let kj = fl.k.component_div(&fl.j);
-        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq.q))));
-        let rhs = -rotor - fl.k.component_mul(&jq.qdd) - mqdd_hdd;
+        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq[0]))));
+        let rhs = -rotor - fl.k.component_mul(&jq[2]) - mqdd_hdd;
         let f = chol.solve(&rhs);
         let m_y = chol.solve(&SMatrix::from_diagonal(&kj));
         Some(FourthOrder { f, m: m_y })
@@ -225,33 +226,33 @@ mod tests {
     fn link_jet_separately<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
         model: &RobotModel<R, N, P>,
         m: &Measurement<N>,
-    ) -> JointJet<N> {
+    ) -> Jet<JointVector<N>, 4> {
         let (b, k, z) = (&model.beta, &model.flexible.k, SVector::zeros());
         let chol = R::mass_matrix(b, &m.ql).cholesky().unwrap();
         let h = R::coriolis_torque(b, &m.ql, &m.qld) + R::friction(b, &m.qld) + R::gravity(b, &m.ql);
         let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
-        let jq = JointJet { q: m.ql, qd: m.qld, qdd, qddd: z };
+        let jq = Jet([m.ql, m.qld, qdd, z]);
         let mj = R::mass_matrix_jet(b, &jq);
-        let v = SignalJet { value: m.qld, d1: qdd, d2: z };
-        let hd = R::regressor_jet(&jq, &v, &SignalJet { value: z, d1: z, d2: z }).d1 * b;
-        let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - hd - mj.d1 * qdd));
-        JointJet { qddd, ..jq }
+        let v = Jet([m.qld, qdd, z]);
+        let hd = R::regressor_jet(&jq, &v, &Jet([z, z, z]))[1] * b;
+        let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - hd - mj[1] * qdd));
+        jq.with(3, qddd)
     }
 
     /// The old f_y: M̈, Ṁ from the mass-matrix jet, ḧ from the a ≡ 0 regressor jet.
     fn fourth_order_separately<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
         model: &RobotModel<R, N, P>,
-        jq: &JointJet<N>,
+        jq: &Jet<JointVector<N>, 4>,
         m: &Measurement<N>,
     ) -> FourthOrder<N> {
         let (b, fl, z) = (&model.beta, &model.flexible, SVector::zeros());
         let mj = R::mass_matrix_jet(b, jq);
-        let chol = mj.value.cholesky().unwrap();
-        let v = SignalJet { value: jq.qd, d1: jq.qdd, d2: jq.qddd };
-        let hdd = R::regressor_jet(jq, &v, &SignalJet { value: z, d1: z, d2: z }).d2 * b;
+        let chol = mj[0].cholesky().unwrap();
+        let v = Jet([jq[1], jq[2], jq[3]]);
+        let hdd = R::regressor_jet(jq, &v, &Jet([z, z, z]))[2] * b;
         let kj = fl.k.component_div(&fl.j);
-        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq.q))));
-        let rhs = -rotor - fl.k.component_mul(&jq.qdd) - hdd - mj.d2 * jq.qdd - mj.d1 * jq.qddd * 2.0;
+        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq[0]))));
+        let rhs = -rotor - fl.k.component_mul(&jq[2]) - hdd - mj[2] * jq[2] - mj[1] * jq[3] * 2.0;
         FourthOrder { f: chol.solve(&rhs), m: chol.solve(&SMatrix::from_diagonal(&kj)) }
     }
 
@@ -268,9 +269,9 @@ mod tests {
                 qmd: uniform(&mut rng, 2.0),
             };
             let (new, old) = (model.link_jet(&m).unwrap(), link_jet_separately(&model, &m));
-            assert!(close(&new.qdd, &old.qdd, 1e-12), "q̈l {new:?} {old:?}");
-            assert!(close(&new.qddd, &old.qddd, 1e-12), "q⃛l {new:?} {old:?}");
-            let jq = JointJet { qddd: uniform(&mut rng, 20.0), ..new };
+            assert!(close(&new[2], &old[2], 1e-12), "q̈l {new:?} {old:?}");
+            assert!(close(&new[3], &old[3], 1e-12), "q⃛l {new:?} {old:?}");
+            let jq = new.with(3, uniform(&mut rng, 20.0));
             let (fo, fo_old) = (model.fourth_order(&jq, &m).unwrap(), fourth_order_separately(&model, &jq, &m));
             assert!(close(&fo.f, &fo_old.f, 1e-12), "f_y {fo:?} {fo_old:?}");
             assert!(close(&fo.m, &fo_old.m, 1e-12), "M_y {fo:?} {fo_old:?}");

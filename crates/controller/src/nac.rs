@@ -28,7 +28,7 @@
 //! The state (θ̂, Ŵ) is integrated at T by explicit Euler, as a 1 kHz rig does:
 //! x(k+1) = x(k) + T ẋ(k), with ẋ(k) from the signals of sample k.
 
-use fjr_robots::{JointJet, ScaledRegressor, SignalJet};
+use fjr_robots::{JointVector, ScaledRegressor};
 use nalgebra::{SMatrix, SVector};
 
 use crate::controller::{all_finite, guarded_step, Controller, Fault, Measurement};
@@ -36,7 +36,7 @@ use crate::mb::{OutputGains, QmdSource, RotorSignals, PAPER_GAMMA};
 use crate::model::{RobotModel, Setup};
 use crate::params::{diagonal_positive, positive_scalar, positive_vector, GainError};
 use crate::rng::{RandomWeights, WeightDistribution};
-use crate::trajectory::Jet;
+use crate::jet::Jet;
 
 /// The NAC's gains: the output gains of (38)/(43) and the adaptation gains of (39)
 /// and (44), for N joints, S columns of Φ and L neurons.
@@ -336,12 +336,12 @@ where
     fn compute(
         &self,
         m: &Measurement<N>,
-        r: &Jet<N>,
+        r: &Jet<SVector<f64, N>, 5>,
         st: &NacState<N, S, L>,
     ) -> Option<(SVector<f64, N>, NacState<N, S, L>)> {
         let g = &self.gains;
         let d = &self.diag;
-        let (e, ed) = (r.q - m.ql, r.qd - m.qld);
+        let (e, ed) = (r[0] - m.ql, r[1] - m.qld);
         let adapt = d.k_theta.component_mul(&(e * g.gamma + ed));
         // The next state is built field by field (no copy of the whole state first;
         // only the filters' state is copied, in the filtered case).
@@ -349,35 +349,35 @@ where
             QmdSource::Analytic => {
                 // One generated jet (Y, Ẏ, Ÿ) at v = q̇ gives Φ, Φ̇, Φ̈ as its row split; Φ is
                 // never formed (R::split_mul, R::split_tr_mul walk its layout).
-                let lj: JointJet<N> = self.model.link_jet(m)?;
-                let (edd, eddd) = (r.qdd - lj.qdd, r.qddd - lj.qddd);
-                let v = SignalJet { value: lj.qd, d1: lj.qdd, d2: lj.qddd };
-                let a = SignalJet { value: r.qdd, d1: r.qddd, d2: r.qdddd };
+                let lj: Jet<JointVector<N>, 4> = self.model.link_jet(m)?;
+                let (edd, eddd) = (r[2] - lj[2], r[3] - lj[3]);
+                let v = Jet([lj[1], lj[2], lj[3]]);
+                let a = Jet([r[2], r[3], r[4]]);
                 let yj = R::regressor_jet(&lj, &v, &a);
-                let theta_d = g.gamma_theta.component_mul(&R::split_tr_mul(&yj.value, &adapt));
+                let theta_d = g.gamma_theta.component_mul(&R::split_tr_mul(&yj[0], &adapt));
                 let theta_dd = g.gamma_theta.component_mul(
-                    &(R::split_tr_mul(&yj.d1, &adapt)
-                        + R::split_tr_mul(&yj.value, &d.k_theta.component_mul(&(ed * g.gamma + edd)))),
+                    &(R::split_tr_mul(&yj[1], &adapt)
+                        + R::split_tr_mul(&yj[0], &d.k_theta.component_mul(&(ed * g.gamma + edd)))),
                 );
                 (
-                    R::split_mul(&yj.value, &st.theta) + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed),
+                    R::split_mul(&yj[0], &st.theta) + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed),
                     theta_d,
-                    R::split_mul(&yj.value, &theta_d)
-                        + R::split_mul(&yj.d1, &st.theta)
+                    R::split_mul(&yj[0], &theta_d)
+                        + R::split_mul(&yj[1], &st.theta)
                         + m.qld
                         + d.kp.component_mul(&ed)
                         + d.kd.component_mul(&edd),
-                    R::split_mul(&yj.value, &theta_dd)
-                        + R::split_mul(&yj.d1, &theta_d) * 2.0
-                        + R::split_mul(&yj.d2, &st.theta)
-                        + lj.qdd
+                    R::split_mul(&yj[0], &theta_dd)
+                        + R::split_mul(&yj[1], &theta_d) * 2.0
+                        + R::split_mul(&yj[2], &st.theta)
+                        + lj[2]
                         + d.kp.component_mul(&edd)
                         + d.kd.component_mul(&eddd),
                     QmdSource::Analytic,
                 )
             }
             QmdSource::Filtered(f) => {
-                let y = R::regressor(&m.ql, &m.qld, &m.qld, &r.qdd);
+                let y = R::regressor(&m.ql, &m.qld, &m.qld, &r[2]);
                 let theta_d = g.gamma_theta.component_mul(&R::split_tr_mul(&y, &adapt));
                 let qmd = R::split_mul(&y, &st.theta) + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed);
                 let mut f = *f;
@@ -397,7 +397,7 @@ where
             xf[N + i] = em[i];
             xf[2 * N + i] = ed[i];
             xf[3 * N + i] = emd[i];
-            xf[4 * N + i] = r.qdd[i];
+            xf[4 * N + i] = r[2][i];
             xf[5 * N + i] = qmd_dd[i];
         }
         xf[6 * N] = 1.0;
@@ -429,7 +429,7 @@ where
         "NAC"
     }
 
-    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N> {
+    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N> {
         guarded_step(
             &mut self.fault,
             &mut self.state,

@@ -418,7 +418,7 @@ fn the_regressor_row_norms_cover_the_whole_reference() {
     let d = DesignModel::of::<ScaraRrpr, 12>(&beta, flexible, &SCARA_RANGES, &reference, 1.0);
     let fine = (0..=1000).fold(SVector::<f64, 4>::zeros(), |m, k| {
         let r = fjr_controller::ReferenceTrajectory::jet(&reference, k as f64 * 1e-3);
-        let y = ScaraRrpr::regressor(&r.q, &r.qd, &r.qd, &r.qdd);
+        let y = ScaraRrpr::regressor(&r[0], &r[1], &r[1], &r[2]);
         m.sup(&SVector::from_fn(|i, _| y.row(i).norm_squared()))
     });
     for i in 0..4 {

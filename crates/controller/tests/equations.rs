@@ -65,22 +65,22 @@ fn rel_err<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f
 
 /// (78)–(79) as `docs/equations.md` reads them, with general matrix inverses (no use
 /// of the gains being diagonal), for the rig: ζ = qm − ql, ζ̇ given.
-fn dcbd_law(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<2>, zeta_d: &V2) -> V2 {
-    dcbd_law_with_errors(g, m, r, zeta_d, (r.q - m.ql, r.qd - m.qld))
+fn dcbd_law(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>, zeta_d: &V2) -> V2 {
+    dcbd_law_with_errors(g, m, r, zeta_d, (r[0] - m.ql, r[1] - m.qld))
 }
 
 /// (78)–(79) with `(e, ed)` in the places of q̃l, q̃̇l: the read law with the tracking
 /// errors, the printed one (tildes lost, MISPRINTS "(79)") with (q̇l, q̇l).
-fn dcbd_law_with_errors(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<2>, zeta_d: &V2, (e, ed): (V2, V2)) -> V2 {
+fn dcbd_law_with_errors(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>, zeta_d: &V2, (e, ed): (V2, V2)) -> V2 {
     let k = diag(TH[9], TH[10]);
     let j = diag(TH[3], TH[4]);
     let fvm = diag(TH[7], TH[8]);
     let fvl = diag(TH[5], TH[6]);
     let k_kp = k + g.kp_zeta;
-    let tau_d = rig_mass(&r.q) * (r.qdd + g.lambda * ed)
-        + rig_coriolis(&r.q, &r.qd) * (r.qd + g.lambda * e)
-        + fvl * r.qd
-        + k * k_kp.try_inverse().unwrap() * (j * (r.qdd + g.lambda * ed) + fvm * m.qmd)
+    let tau_d = rig_mass(&r[0]) * (r[2] + g.lambda * ed)
+        + rig_coriolis(&r[0], &r[1]) * (r[1] + g.lambda * e)
+        + fvl * r[1]
+        + k * k_kp.try_inverse().unwrap() * (j * (r[2] + g.lambda * ed) + fvm * m.qmd)
         + g.ks * (ed + g.lambda * e);
     let zeta = m.qm - m.ql;
     k.try_inverse().unwrap() * k_kp * tau_d - g.kp_zeta * zeta - g.kd_zeta * zeta_d
@@ -95,8 +95,8 @@ fn meas(t: f64, ql: V2, qld: V2, qm: V2, qmd: V2) -> Measurement<2> {
     Measurement { t, ql, qld, qm, qmd }
 }
 
-fn jet(q: V2, qd: V2, qdd: V2) -> Jet<2> {
-    Jet { q, qd, qdd, qddd: v2(0.4, -0.9), qdddd: v2(-2.0, 1.5) }
+fn jet(q: V2, qd: V2, qdd: V2) -> Jet<SVector<f64, 2>, 5> {
+    Jet([q, qd, qdd, v2(0.4, -0.9), v2(-2.0, 1.5)])
 }
 
 /// `step` is (78)–(79) exactly: ζ̇ = 0 on the first sample, the backward difference
@@ -136,7 +136,7 @@ fn dcbd_torque_on_the_reference_does_not_depend_on_lambda_or_ks() {
     let g1 = dcbd_gains();
     let g2 = DcbdGains { lambda: diag(4.0, 0.2), ks: diag(0.3, 12.0), ..g1 };
     let r = jet(v2(0.31, -0.42), v2(0.8, -1.1), v2(-0.6, 2.3));
-    let m = meas(0.0, r.q, r.qd, v2(0.34, -0.38), v2(0.7, -1.2));
+    let m = meas(0.0, r[0], r[1], v2(0.34, -0.38), v2(0.7, -1.2));
     let step = |g| Dcbd::<Quanser2dof, 2, 5>::new(g, rig_setup(1e-3, DerivativeSource::Analytic)).unwrap().step(&m, &r);
     let (tau1, tau2) = (step(g1), step(g2));
     assert!(rel_err(&tau1, &tau2) < 1e-12, "Λ, Ks act on the reference: {tau1} vs {tau2}");
@@ -189,7 +189,7 @@ fn measurement_strategy() -> impl Strategy<Value = Measurement<2>> {
         .prop_map(|(ql, qld, dz, qmd)| meas(0.0, ql, qld, ql + dz, qmd))
 }
 
-fn reference_strategy() -> impl Strategy<Value = Jet<2>> {
+fn reference_strategy() -> impl Strategy<Value = Jet<SVector<f64, 2>, 5>> {
     (vec2(1.6), vec2(2.2), vec2(5.0)).prop_map(|(q, qd, qdd)| jet(q, qd, qdd))
 }
 
@@ -242,10 +242,10 @@ struct LinkErrors {
     rl: V2,
 }
 
-fn link_errors(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> LinkErrors {
-    let (el, eld) = (m.ql - r.q, m.qld - r.qd);
-    let vl = r.qd - g.lambda * el;
-    let vld = r.qdd - g.lambda * eld;
+fn link_errors(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>) -> LinkErrors {
+    let (el, eld) = (m.ql - r[0], m.qld - r[1]);
+    let vl = r[1] - g.lambda * el;
+    let vld = r[2] - g.lambda * eld;
     LinkErrors { vl, vld, rl: m.qld - vl }
 }
 
@@ -341,7 +341,7 @@ fn phi_tau_s(m: &Measurement<2>, le: &LinkErrors) -> SMatrix<f64, 2, 5> {
 }
 
 /// The unprojected rate of (81): −Γ2 Φτsᵀ rl.
-fn ajtf_rate(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<2>) -> SVector<f64, 5> {
+fn ajtf_rate(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>) -> SVector<f64, 5> {
     let le = link_errors(g, m, r);
     -SMatrix::<f64, 5, 5>::from_diagonal(&g.gamma2) * phi_tau_s(m, &le).transpose() * le.rl
 }
@@ -404,7 +404,7 @@ fn ajtf_torque(g: &AjtfGains<2, 5>, m: &Measurement<2>, (qdd, v_tau, v_tau_d): (
 }
 
 /// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`.
-fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>, f: &mut RigFilters) -> TorqueTerms {
+fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>, f: &mut RigFilters) -> TorqueTerms {
     let le = link_errors(g, m, r);
     let tau_s = diag(TH[9], TH[10]) * (m.qm - m.ql);
     let tau_sd = phi_tau_s(m, &le) * theta - g.k_ld * le.rl;
@@ -419,14 +419,14 @@ fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measur
 /// el = ql − qld, vl = q̇ld − Λel, v̇l, rl = q̇l − vl, Y = Φτs on them, θ̂̇ = −Γ2 Yᵀ rl
 /// (whose derivative is θ̂̈), τsd = Y θ̂ − K_LD rl; then vτ = τ̇sd − Λτ(τs − τsd),
 /// v̇τ = τ̈sd − Λτ(τ̇s − τ̇sd).
-fn ajtf_analytic_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<2>) -> TorqueTerms {
+fn ajtf_analytic_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>) -> TorqueTerms {
     let k = diag(TH[9], TH[10]);
     let (qdd, qddd) = rig_link_jet(m);
     let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
     let qd = jets(m.qld, qdd, qddd);
-    let el = jets(m.ql - r.q, m.qld - r.qd, qdd - r.qdd);
-    let eld = jets(m.qld - r.qd, qdd - r.qdd, qddd - r.qddd);
-    let (ref_v, ref_vd) = (jets(r.qd, r.qdd, r.qddd), jets(r.qdd, r.qddd, r.qdddd));
+    let el = jets(m.ql - r[0], m.qld - r[1], qdd - r[2]);
+    let eld = jets(m.qld - r[1], qdd - r[2], qddd - r[3]);
+    let (ref_v, ref_vd) = (jets(r[1], r[2], r[3]), jets(r[2], r[3], r[4]));
     let vl = [0, 1].map(|i| ref_v[i] - el[i] * g.lambda[(i, i)]);
     let vld = [0, 1].map(|i| ref_vd[i] - eld[i] * g.lambda[(i, i)]);
     let rl = [0, 1].map(|i| qd[i] - vl[i]);
@@ -443,7 +443,7 @@ fn ajtf_analytic_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measur
 }
 
 /// A hand-picked sample off the reference (every error and rate non-zero).
-fn ajtf_sample() -> (Measurement<2>, Jet<2>) {
+fn ajtf_sample() -> (Measurement<2>, Jet<SVector<f64, 2>, 5>) {
     let m = meas(0.0, v2(0.35, -0.2), v2(0.5, 0.9), v2(0.36, -0.17), v2(0.62, 0.7));
     (m, jet(v2(0.3, -0.25), v2(0.55, 1.0), v2(-1.2, 0.8)))
 }
@@ -451,7 +451,7 @@ fn ajtf_sample() -> (Measurement<2>, Jet<2>) {
 /// The hand-picked sample moved along smooth paths for `k` samples of `period`, so
 /// that filtered derivatives (AJTF's q̈l, τ̇sd, v̇τ; ANN's q̈l, q⃛l) become non-zero;
 /// the samples of every multi-sample test here.
-fn sample_path(k: usize, period: f64) -> (Measurement<2>, Jet<2>) {
+fn sample_path(k: usize, period: f64) -> (Measurement<2>, Jet<SVector<f64, 2>, 5>) {
     let (m0, r0) = ajtf_sample();
     let t = k as f64 * period;
     let wave = |a: V2, w: f64| a * (w * t).sin();
@@ -462,7 +462,7 @@ fn sample_path(k: usize, period: f64) -> (Measurement<2>, Jet<2>) {
         qm: m0.qm + m0.qmd * t + wave(v2(0.025, -0.02), 9.0),
         qmd: m0.qmd + wave(v2(-0.3, 0.5), 6.0),
     };
-    (m, jet(r0.q + r0.qd * t, r0.qd + r0.qdd * t, r0.qdd + wave(v2(1.0, -0.5), 3.0)))
+    (m, jet(r0[0] + r0[1] * t, r0[1] + r0[2] * t, r0[2] + wave(v2(1.0, -0.5), 3.0)))
 }
 
 /// (80), (83) and Δμ, sample by sample over 200 samples of the filtered (rig) AJTF,
@@ -574,9 +574,9 @@ fn nac_analytic_qmd_derivatives_are_the_chain_rule_of_eq_43() {
         let (qdd, qddd) = rig_link_jet(&m);
         let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
         let (ql, qd) = (jets(m.ql, m.qld, qdd), jets(m.qld, qdd, qddd));
-        let e = jets(r.q - m.ql, r.qd - m.qld, r.qdd - qdd);
-        let ed = jets(r.qd - m.qld, r.qdd - qdd, r.qddd - qddd);
-        let y = slotine_li(q2, qd, qd, jets(r.qdd, r.qddd, r.qdddd));
+        let e = jets(r[0] - m.ql, r[1] - m.qld, r[2] - qdd);
+        let ed = jets(r[1] - m.qld, r[2] - qdd, r[3] - qddd);
+        let y = slotine_li(q2, qd, qd, jets(r[2], r[3], r[4]));
         let z = TimeJet::constant(0.0);
         let phi = [[y[0][0], y[0][1], y[0][2], y[0][3], z, z, z], [z, z, z, z, y[1][2], y[1][1], y[1][4]]];
         let drive = [0, 1].map(|i| (e[i] * g.gamma + ed[i]) * g.k_theta[(i, i)]);
@@ -698,7 +698,7 @@ fn ajtf_analytic_torque_is_continuous_where_rl_vanishes() {
     let r = jet(v2(0.3, -0.25), v2(0.55, 1.0), v2(-1.2, 0.8));
     let ql = v2(0.35, -0.2);
     // rl = q̇l − (q̇ld − Λ(ql − qld)) = 0.
-    let qld = r.qd - g.lambda * (ql - r.q);
+    let qld = r[1] - g.lambda * (ql - r[0]);
     let at = |d: f64| {
         let m = meas(0.0, ql, qld + v2(d, -d), v2(0.5, -0.1), v2(0.62, 0.7));
         assert!(d != 0.0 || link_errors(&g, &m, &r).rl == V2::zeros());
@@ -823,9 +823,9 @@ struct AnnLaw<'a, const LY: usize> {
 
 impl<const LY: usize> AnnLaw<'_, LY> {
     /// τm for the sample (`m`, `r`) with q̈l, q⃛l = `qdd`, `qddd`, advancing `est`.
-    fn step(&self, est: &mut AnnEstimates<LY>, m: &Measurement<2>, r: &Jet<2>, (qdd, qddd): (V2, V2), variant: AnnVariant) -> V2 {
+    fn step(&self, est: &mut AnnEstimates<LY>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>, (qdd, qddd): (V2, V2), variant: AnnVariant) -> V2 {
         let (g, p, period) = (self.g, &self.p, self.period);
-        let x = [r.q - m.ql, r.qd - m.qld, r.qdd - qdd, r.qddd - qddd];
+        let x = [r[0] - m.ql, r[1] - m.qld, r[2] - qdd, r[3] - qddd];
         let (f_y, m_y) = rig_fourth_order(m, &qdd, &qddd);
         let state = [m.ql, m.qld, m.qm, m.qmd];
         let basis = |z: &[V2]| {
@@ -837,7 +837,7 @@ impl<const LY: usize> AnnLaw<'_, LY> {
         let (eta, xi) = (basis(&state), basis(&state[..1]));
         let f_hat = f_y + v2(est.phi[0].dot(&eta), est.phi[1].dot(&eta));
         let m_hat = m_y + Matrix2::from_fn(|i, k| est.psi[i][k].dot(&xi));
-        let v = r.qdddd + g.k[0] * x[0] + g.k[1] * x[1] + g.k[2] * x[2] + g.k[3] * x[3] - f_hat;
+        let v = r[4] + g.k[0] * x[0] + g.k[1] * x[1] + g.k[2] * x[2] + g.k[3] * x[3] - f_hat;
         let u_nn = m_hat.try_inverse().unwrap() * v;
         let s = V2::from_fn(|i, _| (0..4).map(|o| p[i][(3, o)] * x[o][i]).sum());
         let sign = |flipped: AnnVariant| if variant == flipped { -1.0 } else { 1.0 };
@@ -996,13 +996,13 @@ fn ann_faults_when_only_the_matrix_estimate_overflows() {
     let mut c = Ann::<Quanser2dof, 2, 5, 3>::new(ann_gains(), rig_setup(1e-3, DerivativeSource::Analytic)).unwrap();
     assert_eq!(c.name(), "ANN");
     let m = meas(0.0, v2(0.1, -0.1), V2::zeros(), v2(0.1, -0.1), V2::zeros());
-    let r = Jet { q: m.ql, qd: V2::zeros(), qdd: V2::zeros(), qddd: v2(1e160, 1e160), qdddd: V2::zeros() };
+    let r = Jet([m.ql, V2::zeros(), V2::zeros(), v2(1e160, 1e160), V2::zeros()]);
     assert_eq!(c.step(&m, &r), V2::zeros());
     assert_eq!(c.fault(), Some(fjr_controller::Fault::NonFiniteState));
     let (quiet, rest) = sample_path(0, 1e-3);
     assert_eq!(c.step(&quiet, &rest), V2::zeros(), "latched");
     // The same sample without the overflow (e⃛ of 1e100) is finite and no fault.
     c.reset();
-    let tau = c.step(&m, &Jet { qddd: v2(1e100, 1e100), ..r });
+    let tau = c.step(&m, &r.with(3, v2(1e100, 1e100)));
     assert!(c.fault().is_none() && tau.iter().all(|x| x.is_finite() && x.abs() > 1e90), "{tau}");
 }

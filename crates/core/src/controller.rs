@@ -3,7 +3,7 @@
 
 use nalgebra::SVector;
 
-use crate::trajectory::Jet;
+use crate::jet::Jet;
 
 /// What the rig measures (or estimates) at one sample: link and rotor positions and
 /// velocities (velocities from the average filter (71)–(73) on the rig, or exact).
@@ -48,18 +48,11 @@ pub trait Controller<const N: usize> {
     fn name(&self) -> &'static str;
     /// The motor torque τm for this sample, advancing the controller's state by one
     /// period. Once faulted, returns zero torque until [`Controller::reset`].
-    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N>;
+    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N>;
     /// The latched fault, if any.
     fn fault(&self) -> Option<Fault>;
     /// Back to the initial state, fault cleared.
     fn reset(&mut self);
-}
-
-/// Whether every entry of a reference jet is finite.
-pub fn jet_is_finite<const N: usize>(r: &Jet<N>) -> bool {
-    [r.q, r.qd, r.qdd, r.qddd, r.qdddd]
-        .iter()
-        .all(|v| v.iter().all(|x| x.is_finite()))
 }
 
 /// The fault discipline every controller shares (docs/equations.md §3, "Fault behaviour").
@@ -72,7 +65,7 @@ pub fn guarded_step<const N: usize, St: Copy>(
     fault: &mut Option<Fault>,
     state: &mut St,
     measurement: &Measurement<N>,
-    reference: &Jet<N>,
+    reference: &Jet<SVector<f64, N>, 5>,
     state_is_finite: impl Fn(&St) -> bool,
     compute: impl FnOnce(&St) -> Option<(SVector<f64, N>, St)>,
 ) -> SVector<f64, N> {
@@ -83,7 +76,7 @@ pub fn guarded_step<const N: usize, St: Copy>(
         *fault = Some(Fault::NonFiniteMeasurement);
         return SVector::zeros();
     }
-    if !jet_is_finite(reference) {
+    if !reference.is_finite() {
         *fault = Some(Fault::NonFiniteReference);
         return SVector::zeros();
     }

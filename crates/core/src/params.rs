@@ -1,10 +1,50 @@
-//! Flexible-joint parameters a controller may use, and the gain-validation machinery
-//! every `…Gains::validate` shares.
+//! A robot's parameters — β and the flexible-joint data K, J, Fvm — and the
+//! gain-validation machinery every `…Gains::validate` shares.
 
-use fjr_robots::RigidDynamics;
+use crate::robot::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
 use crate::filters::FilterError;
+
+/// A flexible-joint robot's parameters: the base parameters β of its rigid link
+/// dynamics (M, C, g, Fvl; Assumption 1, eq (12)) and the flexible-joint diagonals K,
+/// J, Fvm of eqs (1)–(2). The generated robot type is the structure and these the
+/// numbers (as Pinocchio keeps a Model's structure apart from its values): a
+/// controller is given nominal ones (`Setup`), a simulated plant true ones.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RobotParameters<const N: usize, const P: usize> {
+    /// Base parameters β.
+    pub beta: SVector<f64, P>,
+    /// K (> 0), J (> 0) and Fvm (≥ 0).
+    pub flexible: FlexibleParameters<N>,
+}
+
+impl<const N: usize, const P: usize> RobotParameters<N, P> {
+    /// Checked parameters ([`Self::validate`]).
+    pub fn new(beta: SVector<f64, P>, flexible: FlexibleParameters<N>) -> Result<Self, GainError> {
+        let parameters = Self { beta, flexible };
+        parameters.validate()?;
+        Ok(parameters)
+    }
+
+    /// The nominal β of robot `R`'s description with `flexible`, checked.
+    pub fn nominal<R: RigidDynamics<N, P>>(flexible: FlexibleParameters<N>) -> Result<Self, GainError> {
+        Self::new(R::nominal_base_parameters(), flexible)
+    }
+
+    /// β, K, J, Fvm as robot `R`'s description gives them; `Err` names the first joint
+    /// without flexible-joint data ([`FlexibleParameters::described`]).
+    pub fn described<R: RigidDynamics<N, P>>() -> Result<Self, &'static str> {
+        Ok(Self { beta: R::nominal_base_parameters(), flexible: FlexibleParameters::described::<R, P>()? })
+    }
+
+    /// β finite, K and J finite and positive, Fvm finite and non-negative.
+    pub fn validate(&self) -> Result<(), GainError> {
+        finite("beta", &self.beta)?;
+        self.flexible.validate()
+    }
+}
 
 /// The flexible-joint (motor side) parameters of eqs (1)–(2): the diagonals of the
 /// joint stiffness K, the rotor inertia J and the rotor viscous friction Fvm.

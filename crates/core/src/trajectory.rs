@@ -2,43 +2,17 @@
 //!
 //! The paper's experiment (Sec. 5.1, eqs (76)–(77)) tracks
 //! `q_ldi(t) = b_i (1 − e^{−2t³}) + c_i (1 − e^{−2t³}) sin(w_i t)`.
-//! The controllers need this reference with derivatives up to the fourth, see
-//! [`Jet`].
+//! The controllers need this reference with derivatives up to the fourth, a
+//! [`Jet`]`<_, 5>`.
 
 use nalgebra::SVector;
 
-/// Position and time derivatives 1..=4 of a reference at one instant.
-///
-/// Why up to the fourth: the MB controller (eqs (20), (31), (35)–(36)) needs
-/// q⃛_ld to form the desired q⃛_l; the ANN controller (eqs (84)–(88)) feeds
-/// q_ld⁽⁴⁾ directly into u_nn; and the NAC's q̈_md = d²/dt² [Φ(q_l, q̇_l, q̈_ld) θ̂]
-/// (after eq (44)) needs q_ld⁽⁴⁾ through Φ̈.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Jet<const N: usize> {
-    /// Position q_ld.
-    pub q: SVector<f64, N>,
-    /// First derivative q̇_ld.
-    pub qd: SVector<f64, N>,
-    /// Second derivative q̈_ld.
-    pub qdd: SVector<f64, N>,
-    /// Third derivative q⃛_ld.
-    pub qddd: SVector<f64, N>,
-    /// Fourth derivative q_ld⁽⁴⁾.
-    pub qdddd: SVector<f64, N>,
-}
-
-impl<const N: usize> Jet<N> {
-    /// A jet at rest at `q` (all derivatives zero).
-    pub fn at_rest(q: SVector<f64, N>) -> Self {
-        let z = SVector::zeros();
-        Self { q, qd: z, qdd: z, qddd: z, qdddd: z }
-    }
-}
+use crate::jet::Jet;
 
 /// A reference trajectory for N joints, evaluated with its derivatives up to the 4th.
 pub trait ReferenceTrajectory<const N: usize> {
     /// The jet (position and derivatives 1..=4) at time `t` \[s\].
-    fn jet(&self, t: f64) -> Jet<N>;
+    fn jet(&self, t: f64) -> Jet<SVector<f64, N>, 5>;
 }
 
 /// The paper's reference (76)–(77), generalized to N joints with per-joint b, c, w:
@@ -97,7 +71,7 @@ impl<const N: usize> ReferenceTrajectory<N> for PaperTrajectory<N> {
     /// Leibniz rule on q = s·g with g(t) = b + c sin(wt):
     /// q⁽ⁿ⁾ = Σ_k C(n,k) s⁽ᵏ⁾ g⁽ⁿ⁻ᵏ⁾, where g' = cw cos, g'' = −cw² sin,
     /// g''' = −cw³ cos, g⁽⁴⁾ = cw⁴ sin.
-    fn jet(&self, t: f64) -> Jet<N> {
+    fn jet(&self, t: f64) -> Jet<SVector<f64, N>, 5> {
         if t.is_nan() || t <= 0.0 || t.is_infinite() {
             return Jet::at_rest(SVector::zeros());
         }
@@ -125,6 +99,6 @@ impl<const N: usize> ReferenceTrajectory<N> for PaperTrajectory<N> {
                 dn[i] = (0..=n).map(|k| BINOM[n][k] * s[k] * g[n - k]).sum();
             }
         }
-        Jet { q: d[0], qd: d[1], qdd: d[2], qddd: d[3], qdddd: d[4] }
+        Jet(d)
     }
 }

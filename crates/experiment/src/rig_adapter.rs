@@ -123,7 +123,7 @@ impl<C: Controller<2>> CycleController<2> for RigController<C> {
         let (ql, qm) = (SVector::from(*link_angle), SVector::from(*motor_angle));
         let measurement = Measurement { t, ql, qld: self.link_velocity.update(ql), qm, qmd: self.motor_velocity.update(qm) };
         let reference = self.trajectory.jet(t);
-        for (max, e) in self.max_error.iter_mut().zip((ql - reference.q).iter()) {
+        for (max, e) in self.max_error.iter_mut().zip((ql - reference[0]).iter()) {
             *max = max.max(e.abs());
         }
         let torque = self.controller.step(&measurement, &reference);

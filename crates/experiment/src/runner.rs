@@ -372,7 +372,7 @@ impl<C: Controller<N>, const N: usize> Controller<N> for Recorder<'_, C, N> {
         self.inner.name()
     }
 
-    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<N>) -> SVector<f64, N> {
+    fn step(&mut self, measurement: &Measurement<N>, reference: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N> {
         let tau = self.inner.step(measurement, reference);
         if self.has_probe && self.count.is_multiple_of(PROBE_EVERY) && self.inner.fault().is_none() {
             let mut v = Vec::new();

@@ -168,8 +168,8 @@ where
             qmd: state.qmd,
             tau_commanded,
             tau,
-            reference: jet.q,
-            reference_velocity: jet.qd,
+            reference: jet[0],
+            reference_velocity: jet[1],
             limit_switches: reading.limit_switches,
         });
     }

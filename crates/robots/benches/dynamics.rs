@@ -10,7 +10,7 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use fjr_robots::generated::{Iiwa14, Quanser2dof, Ur5};
-use fjr_robots::{JointJet, JointVector, RigidDynamics, ScaledRegressor, SignalJet};
+use fjr_robots::{Jet, JointVector, RigidDynamics, ScaledRegressor};
 use nalgebra::SVector;
 
 fn model(file: &str) -> fjr_description::RobotModel {
@@ -43,8 +43,8 @@ fn rig(c: &mut Criterion) {
             (fjr_numeric::mass_matrix(&model, q), fjr_numeric::coriolis_matrix(&model, q, qd), fjr_numeric::gravity_torque(&model, q))
         })
     });
-    let jq = JointJet { q, qd, qdd, qddd };
-    let ja = SignalJet { value: qdd, d1: qddd, d2: qd };
+    let jq = Jet([q, qd, qdd, qddd]);
+    let ja = Jet([qdd, qddd, qd]);
     group.bench_function(PHI_JET, |b| b.iter(|| phi_jet_products::<Quanser2dof, 2, 5, 7>(black_box(&jq), black_box(&ja))));
     group.finish();
 }
@@ -54,17 +54,17 @@ const PHI_JET: &str = "generated Φ jet (Y jet at v = q̇, then Φθ, Φ̇θ, Φ
 
 /// Φ's jet as the NAC takes it: the Y jet at v = q̇ and the products of its row split.
 fn phi_jet_products<R, const N: usize, const P: usize, const S: usize>(
-    jq: &JointJet<N>,
-    ja: &SignalJet<N>,
+    jq: &Jet<JointVector<N>, 4>,
+    ja: &Jet<JointVector<N>, 3>,
 ) -> [SVector<f64, N>; 3]
 where
     R: ScaledRegressor<N, P, S>,
 {
     let theta = SVector::<f64, S>::repeat(0.5);
     let x = SVector::<f64, N>::repeat(0.25);
-    let y = R::regressor_jet(jq, &SignalJet { value: jq.qd, d1: jq.qdd, d2: jq.qddd }, ja);
-    let rate = R::split_tr_mul(&y.value, &x) + R::split_tr_mul(&y.d1, &x);
-    [R::split_mul(&y.value, &theta), R::split_mul(&y.d1, &rate), R::split_mul(&y.d2, &theta)]
+    let y = R::regressor_jet(jq, &Jet([jq[1], jq[2], jq[3]]), ja);
+    let rate = R::split_tr_mul(&y[0], &x) + R::split_tr_mul(&y[1], &x);
+    [R::split_mul(&y[0], &theta), R::split_mul(&y[1], &rate), R::split_mul(&y[2], &theta)]
 }
 
 /// An arm's generated functions beside the reference implementation.
@@ -105,10 +105,10 @@ where
     group.bench_function("reference Y (standard, 10n columns)", |b| {
         b.iter(|| fjr_numeric::standard_regressor(&model, black_box(&qs), black_box(&qds), black_box(&qdds)))
     });
-    let jq = JointJet { q, qd, qdd, qddd };
-    let ja = SignalJet { value: qdd, d1: qddd, d2: qd };
+    let jq = Jet([q, qd, qdd, qddd]);
+    let ja = Jet([qdd, qddd, qd]);
     group.bench_function("generated M jet", |b| b.iter(|| R::mass_matrix_jet(&beta, black_box(&jq))));
-    let jv = SignalJet { value: qd, d1: qdd, d2: qddd };
+    let jv = Jet([qd, qdd, qddd]);
     group.bench_function("generated Y jet", |b| b.iter(|| R::regressor_jet(black_box(&jq), black_box(&jv), black_box(&ja))));
     group.bench_function(PHI_JET, |b| b.iter(|| phi_jet_products::<R, N, P, S>(black_box(&jq), black_box(&ja))));
     group.finish();

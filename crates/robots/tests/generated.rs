@@ -7,7 +7,7 @@ use fjr_codegen::derive::derive;
 use fjr_codegen::emit_robot::module_name;
 use fjr_codegen::numeric::NumericDynamics;
 use fjr_description::RobotModel;
-use fjr_robots::{visit_every_robot, JointData, JointJet, JointVector, RobotVisitor, ScaledRegressor, SignalJet};
+use fjr_robots::{visit_every_robot, Jet, JointData, JointVector, RobotVisitor, ScaledRegressor};
 use nalgebra::{SMatrix, SVector};
 
 /// The description whose generated module is `module`.
@@ -35,14 +35,14 @@ fn signal<const N: usize>(t: f64, seed: f64) -> [JointVector<N>; 4] {
     out
 }
 
-fn joint_jet<const N: usize>(t: f64) -> JointJet<N> {
+fn joint_jet<const N: usize>(t: f64) -> Jet<JointVector<N>, 4> {
     let [q, qd, qdd, qddd] = signal::<N>(t, 0.0);
-    JointJet { q, qd, qdd, qddd }
+    Jet([q, qd, qdd, qddd])
 }
 
-fn signal_jet<const N: usize>(t: f64, seed: f64) -> SignalJet<N> {
+fn signal_jet<const N: usize>(t: f64, seed: f64) -> Jet<JointVector<N>, 3> {
     let [value, d1, d2, _] = signal::<N>(t, seed);
-    SignalJet { value, d1, d2 }
+    Jet([value, d1, d2])
 }
 
 fn assert_close<const R: usize, const C: usize>(what: &str, a: &SMatrix<f64, R, C>, b: &[Vec<f64>], tol: f64) {
@@ -110,16 +110,16 @@ where
 /// d/dt of a jet's value and first derivative by central differences in t.
 fn check_jet<const R: usize, const C: usize>(
     what: &str,
-    f: impl Fn(f64) -> fjr_robots::Jet<SMatrix<f64, R, C>>,
+    f: impl Fn(f64) -> fjr_robots::Jet<SMatrix<f64, R, C>, 3>,
 ) {
     let h = 1e-4;
     for k in 0..6 {
         let t = 0.41 * k as f64 + 0.1;
         let (now, before, after) = (f(t), f(t - h), f(t + h));
-        let d1 = (after.value - before.value) / (2.0 * h);
-        let d2 = (after.d1 - before.d1) / (2.0 * h);
-        assert_close(&format!("{what}'"), &now.d1, &rows(&d1), 1e-6);
-        assert_close(&format!("{what}''"), &now.d2, &rows(&d2), 1e-6);
+        let d1 = (after[0] - before[0]) / (2.0 * h);
+        let d2 = (after[1] - before[1]) / (2.0 * h);
+        assert_close(&format!("{what}'"), &now[1], &rows(&d1), 1e-6);
+        assert_close(&format!("{what}''"), &now[2], &rows(&d2), 1e-6);
     }
 }
 
@@ -133,29 +133,29 @@ where
     // Φ's jet is the row split of Y's at v = q̇: the products that walk the layout
     // equal those with the formed Φ.
     let jq = joint_jet::<N>(0.7);
-    let y = R::regressor_jet(&jq, &signal_jet::<N>(0.7, 0.3), &signal_jet::<N>(0.7, 0.7)).d1;
+    let y = R::regressor_jet(&jq, &signal_jet::<N>(0.7, 0.3), &signal_jet::<N>(0.7, 0.7))[1];
     let theta = SVector::<f64, S>::from_fn(|s, _| 1.0 + 0.37 * s as f64);
     let x = SVector::<f64, N>::from_fn(|i, _| 0.5 - 0.29 * i as f64);
     assert_close("Φ θ", &R::split_mul(&y, &theta), &rows(&(R::split_rows(&y) * theta)), 1e-14);
     assert_close("Φᵀ x", &R::split_tr_mul(&y, &x), &rows(&(R::split_rows(&y).transpose() * x)), 1e-14);
     // The jets' values are the plain functions.
     let jq = joint_jet::<N>(0.3);
-    let m = R::mass_matrix_jet(&beta, &jq).value;
-    assert_close("M jet value", &m, &rows(&R::mass_matrix(&beta, &jq.q)), 1e-14);
+    let m = R::mass_matrix_jet(&beta, &jq)[0];
+    assert_close("M jet value", &m, &rows(&R::mass_matrix(&beta, &jq[0])), 1e-14);
     // C has no emitted jet: Ṁ = C + Cᵀ and M̈ = Ċ + Ċᵀ (Property 3, with Ċ by central
     // differences of the compiled C) tie M's jet to C.
     let h = 1e-4;
     let coriolis = |t: f64| {
         let jq = joint_jet::<N>(t);
-        R::coriolis_matrix(&beta, &jq.q, &jq.qd)
+        R::coriolis_matrix(&beta, &jq[0], &jq[1])
     };
     for k in 0..4 {
         let t = 0.53 * k as f64 + 0.2;
         let mj = R::mass_matrix_jet(&beta, &joint_jet::<N>(t));
         let c = coriolis(t);
-        assert_close("Ṁ = C + Cᵀ", &mj.d1, &rows(&(c + c.transpose())), 1e-12);
+        assert_close("Ṁ = C + Cᵀ", &mj[1], &rows(&(c + c.transpose())), 1e-12);
         let cd = (coriolis(t + h) - coriolis(t - h)) / (2.0 * h);
-        assert_close("M̈ = Ċ + Ċᵀ", &mj.d2, &rows(&(cd + cd.transpose())), 1e-6);
+        assert_close("M̈ = Ċ + Ċᵀ", &mj[2], &rows(&(cd + cd.transpose())), 1e-6);
     }
 }
 

@@ -86,8 +86,7 @@ fn the_layers_depend_downward_only() {
     let members = members();
     let deps = |package: &str| dependencies(&members[package]);
     let forbidden = [
-        ("fjr-robots", &["fjr-core", "fjr-controller", "fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
-        ("fjr-core", &["fjr-controller", "fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
+        ("fjr-robots", &["fjr-controller", "fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
         ("fjr-controller", &["fjr-plant", "fjr-hw", "fjr-experiment", "fjr"][..]),
         ("fjr-plant", &["fjr-controller", "fjr-hw", "fjr-experiment", "fjr"][..]),
         ("fjr-hw", &["fjr-robots", "fjr-core", "fjr-controller", "fjr-plant", "fjr-experiment", "fjr"][..]),
@@ -99,6 +98,8 @@ fn the_layers_depend_downward_only() {
             assert!(!have.iter().any(|d| d == n), "{package} depends on {n}");
         }
     }
+    // The vocabulary every layer speaks sits on none of them.
+    assert_eq!(deps("fjr-core"), Vec::<String>::new(), "fjr-core depends on no workspace crate");
     let on_experiment: Vec<&String> = members.keys().filter(|p| deps(p).iter().any(|d| d == "fjr-experiment")).collect();
     assert_eq!(on_experiment, [&"fjr".to_string()], "only the CLI sits on the experiment library");
 }

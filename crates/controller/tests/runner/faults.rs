@@ -8,9 +8,9 @@ fn meas<const N: usize>(x: f64) -> Measurement<N> {
     Measurement { t: 0.1, ql: v, qld: v, qm: v * 1.01, qmd: v }
 }
 
-fn reference<const N: usize>() -> Jet<N> {
+fn reference<const N: usize>() -> Jet<SVector<f64, N>, 5> {
     let v = SVector::repeat(0.3);
-    Jet { q: v, qd: v, qdd: v, qddd: v, qdddd: v }
+    Jet([v, v, v, v, v])
 }
 
 /// Non-finite measurement, non-finite reference, and a finite input so large that
@@ -31,7 +31,7 @@ pub fn check_latch<C: Controller<N>, const N: usize>(c: &mut C) {
     assert!(c.fault().is_none());
 
     let mut bad_ref = r;
-    bad_ref.qdddd[N - 1] = f64::INFINITY;
+    bad_ref[4][N - 1] = f64::INFINITY;
     assert_eq!(c.step(&meas(0.1), &bad_ref), SVector::<f64, N>::zeros());
     assert_eq!(c.fault(), Some(Fault::NonFiniteReference), "{}", c.name());
     c.reset();

@@ -40,8 +40,8 @@ fn output_derivative_is_eq21_at_every_sample() {
         let s = c.signals();
         let x = State { ql: m.ql, qld: m.qld, qm: m.qm, qmd: m.qmd };
         let d = plant.deriv(&x, tau);
-        let yd = g.alpha1 * (r.qd - m.qld) + g.alpha2 * (s.qmd_d - m.qmd)
-            + g.beta1 * (r.qdd - d.qld) + g.beta2 * (s.qmd_dd - d.qmd);
+        let yd = g.alpha1 * (r[1] - m.qld) + g.alpha2 * (s.qmd_d - m.qmd)
+            + g.beta1 * (r[2] - d.qld) + g.beta2 * (s.qmd_dd - d.qmd);
         let pred = -rates().component_mul(&s.y);
         worst = worst.max((yd - pred).amax() / (1.0 + pred.amax()));
     });

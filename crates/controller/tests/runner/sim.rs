@@ -103,7 +103,7 @@ pub fn run<C: Controller<N>, R: RigidDynamics<N, P>, const N: usize, const P: us
     period: f64,
     substeps: usize,
     window_start: f64,
-    mut observe: impl FnMut(usize, &Measurement<N>, &Jet<N>, &SVector<f64, N>, &C),
+    mut observe: impl FnMut(usize, &Measurement<N>, &Jet<SVector<f64, N>, 5>, &SVector<f64, N>, &C),
 ) -> Run<N> {
     let steps = (duration / period).round() as usize;
     let mut sum = SVector::<f64, N>::zeros();
@@ -116,7 +116,7 @@ pub fn run<C: Controller<N>, R: RigidDynamics<N, P>, const N: usize, const P: us
         let r = traj.jet(t);
         let tau = ctrl.step(&m, &r);
         observe(k, &m, &r, &tau, ctrl);
-        let e = r.q - m.ql;
+        let e = r[0] - m.ql;
         let bad = ctrl.fault().is_some() || !m.is_finite() || m.ql.iter().any(|x| x.abs() > 10.0);
         if bad {
             return Run { rms: SVector::repeat(f64::INFINITY), max_err: f64::INFINITY, diverged_at: Some(t) };

@@ -1,11 +1,12 @@
 //! Tests of the reference trajectory (76)–(77) and its analytic jet.
 
-use fjr_controller::trajectory::{paper_rig, Jet, PaperTrajectory, ReferenceTrajectory};
+use fjr_controller::trajectory::{paper_rig, PaperTrajectory, ReferenceTrajectory};
+use fjr_controller::Jet;
 use nalgebra::SVector;
 
 /// Derivative `n` (0 = position) of a jet as a vector.
-fn deriv<const N: usize>(j: &Jet<N>, n: usize) -> SVector<f64, N> {
-    [j.q, j.qd, j.qdd, j.qddd, j.qdddd][n]
+fn deriv<const N: usize>(j: &Jet<SVector<f64, N>, 5>, n: usize) -> SVector<f64, N> {
+    [j[0], j[1], j[2], j[3], j[4]][n]
 }
 
 /// Sixth-order central difference of derivative `n` at `t` with step `h`.
@@ -64,12 +65,12 @@ fn starts_at_rest_and_matches_closed_form() {
     assert_eq!(tr.jet(f64::NAN), j0);
     // Just after 0: q, q̇, q̈ → 0, q⃛ → 12 b (the envelope's s''' (0) = 12).
     let j = tr.jet(1e-9);
-    assert!(j.q.amax() < 1e-20 && j.qd.amax() < 1e-12 && j.qdd.amax() < 1e-6);
-    assert!((j.qddd - tr.b * 12.0).amax() < 1e-6);
+    assert!(j[0].amax() < 1e-20 && j[1].amax() < 1e-12 && j[2].amax() < 1e-6);
+    assert!((j[3] - tr.b * 12.0).amax() < 1e-6);
     // Direct evaluation of (76)–(77).
     for t in [0.3f64, 1.0, 7.5, 49.0] {
         let s = 1.0 - (-2.0f64 * t * t * t).exp();
-        let q = tr.jet(t).q;
+        let q = tr.jet(t)[0];
         for i in 0..2 {
             let expect = tr.b[i] * s + tr.c[i] * s * (tr.w[i] * t).sin();
             assert!((q[i] - expect).abs() < 1e-15);
@@ -80,7 +81,7 @@ fn starts_at_rest_and_matches_closed_form() {
     let j = tr.jet(t);
     for i in 0..2 {
         let w = tr.w[i];
-        assert!((j.qdddd[i] - tr.c[i] * w.powi(4) * (w * t).sin()).abs() < 1e-12);
+        assert!((j[4][i] - tr.c[i] * w.powi(4) * (w * t).sin()).abs() < 1e-12);
     }
 }
 
@@ -91,7 +92,7 @@ fn rig_velocity_bound_matches_paper() {
     let (mut best, mut t_best) = (0.0f64, 0.0);
     for k in 0..=500_000u32 {
         let t = f64::from(k) * dt;
-        let v = tr.jet(t).qd.norm();
+        let v = tr.jet(t)[1].norm();
         if v > best {
             best = v;
             t_best = t;

@@ -38,7 +38,7 @@ impl<const N: usize> Controller<N> for PdMotor<N> {
         "PD-motor"
     }
 
-    fn step(&mut self, m: &Measurement<N>, r: &Jet<N>) -> SVector<f64, N> {
+    fn step(&mut self, m: &Measurement<N>, r: &Jet<SVector<f64, N>, 5>) -> SVector<f64, N> {
         if !m.is_finite() {
             self.fault.get_or_insert(Fault::NonFiniteMeasurement);
         }
@@ -46,8 +46,8 @@ impl<const N: usize> Controller<N> for PdMotor<N> {
             return SVector::zeros();
         }
         self.bias_torque
-            + self.kp.component_mul(&(r.q + self.bias_position - m.qm))
-            + self.kd.component_mul(&(r.qd - m.qmd))
+            + self.kp.component_mul(&(r[0] + self.bias_position - m.qm))
+            + self.kd.component_mul(&(r[1] - m.qmd))
     }
 
     fn fault(&self) -> Option<Fault> {

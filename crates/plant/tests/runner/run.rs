@@ -17,7 +17,7 @@ use crate::support::{rig, rig_parameters, scara, simulator};
 struct Setpoint<const N: usize>(SVector<f64, N>);
 
 impl<const N: usize> ReferenceTrajectory<N> for Setpoint<N> {
-    fn jet(&self, _t: f64) -> Jet<N> {
+    fn jet(&self, _t: f64) -> Jet<SVector<f64, N>, 5> {
         Jet::at_rest(self.0)
     }
 }
@@ -98,7 +98,7 @@ fn rms_is_over_the_window_of_the_error() {
     // t = 1 s and 0.3 from then on: the RMS over [1, 2] is exactly 0.3.
     struct Step;
     impl ReferenceTrajectory<2> for Step {
-        fn jet(&self, t: f64) -> Jet<2> {
+        fn jet(&self, t: f64) -> Jet<SVector<f64, 2>, 5> {
             Jet::at_rest(SVector::repeat(if t < 1.0 - 1e-9 { 0.1 } else { 0.3 }))
         }
     }
@@ -159,7 +159,7 @@ fn divergence_is_detected_with_its_time() {
         fn name(&self) -> &'static str {
             "misbehaving"
         }
-        fn step(&mut self, m: &Measurement<2>, _r: &Jet<2>) -> SVector<f64, 2> {
+        fn step(&mut self, m: &Measurement<2>, _r: &Jet<SVector<f64, 2>, 5>) -> SVector<f64, 2> {
             match (m.t >= self.at, self.mode) {
                 (false, _) => SVector::zeros(),
                 (true, Mode::Nan) => SVector::repeat(f64::NAN),

@@ -4,8 +4,8 @@
 //!Rigid link dynamics of `quanser_2dof`: n = 2 joints, P = 5 base parameters, S = 7 columns of Φ; 173 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    FlexibleJoint, Jet, JointData, JointJet, JointLimits, JointMatrix, JointVector,
-    ParameterVector, RigidDynamics, ScaledRegressor, SignalJet,
+    FlexibleJoint, Jet, JointData, JointLimits, JointMatrix, JointVector,
+    ParameterVector, RigidDynamics, ScaledRegressor,
 };
 use nalgebra::SMatrix;
 ///The `quanser_2dof` robot. Base parameters β:
@@ -191,22 +191,22 @@ impl RigidDynamics<2, 5> for Quanser2dof {
     }
     fn mass_matrix_jet(
         beta: &ParameterVector<5>,
-        jq: &JointJet<2>,
-    ) -> Jet<JointMatrix<2>> {
+        jq: &Jet<JointVector<2>, 4>,
+    ) -> Jet<JointMatrix<2>, 3> {
         let (mut value, mut d1, mut d2) = (
             JointMatrix::zeros(),
             JointMatrix::zeros(),
             JointMatrix::zeros(),
         );
-        let ([s1], [c1]) = crate::trig::sincos([jq.q[1]]);
+        let ([s1], [c1]) = crate::trig::sincos([jq[0][1]]);
         let mut t = [0.0f64; 6];
         t[0] = c1 * beta[1];
         t[1] = beta[2] + t[0];
         t[0] = beta[0] + 2.0 * t[0];
-        t[2] = jq.qd[1] * s1 * beta[1];
+        t[2] = jq[1][1] * s1 * beta[1];
         t[3] = -t[2];
         t[2] = (-2.0) * t[2];
-        t[4] = beta[1] * (s1 * jq.qdd[1] + jq.qd[1] * jq.qd[1] * c1);
+        t[4] = beta[1] * (s1 * jq[2][1] + jq[1][1] * jq[1][1] * c1);
         t[5] = -t[4];
         t[4] = (-2.0) * t[4];
         value[(0, 0)] = t[0];
@@ -219,78 +219,78 @@ impl RigidDynamics<2, 5> for Quanser2dof {
         d2[(0, 0)] = t[4];
         d2[(0, 1)] = t[5];
         d2[(1, 0)] = t[5];
-        Jet { value, d1, d2 }
+        Jet([value, d1, d2])
     }
     fn regressor_jet(
-        jq: &JointJet<2>,
-        jv: &SignalJet<2>,
-        ja: &SignalJet<2>,
-    ) -> Jet<SMatrix<f64, 2, 5>> {
+        jq: &Jet<JointVector<2>, 4>,
+        jv: &Jet<JointVector<2>, 3>,
+        ja: &Jet<JointVector<2>, 3>,
+    ) -> Jet<SMatrix<f64, 2, 5>, 3> {
         let (mut value, mut d1, mut d2) = (
             SMatrix::zeros(),
             SMatrix::zeros(),
             SMatrix::zeros(),
         );
-        let ([s1], [c1]) = crate::trig::sincos([jq.q[1]]);
+        let ([s1], [c1]) = crate::trig::sincos([jq[0][1]]);
         let mut t = [0.0f64; 22];
-        t[0] = jq.qd[0] * jv.value[0];
-        t[1] = s1 * t[0] + ja.value[0] * c1;
-        t[2] = ja.value[0] + ja.value[1];
-        t[3] = jq.qd[0] + jq.qd[1];
-        t[4] = jv.value[0] + jv.value[1];
+        t[0] = jq[1][0] * jv[0][0];
+        t[1] = s1 * t[0] + ja[0][0] * c1;
+        t[2] = ja[0][0] + ja[0][1];
+        t[3] = jq[1][0] + jq[1][1];
+        t[4] = jv[0][0] + jv[0][1];
         t[5] = t[3] * t[4];
         t[6] = t[1] - s1 * t[5] + c1 * t[2];
-        t[7] = t[2] - ja.value[0];
-        t[8] = jq.qdd[0] + jq.qdd[1];
-        t[9] = jq.qd[1] * s1;
-        t[10] = jq.qd[1] * c1;
-        t[11] = s1 * jq.qdd[1] + jq.qd[1] * t[10];
-        t[12] = jv.value[0] * jq.qdd[0] + jq.qd[0] * jv.d1[0];
-        t[13] = t[0] * t[10] + s1 * t[12] + c1 * ja.d1[0] - ja.value[0] * t[9];
-        t[14] = ja.d1[0] + ja.d1[1];
-        t[15] = jv.d1[0] + jv.d1[1];
+        t[7] = t[2] - ja[0][0];
+        t[8] = jq[2][0] + jq[2][1];
+        t[9] = jq[1][1] * s1;
+        t[10] = jq[1][1] * c1;
+        t[11] = s1 * jq[2][1] + jq[1][1] * t[10];
+        t[12] = jv[0][0] * jq[2][0] + jq[1][0] * jv[1][0];
+        t[13] = t[0] * t[10] + s1 * t[12] + c1 * ja[1][0] - ja[0][0] * t[9];
+        t[14] = ja[1][0] + ja[1][1];
+        t[15] = jv[1][0] + jv[1][1];
         t[16] = t[4] * t[8] + t[3] * t[15];
         t[17] = t[13] - t[5] * t[10] - s1 * t[16] - t[2] * t[9] + c1 * t[14];
-        t[18] = t[14] - ja.d1[0];
-        t[19] = c1 * jq.qdd[1] - jq.qd[1] * t[9];
-        t[20] = jq.qdd[0] * jv.d1[0];
+        t[18] = t[14] - ja[1][0];
+        t[19] = c1 * jq[2][1] - jq[1][1] * t[9];
+        t[20] = jq[2][0] * jv[1][0];
         t[12] = t[10] * t[12];
-        t[21] = t[9] * ja.d1[0];
+        t[21] = t[9] * ja[1][0];
         t[21] = t[12] + t[12] + t[0] * t[19]
-            + s1 * (t[20] + t[20] + jv.value[0] * jq.qddd[0] + jq.qd[0] * jv.d2[0])
-            - t[21] - t[21] + c1 * ja.d2[0] - ja.value[0] * t[11];
-        t[12] = ja.d2[0] + ja.d2[1];
+            + s1 * (t[20] + t[20] + jv[0][0] * jq[3][0] + jq[1][0] * jv[2][0]) - t[21]
+            - t[21] + c1 * ja[2][0] - ja[0][0] * t[11];
+        t[12] = ja[2][0] + ja[2][1];
         t[15] = t[8] * t[15];
         t[16] = t[10] * t[16];
         t[9] = t[9] * t[14];
         t[9] = t[21] - t[16] - t[16] - t[5] * t[19]
             - s1
-                * (t[15] + t[15] + t[4] * (jq.qddd[0] + jq.qddd[1])
-                    + t[3] * (jv.d2[0] + jv.d2[1])) - t[9] - t[9] - t[2] * t[11]
+                * (t[15] + t[15] + t[4] * (jq[3][0] + jq[3][1])
+                    + t[3] * (jv[2][0] + jv[2][1])) - t[9] - t[9] - t[2] * t[11]
             + c1 * t[12];
-        t[16] = t[12] - ja.d2[0];
-        value[(0, 0)] = ja.value[0];
+        t[16] = t[12] - ja[2][0];
+        value[(0, 0)] = ja[0][0];
         value[(0, 1)] = t[6];
         value[(0, 2)] = t[7];
-        value[(0, 3)] = jv.value[0];
+        value[(0, 3)] = jv[0][0];
         value[(1, 1)] = t[1];
         value[(1, 2)] = t[2];
-        value[(1, 4)] = jv.value[1];
-        d1[(0, 0)] = ja.d1[0];
+        value[(1, 4)] = jv[0][1];
+        d1[(0, 0)] = ja[1][0];
         d1[(0, 1)] = t[17];
         d1[(0, 2)] = t[18];
-        d1[(0, 3)] = jv.d1[0];
+        d1[(0, 3)] = jv[1][0];
         d1[(1, 1)] = t[13];
         d1[(1, 2)] = t[14];
-        d1[(1, 4)] = jv.d1[1];
-        d2[(0, 0)] = ja.d2[0];
+        d1[(1, 4)] = jv[1][1];
+        d2[(0, 0)] = ja[2][0];
         d2[(0, 1)] = t[9];
         d2[(0, 2)] = t[16];
-        d2[(0, 3)] = jv.d2[0];
+        d2[(0, 3)] = jv[2][0];
         d2[(1, 1)] = t[21];
         d2[(1, 2)] = t[12];
-        d2[(1, 4)] = jv.d2[1];
-        Jet { value, d1, d2 }
+        d2[(1, 4)] = jv[2][1];
+        Jet([value, d1, d2])
     }
 }
 impl ScaledRegressor<2, 5, 7> for Quanser2dof {

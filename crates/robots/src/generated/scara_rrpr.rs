@@ -4,8 +4,8 @@
 //!Rigid link dynamics of `scara_rrpr`: n = 4 joints, P = 12 base parameters, S = 23 columns of Φ; 966 emitted operations.
 #![allow(unused_variables, unused_mut, clippy::all, clippy::pedantic)]
 use crate::traits::{
-    Jet, JointData, JointJet, JointLimits, JointMatrix, JointVector, ParameterVector,
-    RigidDynamics, ScaledRegressor, SignalJet,
+    Jet, JointData, JointLimits, JointMatrix, JointVector, ParameterVector,
+    RigidDynamics, ScaledRegressor,
 };
 use nalgebra::SMatrix;
 ///The `scara_rrpr` robot. Base parameters β:
@@ -382,14 +382,14 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
     }
     fn mass_matrix_jet(
         beta: &ParameterVector<12>,
-        jq: &JointJet<4>,
-    ) -> Jet<JointMatrix<4>> {
+        jq: &Jet<JointVector<4>, 4>,
+    ) -> Jet<JointMatrix<4>, 3> {
         let (mut value, mut d1, mut d2) = (
             JointMatrix::zeros(),
             JointMatrix::zeros(),
             JointMatrix::zeros(),
         );
-        let ([s1, s3], [c1, c3]) = crate::trig::sincos([jq.q[1], jq.q[3]]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([jq[0][1], jq[0][3]]);
         let mut t = [0.0f64; 26];
         t[0] = c3 * beta[5];
         t[1] = s3 * beta[6];
@@ -408,10 +408,10 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         t[3] = beta[3] + beta[7] + t[6] + 0.35 * t[3] + beta[4] * (0.09 + 0.105 * c1);
         t[7] = t[7] - beta[7] - 0.35 * (s1 * t[5] + c1 * t[2]);
         t[6] = beta[3] + beta[7] + t[6] + 0.09 * beta[4];
-        t[9] = jq.qd[1] * c1;
-        t[10] = jq.qd[1] * s1;
-        t[11] = jq.qd[3] * c3;
-        t[12] = jq.qd[3] * s3;
+        t[9] = jq[1][1] * c1;
+        t[10] = jq[1][1] * s1;
+        t[11] = jq[1][3] * c3;
+        t[12] = jq[1][3] * s3;
         t[13] = beta[5] * t[12] + beta[6] * t[11];
         t[14] = beta[5] * t[11];
         t[15] = beta[6] * t[12];
@@ -425,10 +425,10 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         t[21] = t[17] - 0.7 * t[14] - 0.21 * t[20];
         t[20] = t[17] - 0.35 * t[14] - 0.105 * t[20];
         t[19] = t[18] - 0.35 * (t[5] * t[9] + s1 * t[16] - t[2] * t[10] - t[19]);
-        t[14] = c1 * jq.qdd[1] - jq.qd[1] * t[10];
-        t[22] = s1 * jq.qdd[1] + jq.qd[1] * t[9];
-        t[12] = c3 * jq.qdd[3] - jq.qd[3] * t[12];
-        t[11] = s3 * jq.qdd[3] + jq.qd[3] * t[11];
+        t[14] = c1 * jq[2][1] - jq[1][1] * t[10];
+        t[22] = s1 * jq[2][1] + jq[1][1] * t[9];
+        t[12] = c3 * jq[2][3] - jq[1][3] * t[12];
+        t[11] = s3 * jq[2][3] + jq[1][3] * t[11];
         t[23] = beta[5] * t[11] + beta[6] * t[12];
         t[12] = beta[5] * t[12];
         t[11] = beta[6] * t[11];
@@ -473,37 +473,37 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         d2[(1, 1)] = t[24];
         d2[(1, 3)] = t[25];
         d2[(3, 1)] = t[25];
-        Jet { value, d1, d2 }
+        Jet([value, d1, d2])
     }
     fn regressor_jet(
-        jq: &JointJet<4>,
-        jv: &SignalJet<4>,
-        ja: &SignalJet<4>,
-    ) -> Jet<SMatrix<f64, 4, 12>> {
+        jq: &Jet<JointVector<4>, 4>,
+        jv: &Jet<JointVector<4>, 3>,
+        ja: &Jet<JointVector<4>, 3>,
+    ) -> Jet<SMatrix<f64, 4, 12>, 3> {
         let (mut value, mut d1, mut d2) = (
             SMatrix::zeros(),
             SMatrix::zeros(),
             SMatrix::zeros(),
         );
-        let ([s1, s3], [c1, c3]) = crate::trig::sincos([jq.q[1], jq.q[3]]);
+        let ([s1, s3], [c1, c3]) = crate::trig::sincos([jq[0][1], jq[0][3]]);
         let mut t = [0.0f64; 71];
-        t[0] = jq.qd[0] * jv.value[0];
-        t[1] = c1 * t[0] - ja.value[0] * s1;
-        t[2] = s1 * t[0] + ja.value[0] * c1;
+        t[0] = jq[1][0] * jv[0][0];
+        t[1] = c1 * t[0] - ja[0][0] * s1;
+        t[2] = s1 * t[0] + ja[0][0] * c1;
         t[3] = 0.35 * t[2];
-        t[4] = ja.value[0] + ja.value[1];
-        t[5] = jq.qd[0] + jq.qd[1];
-        t[6] = jv.value[0] + jv.value[1];
+        t[4] = ja[0][0] + ja[0][1];
+        t[5] = jq[1][0] + jq[1][1];
+        t[6] = jv[0][0] + jv[0][1];
         t[7] = t[5] * t[6];
         t[8] = t[3] + 0.3 * t[4];
         t[9] = -(0.35 * t[1] + 0.3 * t[7]);
-        t[10] = ja.value[2] - 9.81;
+        t[10] = ja[0][2] - 9.81;
         t[11] = c3 * t[9] - s3 * t[8];
         t[12] = s3 * t[9] + c3 * t[8];
         t[13] = -t[12];
-        t[14] = ja.value[3] - t[4];
-        t[15] = jq.qd[3] - t[5];
-        t[16] = jv.value[3] - t[6];
+        t[14] = ja[0][3] - t[4];
+        t[15] = jq[1][3] - t[5];
+        t[16] = jv[0][3] - t[6];
         t[2] = 0.35 * (t[2] - s1 * t[7] + c1 * t[4]);
         t[17] = 0.35 * t[1];
         t[1] = 0.35 * (t[1] - s1 * t[4] - c1 * t[7]);
@@ -521,29 +521,29 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         t[23] = t[22] - t[23];
         t[11] = t[11] + 0.3 * t[21];
         t[22] = t[11] + 0.35 * (s1 * t[23] + c1 * t[21]);
-        t[28] = jq.qdd[0] + jq.qdd[1];
-        t[29] = jq.qdd[3] - t[28];
-        t[30] = jq.qd[1] * c1;
-        t[31] = jq.qd[1] * s1;
-        t[32] = jq.qd[3] * c3;
-        t[33] = jq.qd[3] * s3;
-        t[34] = c1 * jq.qdd[1] - jq.qd[1] * t[31];
-        t[35] = s1 * jq.qdd[1] + jq.qd[1] * t[30];
-        t[36] = c3 * jq.qdd[3] - jq.qd[3] * t[33];
-        t[37] = s3 * jq.qdd[3] + jq.qd[3] * t[32];
-        t[38] = jv.value[0] * jq.qdd[0] + jq.qd[0] * jv.d1[0];
-        t[39] = c1 * t[38] - t[0] * t[31] - s1 * ja.d1[0] - ja.value[0] * t[30];
-        t[40] = t[0] * t[30] + s1 * t[38] + c1 * ja.d1[0] - ja.value[0] * t[31];
+        t[28] = jq[2][0] + jq[2][1];
+        t[29] = jq[2][3] - t[28];
+        t[30] = jq[1][1] * c1;
+        t[31] = jq[1][1] * s1;
+        t[32] = jq[1][3] * c3;
+        t[33] = jq[1][3] * s3;
+        t[34] = c1 * jq[2][1] - jq[1][1] * t[31];
+        t[35] = s1 * jq[2][1] + jq[1][1] * t[30];
+        t[36] = c3 * jq[2][3] - jq[1][3] * t[33];
+        t[37] = s3 * jq[2][3] + jq[1][3] * t[32];
+        t[38] = jv[0][0] * jq[2][0] + jq[1][0] * jv[1][0];
+        t[39] = c1 * t[38] - t[0] * t[31] - s1 * ja[1][0] - ja[0][0] * t[30];
+        t[40] = t[0] * t[30] + s1 * t[38] + c1 * ja[1][0] - ja[0][0] * t[31];
         t[41] = 0.35 * t[40];
-        t[42] = ja.d1[0] + ja.d1[1];
-        t[43] = jv.d1[0] + jv.d1[1];
+        t[42] = ja[1][0] + ja[1][1];
+        t[43] = jv[1][0] + jv[1][1];
         t[44] = t[6] * t[28] + t[5] * t[43];
         t[45] = t[41] + 0.3 * t[42];
         t[46] = -(0.35 * t[39] + 0.3 * t[44]);
         t[47] = c3 * t[46] - t[9] * t[33] - t[8] * t[32] - s3 * t[45];
         t[48] = t[9] * t[32] + s3 * t[46] - t[8] * t[33] + c3 * t[45];
-        t[49] = ja.d1[3] - t[42];
-        t[50] = jv.d1[3] - t[43];
+        t[49] = ja[1][3] - t[42];
+        t[50] = jv[1][3] - t[43];
         t[40] = 0.35 * (t[40] - t[7] * t[30] - s1 * t[44] - t[4] * t[31] + c1 * t[42]);
         t[51] = 0.35 * (t[39] - t[4] * t[30] - s1 * t[42] + t[7] * t[31] - c1 * t[44]);
         t[52] = 0.3 * t[45];
@@ -562,20 +562,20 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         t[39] = 0.35 * t[39];
         t[48] = -t[48];
         t[47] = -t[47];
-        t[63] = jq.qddd[0] + jq.qddd[1];
-        t[64] = jq.qdd[0] * jv.d1[0];
-        t[64] = t[64] + t[64] + jv.value[0] * jq.qddd[0] + jq.qd[0] * jv.d2[0];
+        t[63] = jq[3][0] + jq[3][1];
+        t[64] = jq[2][0] * jv[1][0];
+        t[64] = t[64] + t[64] + jv[0][0] * jq[3][0] + jq[1][0] * jv[2][0];
         t[65] = t[31] * t[38];
-        t[66] = t[30] * ja.d1[0];
-        t[66] = c1 * t[64] - t[65] - t[65] - t[0] * t[35] - t[66] - t[66] - s1 * ja.d2[0]
-            - ja.value[0] * t[34];
+        t[66] = t[30] * ja[1][0];
+        t[66] = c1 * t[64] - t[65] - t[65] - t[0] * t[35] - t[66] - t[66] - s1 * ja[2][0]
+            - ja[0][0] * t[34];
         t[38] = t[30] * t[38];
-        t[65] = t[31] * ja.d1[0];
-        t[65] = t[38] + t[38] + t[0] * t[34] + s1 * t[64] - t[65] - t[65] + c1 * ja.d2[0]
-            - ja.value[0] * t[35];
+        t[65] = t[31] * ja[1][0];
+        t[65] = t[38] + t[38] + t[0] * t[34] + s1 * t[64] - t[65] - t[65] + c1 * ja[2][0]
+            - ja[0][0] * t[35];
         t[38] = 0.35 * t[65];
-        t[64] = ja.d2[0] + ja.d2[1];
-        t[0] = jv.d2[0] + jv.d2[1];
+        t[64] = ja[2][0] + ja[2][1];
+        t[0] = jv[2][0] + jv[2][1];
         t[43] = t[28] * t[43];
         t[43] = t[43] + t[43] + t[6] * t[63] + t[5] * t[0];
         t[6] = t[38] + 0.3 * t[64];
@@ -588,7 +588,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         t[68] = t[33] * t[45];
         t[68] = t[28] + t[28] + t[9] * t[36] + s3 * t[5] - t[68] - t[68] - t[8] * t[37]
             + c3 * t[6];
-        t[28] = ja.d2[3] - t[64];
+        t[28] = ja[2][3] - t[64];
         t[69] = t[30] * t[44];
         t[70] = t[31] * t[42];
         t[70] = 0.35
@@ -607,7 +607,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
                 * (t[46] + t[46] + t[9] * t[34] + s1 * t[5] - t[45] - t[45]
                     - t[8] * t[35] + c1 * t[6]);
         t[50] = t[29] * t[50];
-        t[50] = t[50] + t[50] + t[16] * (jq.qddd[3] - t[63]) + t[15] * (jv.d2[3] - t[0]);
+        t[50] = t[50] + t[50] + t[16] * (jq[3][3] - t[63]) + t[15] * (jv[2][3] - t[0]);
         t[0] = t[33] * t[54];
         t[63] = t[32] * t[49];
         t[63] = c3 * t[50] - t[0] - t[0] - t[20] * t[37] + t[63] + t[63] + t[14] * t[36]
@@ -635,7 +635,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         t[66] = 0.35 * t[66];
         t[68] = -t[68];
         t[67] = -t[67];
-        value[(0, 0)] = ja.value[0];
+        value[(0, 0)] = ja[0][0];
         value[(0, 1)] = t[2];
         value[(0, 2)] = t[1];
         value[(0, 3)] = t[4];
@@ -643,7 +643,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         value[(0, 5)] = t[25];
         value[(0, 6)] = t[22];
         value[(0, 7)] = t[26];
-        value[(0, 8)] = jv.value[0];
+        value[(0, 8)] = jv[0][0];
         value[(1, 1)] = t[3];
         value[(1, 2)] = t[17];
         value[(1, 3)] = t[4];
@@ -651,14 +651,14 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         value[(1, 5)] = t[12];
         value[(1, 6)] = t[11];
         value[(1, 7)] = t[26];
-        value[(1, 9)] = jv.value[1];
+        value[(1, 9)] = jv[0][1];
         value[(2, 4)] = t[10];
-        value[(2, 10)] = jv.value[2];
+        value[(2, 10)] = jv[0][2];
         value[(3, 5)] = t[13];
         value[(3, 6)] = t[27];
         value[(3, 7)] = t[14];
-        value[(3, 11)] = jv.value[3];
-        d1[(0, 0)] = ja.d1[0];
+        value[(3, 11)] = jv[0][3];
+        d1[(0, 0)] = ja[1][0];
         d1[(0, 1)] = t[40];
         d1[(0, 2)] = t[51];
         d1[(0, 3)] = t[42];
@@ -666,7 +666,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         d1[(0, 5)] = t[60];
         d1[(0, 6)] = t[62];
         d1[(0, 7)] = t[61];
-        d1[(0, 8)] = jv.d1[0];
+        d1[(0, 8)] = jv[1][0];
         d1[(1, 1)] = t[41];
         d1[(1, 2)] = t[39];
         d1[(1, 3)] = t[42];
@@ -674,14 +674,14 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         d1[(1, 5)] = t[59];
         d1[(1, 6)] = t[56];
         d1[(1, 7)] = t[61];
-        d1[(1, 9)] = jv.d1[1];
-        d1[(2, 4)] = ja.d1[2];
-        d1[(2, 10)] = jv.d1[2];
+        d1[(1, 9)] = jv[1][1];
+        d1[(2, 4)] = ja[1][2];
+        d1[(2, 10)] = jv[1][2];
         d1[(3, 5)] = t[48];
         d1[(3, 6)] = t[47];
         d1[(3, 7)] = t[49];
-        d1[(3, 11)] = jv.d1[3];
-        d2[(0, 0)] = ja.d2[0];
+        d1[(3, 11)] = jv[1][3];
+        d2[(0, 0)] = ja[2][0];
         d2[(0, 1)] = t[70];
         d2[(0, 2)] = t[44];
         d2[(0, 3)] = t[64];
@@ -689,7 +689,7 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         d2[(0, 5)] = t[58];
         d2[(0, 6)] = t[55];
         d2[(0, 7)] = t[36];
-        d2[(0, 8)] = jv.d2[0];
+        d2[(0, 8)] = jv[2][0];
         d2[(1, 1)] = t[38];
         d2[(1, 2)] = t[66];
         d2[(1, 3)] = t[64];
@@ -697,14 +697,14 @@ impl RigidDynamics<4, 12> for ScaraRrpr {
         d2[(1, 5)] = t[50];
         d2[(1, 6)] = t[37];
         d2[(1, 7)] = t[36];
-        d2[(1, 9)] = jv.d2[1];
-        d2[(2, 4)] = ja.d2[2];
-        d2[(2, 10)] = jv.d2[2];
+        d2[(1, 9)] = jv[2][1];
+        d2[(2, 4)] = ja[2][2];
+        d2[(2, 10)] = jv[2][2];
         d2[(3, 5)] = t[68];
         d2[(3, 6)] = t[67];
         d2[(3, 7)] = t[28];
-        d2[(3, 11)] = jv.d2[3];
-        Jet { value, d1, d2 }
+        d2[(3, 11)] = jv[2][3];
+        Jet([value, d1, d2])
     }
 }
 impl ScaledRegressor<4, 12, 23> for ScaraRrpr {
