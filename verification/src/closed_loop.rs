@@ -8,7 +8,7 @@
 //!   state ζ = (η1, η2, η3, y) of (23) is compared with the solution of (32)–(33).
 
 use fjr_controller::{Controller, Measurement, Mb, Nac, NacGains, OutputGains, ReferenceTrajectory, Setup};
-use fjr_plant::{rk4_step, FlexibleJointModel, PlantParameters, PlantState};
+use fjr_plant::{rk4_step, FlexibleJointModel, RobotParameters, PlantState};
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
@@ -80,7 +80,7 @@ pub(crate) struct Sample<'a> {
 
 /// The rig's exact model (1)–(2) with Table 1's parameters.
 pub(crate) fn plant() -> FlexibleJointModel<Rig, 2, P> {
-    FlexibleJointModel::new(PlantParameters::new(beta(), flexible()).expect("Table 1 is valid"))
+    FlexibleJointModel::new(RobotParameters::new(beta(), flexible()).expect("Table 1 is valid"))
 }
 
 /// Runs the NAC with `gains` from the parameter estimate θ̂(0) = `theta0` and the

@@ -23,7 +23,7 @@
 //! holds with Q33 = λmin{K}λmin{α2}/λmax{β1} (printed λmax{β2}).
 
 use fjr_controller::{NacGains, ReferenceTrajectory};
-use fjr_plant::{FlexibleJointModel, PlantParameters, PlantState};
+use fjr_plant::{FlexibleJointModel, RobotParameters, PlantState};
 use fjr_robots::{Jet, RigidDynamics, ScaledRegressor};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -96,7 +96,7 @@ impl<T: ReferenceTrajectory<2>> ZeroDynamics<T> {
         let phi = Rig::scaled_regressor(&ql, &qld, &r[2]);
         let qmd = phi * (self.theta() - tt) + ql + o.kp * e1 + o.kd * e2;
         let plant = FlexibleJointModel::<Rig, 2, P>::new(
-            PlantParameters::new(self.beta, self.config.flexible).expect("Table 1 is valid"),
+            RobotParameters::new(self.beta, self.config.flexible).expect("Table 1 is valid"),
         );
         let state = PlantState { ql, qld, qm: qmd - e3, qmd: V2d::zeros() };
         let acc = plant.accelerations(&state, &V2d::zeros(), &V2d::zeros()).expect("M is positive definite");

@@ -5,7 +5,7 @@
 
 use fjr_controller::{lyapunov_companion, AjtfGains, AnnGains, Measurement, RobotModel};
 use fjr_plant::sensing::DEFAULT_QUADRATURE;
-use fjr_plant::{Encoder, FlexibleJointModel, PlantParameters, PlantState};
+use fjr_plant::{Encoder, FlexibleJointModel, RobotParameters, PlantState};
 use fjr_robots::{Jet, JointVector, RigidDynamics};
 use fjr_verification::rig::{beta, flexible, Rig};
 use fjr_verification::rounds_to;
@@ -161,7 +161,7 @@ fn ajtf_torque_regressor_needs_link_accelerations() {
     // Φτ's first columns multiply J and Fvm: J K⁻¹τ̈s + Fvm K⁻¹τ̇s + τs + J q̈l + Fvm q̇l = τm
     // holds on the plant with q̈l (printed column: q̇l).
     let f = flexible();
-    let plant = FlexibleJointModel::<Rig, 2, 5>::new(PlantParameters::new(beta(), f).unwrap());
+    let plant = FlexibleJointModel::<Rig, 2, 5>::new(RobotParameters::new(beta(), f).unwrap());
     let x = PlantState { ql: V2d::from([0.3, -0.2]), qld: V2d::from([0.5, 1.0]), qm: V2d::from([0.31, -0.18]), qmd: V2d::from([0.4, 1.2]) };
     let tau = V2d::from([0.2, -0.1]);
     let acc = plant.accelerations(&x, &tau, &V2d::zeros()).unwrap();
@@ -191,8 +191,8 @@ fn fourth_order_link_dynamics_match_finite_differences() {
     // (86) is garbled; the re-derived y⁽⁴⁾ = f_y + M_y τm matches finite differences of
     // the model's q⃛l along the plant under a constant τm.
     let f = flexible();
-    let model = RobotModel::<Rig, 2, 5>::new(beta(), f).unwrap();
-    let plant = FlexibleJointModel::<Rig, 2, 5>::new(PlantParameters::new(beta(), f).unwrap());
+    let model = RobotModel::<Rig, 2, 5>::new(RobotParameters { beta: beta(), flexible: f }).unwrap();
+    let plant = FlexibleJointModel::<Rig, 2, 5>::new(RobotParameters::new(beta(), f).unwrap());
     let tau = V2d::from([0.3, -0.2]);
     let x0 = PlantState { ql: V2d::from([0.3, -0.2]), qld: V2d::from([0.5, 1.0]), qm: V2d::from([0.32, -0.17]), qmd: V2d::from([0.4, 1.2]) };
     let flow = |x: &SMatrix<f64, 2, 4>| {

@@ -76,7 +76,7 @@ where
     R: ScaledRegressor<N, P, S>,
 {
     let context = robot::context::<R, N, P, S>(config)?;
-    let (beta, flexible) = (context.beta, context.flexible);
+    let (beta, flexible) = (context.parameters.beta, context.parameters.flexible);
     let gains = <NacKind<X> as Kind<R, N, P, S>>::gains(config, &context)?;
     let reference = robot::trajectory::<R, N, P>();
     let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);

@@ -252,7 +252,7 @@ fn with_kind<K: Kind<Quanser2dof, 2, 5, 7>>(args: &RunArgs, config: &Config, env
     // `None`: the controller needs no derivatives (DC-BD).
     let chosen = derivatives_for::<K, Quanser2dof, 2, 5, 7>(config, env);
     let derivatives = chosen.unwrap_or_default();
-    let setup = Setup { beta: env.nominal.beta, flexible: env.nominal.flexible, period: env.simulator.period, derivatives, filter: env.filter };
+    let setup = Setup { parameters: env.nominal.parameters, period: env.simulator.period, derivatives, filter: env.filter };
     let controller = K::build(&K::gains(config, &env.nominal)?, setup)?;
     let mut adapter = RigController::new(controller, env.trajectory, env.simulator.period)?;
     let source = chosen.map_or_else(|| "no".to_string(), |d| format!("{d:?}").to_lowercase());

@@ -168,8 +168,8 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Ajtf<R, N, P> {
                 })
             }
         };
-        let initial = AjtfState { theta: setup.beta.zip_zip_map(&gains.lower, &gains.upper, |x, l, b| x.clamp(l, b)), filters };
-        Ok(Self { gains, model: RobotModel::new(setup.beta, setup.flexible)?, period: setup.period, initial, state: initial, fault: None })
+        let initial = AjtfState { theta: setup.parameters.beta.zip_zip_map(&gains.lower, &gains.upper, |x, l, b| x.clamp(l, b)), filters };
+        Ok(Self { gains, model: RobotModel::new(setup.parameters)?, period: setup.period, initial, state: initial, fault: None })
     }
 
     /// The estimate θ̂τs.
@@ -220,7 +220,7 @@ fn compute<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
     st: &AjtfState<N, P>,
 ) -> Option<(SVector<f64, N>, AjtfState<N, P>)> {
     {
-        let fl = &model.flexible;
+        let fl = &model.parameters.flexible;
         let (el, eld) = (m.ql - r[0], m.qld - r[1]);
         let vl = r[1] - g.lambda * el;
         let vld = r[2] - g.lambda * eld;

@@ -239,7 +239,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const LY: usize> An
             }
         };
         let initial = AnnState { phi: SMatrix::zeros(), psi: [SMatrix::zeros(); N], filters };
-        Ok(Self { gains, model: RobotModel::new(setup.beta, setup.flexible)?, p, period: setup.period, initial, state: initial, fault: None })
+        Ok(Self { gains, model: RobotModel::new(setup.parameters)?, p, period: setup.period, initial, state: initial, fault: None })
     }
 
     /// The per-joint Lyapunov blocks P_i (rows/columns: e_i, ė_i, ë_i, e⃛_i).

@@ -96,7 +96,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Dcbd<R, N, P> {
         setup.validate()?;
         Ok(Self {
             gains,
-            model: RobotModel::new(setup.beta, setup.flexible)?,
+            model: RobotModel::new(setup.parameters)?,
             period: setup.period,
             state: DcbdState { zeta_prev: None },
             fault: None,
@@ -112,7 +112,7 @@ fn law<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
     r: &Jet<SVector<f64, N>, 5>,
     zeta_d: &SVector<f64, N>,
 ) -> SVector<f64, N> {
-    let (beta, fl) = (&model.beta, &model.flexible);
+    let (beta, fl) = (&model.parameters.beta, &model.parameters.flexible);
     let (e, ed) = (r[0] - m.ql, r[1] - m.qld);
     let a = r[2] + g.lambda * ed;
     let k = SMatrix::from_diagonal(&fl.k);

@@ -30,7 +30,7 @@ pub use filters::{
 pub use mb::{Mb, MbGains, OutputGains, RotorSignals, TrackingErrors};
 pub use model::{DerivativeSource, FourthOrder, RobotModel, Setup};
 pub use nac::{Nac, NacGains};
-pub use params::{FlexibleParameters, GainError};
+pub use params::{FlexibleParameters, GainError, RobotParameters};
 pub use rng::{RandomWeights, SplitMix64, WeightDistribution};
 pub use jet::Jet;
 pub use trajectory::{paper_rig, PaperTrajectory, ReferenceTrajectory};

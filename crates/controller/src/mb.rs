@@ -209,7 +209,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Mb<R, N, P> {
         Ok(Self {
             core: MbCore {
                 gains,
-                model: RobotModel::new(setup.beta, setup.flexible)?,
+                model: RobotModel::new(setup.parameters)?,
                 beta2_inv: SMatrix::from_diagonal(&gains.beta2.diagonal().map(|b| 1.0 / b)),
             },
             initial,
@@ -235,8 +235,8 @@ struct MbCore<R, const N: usize, const P: usize> {
 impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> MbCore<R, N, P> {
     fn compute(&self, m: &Measurement<N>, r: &Jet<SVector<f64, N>, 5>, st: &MbState<N>) -> Option<(SVector<f64, N>, MbState<N>)> {
         let g = &self.gains;
-        let fl = &self.model.flexible;
-        let beta = &self.model.beta;
+        let fl = &self.model.parameters.flexible;
+        let beta = &self.model.parameters.beta;
         let lj = self.model.link_jet(m)?;
         let (e, ed, edd, eddd) = (r[0] - m.ql, r[1] - m.qld, r[2] - lj[2], r[3] - lj[3]);
         let a = Jet([r[2], r[3], r[4]]);

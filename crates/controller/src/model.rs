@@ -18,7 +18,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::controller::Measurement;
 use crate::jet::Jet;
 use crate::filters::{DerivativeFilter, FilterSettings, RIG_PERIOD};
-use crate::params::{positive_scalar, FlexibleParameters, GainError};
+use crate::params::{positive_scalar, FlexibleParameters, GainError, RobotParameters};
 use crate::spd::Ldlt;
 
 /// Where a controller takes the time derivatives of its internal signals from
@@ -38,15 +38,13 @@ pub enum DerivativeSource {
     Filtered,
 }
 
-/// What a controller knows besides its gains: the model (β and the flexible-joint
-/// parameters), the sample period T, and the derivative source.
+/// What a controller knows besides its gains: the robot's (nominal) parameters β and
+/// K, J, Fvm, the sample period T, and the derivative source.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Setup<const N: usize, const P: usize> {
-    /// Base parameters β of the link dynamics the controller uses.
-    pub beta: SVector<f64, P>,
-    /// K, J, Fvm the controller uses.
-    pub flexible: FlexibleParameters<N>,
+    /// β and K, J, Fvm the controller uses.
+    pub parameters: RobotParameters<N, P>,
     /// Sample period T \[s\]; the controller's state is integrated at T.
     pub period: f64,
     /// Analytic or filtered derivative signals.
@@ -61,8 +59,7 @@ impl<const N: usize, const P: usize> Setup<N, P> {
     /// β from `R::nominal_base_parameters()`, T = 1 ms, analytic derivatives.
     pub fn nominal<R: RigidDynamics<N, P>>(flexible: FlexibleParameters<N>) -> Self {
         Self {
-            beta: R::nominal_base_parameters(),
-            flexible,
+            parameters: RobotParameters { beta: R::nominal_base_parameters(), flexible },
             period: RIG_PERIOD,
             derivatives: DerivativeSource::Analytic,
             filter: FilterSettings::default(),
@@ -77,8 +74,7 @@ impl<const N: usize, const P: usize> Setup<N, P> {
 
     /// β finite, K, J positive, Fvm non-negative, T and the filters' λ positive.
     pub fn validate(&self) -> Result<(), GainError> {
-        crate::params::finite("beta", &self.beta)?;
-        self.flexible.validate()?;
+        self.parameters.validate()?;
         positive_scalar("T", self.period)?;
         positive_scalar("lambda", self.filter.lambda)
     }
@@ -90,13 +86,12 @@ impl<const N: usize, const P: usize> Setup<N, P> {
     }
 }
 
-/// The controller's robot model: generated link dynamics `R` with β, and K, J, Fvm.
+/// The controller's robot model: generated link dynamics `R` with its parameters β and
+/// K, J, Fvm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotModel<R, const N: usize, const P: usize> {
-    /// Base parameters β.
-    pub beta: SVector<f64, P>,
-    /// K, J, Fvm.
-    pub flexible: FlexibleParameters<N>,
+    /// β and K, J, Fvm.
+    pub parameters: RobotParameters<N, P>,
     robot: PhantomData<R>,
 }
 
@@ -111,11 +106,10 @@ pub struct FourthOrder<const N: usize> {
 }
 
 impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P> {
-    /// The model with base parameters `beta` and flexible parameters `flexible`.
-    pub fn new(beta: SVector<f64, P>, flexible: FlexibleParameters<N>) -> Result<Self, GainError> {
-        crate::params::finite("beta", &beta)?;
-        flexible.validate()?;
-        Ok(Self { beta, flexible, robot: PhantomData })
+    /// The model with `parameters`, checked.
+    pub fn new(parameters: RobotParameters<N, P>) -> Result<Self, GainError> {
+        parameters.validate()?;
+        Ok(Self { parameters, robot: PhantomData })
     }
 
     /// The link-side forward dynamics (1) at the measurement, differentiated once:
@@ -133,14 +127,14 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// paper's remark after (36)). `None` if M is not positive definite at q_l.
     pub fn link_jet(&self, m: &Measurement<N>) -> Option<Jet<JointVector<N>, 4>> {
         let zero = SVector::zeros();
-        let (mass, h) = R::mass_matrix_and_bias(&self.beta, &m.ql, &m.qld);
+        let (mass, h) = R::mass_matrix_and_bias(&self.parameters.beta, &m.ql, &m.qld);
         let chol = Ldlt::new(&mass)?;
-        let k = &self.flexible.k;
+        let k = &self.parameters.flexible.k;
         let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
         let jq = Jet([m.ql, m.qld, qdd, zero]);
         let v = Jet([m.qld, qdd, zero]);
         let a = Jet([qdd, zero, zero]);
-        let mqdd_hd = R::regressor_jet(&jq, &v, &a)[1] * self.beta;
+        let mqdd_hd = R::regressor_jet(&jq, &v, &a)[1] * self.parameters.beta;
         let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - mqdd_hd));
         Some(jq.with(3, qddd))
     }
@@ -159,14 +153,14 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// generated evaluation, Ÿβ with v = q̇_l and the a-jet (q̈_l, q⃛_l, 0).
     /// `None` if M is not positive definite.
     pub fn fourth_order(&self, jq: &Jet<JointVector<N>, 4>, m: &Measurement<N>) -> Option<FourthOrder<N>> {
-        let chol = Ldlt::new(&R::mass_matrix(&self.beta, &jq[0]))?;
+        let chol = Ldlt::new(&R::mass_matrix(&self.parameters.beta, &jq[0]))?;
         // M̈ q̈_l + 2Ṁ q⃛_l + ḧ in one generated evaluation: the second total derivative
         // of Y(q, q̇, q̇, a) β = M a + h with the a-jet (q̈_l, q⃛_l, 0), i.e. a = q̈_l
         // with ä = 0 dropping the M q_l⁽⁴⁾ term.
         let v = Jet([jq[1], jq[2], jq[3]]);
         let a = Jet([jq[2], jq[3], SVector::zeros()]);
-        let mqdd_hdd = R::regressor_jet(jq, &v, &a)[2] * self.beta;
-        let fl = &self.flexible;
+        let mqdd_hdd = R::regressor_jet(jq, &v, &a)[2] * self.parameters.beta;
+        let fl = &self.parameters.flexible;
         let kj = fl.k.component_div(&fl.j);
         let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq[0]))));
         let rhs = -rotor - fl.k.component_mul(&jq[2]) - mqdd_hdd;
@@ -227,7 +221,7 @@ mod tests {
         model: &RobotModel<R, N, P>,
         m: &Measurement<N>,
     ) -> Jet<JointVector<N>, 4> {
-        let (b, k, z) = (&model.beta, &model.flexible.k, SVector::zeros());
+        let (b, k, z) = (&model.parameters.beta, &model.parameters.flexible.k, SVector::zeros());
         let chol = R::mass_matrix(b, &m.ql).cholesky().unwrap();
         let h = R::coriolis_torque(b, &m.ql, &m.qld) + R::friction(b, &m.qld) + R::gravity(b, &m.ql);
         let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
@@ -245,7 +239,7 @@ mod tests {
         jq: &Jet<JointVector<N>, 4>,
         m: &Measurement<N>,
     ) -> FourthOrder<N> {
-        let (b, fl, z) = (&model.beta, &model.flexible, SVector::zeros());
+        let (b, fl, z) = (&model.parameters.beta, &model.parameters.flexible, SVector::zeros());
         let mj = R::mass_matrix_jet(b, jq);
         let chol = mj[0].cholesky().unwrap();
         let v = Jet([jq[1], jq[2], jq[3]]);
@@ -257,7 +251,7 @@ mod tests {
     }
 
     fn check_robot<R: RigidDynamics<N, P>, const N: usize, const P: usize>(seed: u64) {
-        let model = RobotModel::<R, N, P>::new(R::nominal_base_parameters(), flexible()).unwrap();
+        let model = RobotModel::<R, N, P>::new(RobotParameters { beta: R::nominal_base_parameters(), flexible: flexible() }).unwrap();
         let mut rng = SplitMix64::new(seed);
         for _ in 0..50 {
             let ql = uniform::<N>(&mut rng, 2.0);

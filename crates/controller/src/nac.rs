@@ -289,7 +289,7 @@ where
                 gains,
                 diag: DiagonalGains::of(&gains),
                 vt: v.transpose(),
-                model: RobotModel::new(setup.beta, setup.flexible)?,
+                model: RobotModel::new(setup.parameters)?,
                 period: setup.period,
             },
             initial,

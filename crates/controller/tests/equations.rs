@@ -10,7 +10,7 @@
 
 use fjr_controller::{
     Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
-    Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Nac, NacGains, Setup,
+    Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Nac, NacGains, RobotParameters, Setup,
 };
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_robots::RigidDynamics;
@@ -35,8 +35,10 @@ fn v2(a: f64, b: f64) -> V2 {
 /// J = (θ4, θ5), Fvm = (θ8, θ9), at sample period `period`.
 fn rig_setup(period: f64, derivatives: DerivativeSource) -> Setup<2, 5> {
     Setup {
-        beta: SVector::from([TH[0], TH[1], TH[2], TH[5], TH[6]]),
-        flexible: FlexibleParameters { k: v2(TH[9], TH[10]), j: v2(TH[3], TH[4]), fvm: v2(TH[7], TH[8]) },
+        parameters: RobotParameters {
+            beta: SVector::from([TH[0], TH[1], TH[2], TH[5], TH[6]]),
+            flexible: FlexibleParameters { k: v2(TH[9], TH[10]), j: v2(TH[3], TH[4]), fvm: v2(TH[7], TH[8]) },
+        },
         period,
         derivatives,
         filter: FilterSettings::default(),
@@ -155,9 +157,9 @@ fn dcbd_holds_a_static_equilibrium_under_gravity() {
     let g = DcbdGains { lambda: d([1.0, 2.0, 3.0, 4.0]), kp_zeta: d([5.0, 6.0, 7.0, 8.0]), kd_zeta: d([0.5, 0.6, 0.7, 0.8]), ks: d([2.0, 3.0, 4.0, 5.0]) };
     let mut c = Dcbd::<ScaraRrpr, 4, 12>::new(g, setup).unwrap();
     let q = SVector::from([0.3, -0.6, 0.05, 1.1]);
-    let grav = ScaraRrpr::gravity(&setup.beta, &q);
+    let grav = ScaraRrpr::gravity(&setup.parameters.beta, &q);
     assert!(grav.amax() > 1.0, "the SCARA has gravity: {grav}");
-    let qm = q + grav.component_div(&setup.flexible.k);
+    let qm = q + grav.component_div(&setup.parameters.flexible.k);
     let z = SVector::zeros();
     let m = Measurement { t: 0.0, ql: q, qld: z, qm, qmd: z };
     for _ in 0..3 {
@@ -473,7 +475,7 @@ fn sample_path(k: usize, period: f64) -> (Measurement<2>, Jet<SVector<f64, 2>, 5
 fn ajtf_torque_is_eq_83_with_delta_mu() {
     let period = 1e-3;
     let setup = rig_setup(period, DerivativeSource::Filtered);
-    let beta = setup.beta;
+    let beta = setup.parameters.beta;
     let (lower, upper) = (beta * -10.0, beta * 10.0);
     // ε2 = 1e-3 ≪ ‖s‖: the unit-vector branch; ε2 = 1e6 ≫ ‖s‖: the boundary layer.
     for (rho, eps2, in_layer) in [(0.4, 1e-3, false), (4e4, 1e6, true)] {
@@ -510,13 +512,13 @@ fn ajtf_torque_is_eq_83_with_delta_mu() {
 fn ajtf_robust_term_removes_power_from_the_torque_error() {
     let period = 1e-3;
     let setup = rig_setup(period, DerivativeSource::Filtered);
-    let (lower, upper) = (setup.beta * -10.0, setup.beta * 10.0);
+    let (lower, upper) = (setup.parameters.beta * -10.0, setup.parameters.beta * 10.0);
     let rho = 0.4;
     let g = ajtf_gains(lower, upper, rho, 1e-6);
     let mut single = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
     let mut double = Ajtf::<Quanser2dof, 2, 5>::new(AjtfGains { rho: 2.0 * rho, ..g }, setup).unwrap();
     let mut f = RigFilters::new(period);
-    let mut theta = setup.beta;
+    let mut theta = setup.parameters.beta;
     for k in 0..200 {
         let (m, r) = sample_path(k, period);
         let robust = double.step(&m, &r) - single.step(&m, &r);
@@ -536,11 +538,11 @@ fn ajtf_robust_term_removes_power_from_the_torque_error() {
 fn ajtf_analytic_torque_is_eq_83_with_chain_rule_derivatives() {
     let period = 1e-3;
     let setup = rig_setup(period, DerivativeSource::Analytic);
-    let (lower, upper) = (setup.beta * -100.0, setup.beta * 100.0);
+    let (lower, upper) = (setup.parameters.beta * -100.0, setup.parameters.beta * 100.0);
     for (rho, eps2) in [(0.4, 1e-3), (4e4, 1e6)] {
         let g = ajtf_gains(lower, upper, rho, eps2);
         let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
-        let mut theta = setup.beta;
+        let mut theta = setup.parameters.beta;
         let mut max_v_tau_d = 0.0f64;
         for k in 0..200 {
             let (m, r) = sample_path(k, period);
@@ -605,7 +607,7 @@ fn ajtf_projection_82_keeps_estimates_in_bounds() {
     for source in [DerivativeSource::Filtered, DerivativeSource::Analytic] {
         let mut setup = rig_setup(period, source);
         let (m, r) = ajtf_sample();
-        let nominal = setup.beta;
+        let nominal = setup.parameters.beta;
         let (mut lower, mut upper) = (nominal * 0.8, nominal * 1.2);
         let rate = ajtf_rate(&ajtf_gains(lower, upper, 0.01, 1e-3), &m, &r);
         assert!(rate.iter().all(|x| x.abs() > 1e-3), "every component moves: {rate}");
@@ -620,7 +622,7 @@ fn ajtf_projection_82_keeps_estimates_in_bounds() {
         } else {
             lower[4] = beta[4] + 0.5 * step[4];
         }
-        setup.beta = beta;
+        setup.parameters.beta = beta;
         let g = ajtf_gains(lower, upper, 0.01, 1e-3);
         let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
         let outward = |x: usize| if up[x] { upper[x] } else { lower[x] };
@@ -665,13 +667,13 @@ proptest! {
         let mut setup = rig_setup(period, source);
         // Bounds and β as fractions of Table 1's β (within ±35 %: M stays positive
         // definite for the analytic mode's model).
-        let nominal = setup.beta;
+        let nominal = setup.parameters.beta;
         let (lower, upper) = ((centre - half).component_mul(&nominal), (centre + half).component_mul(&nominal));
-        setup.beta = (centre + half.component_mul(&offset)).component_mul(&nominal);
+        setup.parameters.beta = (centre + half.component_mul(&offset)).component_mul(&nominal);
         let g = AjtfGains { gamma2: gamma, ..ajtf_gains(lower, upper, 0.01, 1e-3) };
         let mut c = Ajtf::<Quanser2dof, 2, 5>::new(g, setup).unwrap();
         let clamp = |t: SVector<f64, 5>| t.zip_zip_map(&lower, &upper, |x, l, b| x.clamp(l, b));
-        prop_assert_eq!(c.theta(), clamp(setup.beta));
+        prop_assert_eq!(c.theta(), clamp(setup.parameters.beta));
         for (k, (m, r)) in steps.iter().enumerate() {
             let m = Measurement { t: k as f64 * period, ..*m };
             let before = c.theta();
@@ -694,7 +696,7 @@ proptest! {
 #[test]
 fn ajtf_analytic_torque_is_continuous_where_rl_vanishes() {
     let setup = rig_setup(1e-3, DerivativeSource::Analytic);
-    let g = ajtf_gains(setup.beta * -10.0, setup.beta * 10.0, 0.01, 1e-3);
+    let g = ajtf_gains(setup.parameters.beta * -10.0, setup.parameters.beta * 10.0, 0.01, 1e-3);
     let r = jet(v2(0.3, -0.25), v2(0.55, 1.0), v2(-1.2, 0.8));
     let ql = v2(0.35, -0.2);
     // rl = q̇l − (q̇ld − Λ(ql − qld)) = 0.
@@ -717,7 +719,7 @@ fn ajtf_analytic_torque_is_continuous_where_rl_vanishes() {
 #[test]
 fn ajtf_analytic_held_component_drops_out_of_the_torque_derivatives() {
     let setup = rig_setup(1e-3, DerivativeSource::Analytic);
-    let beta = setup.beta;
+    let beta = setup.parameters.beta;
     let (m, r) = ajtf_sample();
     let (wide_l, wide_u) = (beta * 0.5, beta * 1.5);
     let free = ajtf_gains(wide_l, wide_u, 0.01, 1e-3);

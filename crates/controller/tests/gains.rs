@@ -394,7 +394,7 @@ fn setup_filter_bandwidth() {
 fn setup_non_finite() {
     for value in NON_FINITE_SCALAR {
         let mut s = setup();
-        s.beta[2] = value;
+        s.parameters.beta[2] = value;
         reject_setup(s, GainError::NonFinite("beta"), &format!("beta[2] = {value}"));
         let mut s = setup();
         s.period = value;
@@ -414,10 +414,17 @@ fn setup_non_positive() {
 const FLEXIBLE: [Pick<FlexibleParameters<2>, SMatrix<f64, 2, 1>>; 3] =
     [("K", |f| &mut f.k), ("J", |f| &mut f.j), ("Fvm", |f| &mut f.fvm)];
 
+/// The rig's setup with K, J, Fvm `f`.
+fn with_flexible(f: FlexibleParameters<2>) -> Setup<2, 5> {
+    let mut s = setup();
+    s.parameters.flexible = f;
+    s
+}
+
 /// `FlexibleParameters::validate`, and the same through a setup and the constructors.
 fn flexible_check(f: FlexibleParameters<2>, want: GainError, context: &str) {
     assert_rejected(f.validate(), want, context);
-    reject_setup(Setup { flexible: f, ..setup() }, want, context);
+    reject_setup(with_flexible(f), want, context);
 }
 
 #[test]
@@ -446,7 +453,7 @@ fn flexible_non_positive() {
     flexible_check(f, GainError::Negative("Fvm"), "Fvm = −1e-6");
     f.fvm[1] = 0.0;
     assert_eq!(f.validate(), Ok(()));
-    assert_eq!(Setup { flexible: f, ..setup() }.validate(), Ok(()));
+    assert_eq!(with_flexible(f).validate(), Ok(()));
 }
 
 // ---------------------------------------------------------------------------------

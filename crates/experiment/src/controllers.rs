@@ -13,7 +13,7 @@ use std::sync::OnceLock;
 use anyhow::{anyhow, bail, Result};
 use fjr_controller::{
     design::DesignError, Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeSource, DesignModel, FlexibleParameters, Mb,
-    MbGains, Nac, NacGains, OutputGains, PaperTrajectory, Setup,
+    MbGains, Nac, NacGains, OutputGains, PaperTrajectory, RobotParameters, Setup,
 };
 use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::{SMatrix, SVector};
@@ -30,10 +30,8 @@ pub const NEURONS: usize = 10;
 /// default configuration ([`crate::robot::context`] builds it).
 #[derive(Debug, Clone)]
 pub struct RobotContext<const N: usize, const P: usize> {
-    /// The nominal β.
-    pub beta: SVector<f64, P>,
-    /// The nominal flexible-joint parameters K, J, Fvm.
-    pub flexible: FlexibleParameters<N>,
+    /// The nominal β and K, J, Fvm.
+    pub parameters: RobotParameters<N, P>,
     /// The robot's default configuration alone (no run's own settings): the gains it
     /// gives are the robot's default gains.
     pub defaults: Config,
@@ -63,18 +61,18 @@ impl<const N: usize, const P: usize> RobotContext<N, P> {
     /// `duration`, and the measured velocity's lag `velocity_delay`
     /// ([`DesignModel::with_velocity_delay`]).
     pub fn new<R: RigidDynamics<N, P>>(
-        (beta, flexible): (SVector<f64, P>, FlexibleParameters<N>),
+        parameters: RobotParameters<N, P>,
         defaults: Config,
         (ranges, reference, duration, velocity_delay): ([(f64, f64); N], PaperTrajectory<N>, f64, f64),
     ) -> Self {
         let of: DesignOf<N, P> = DesignModel::of::<R, P>;
-        Self { beta, flexible, defaults, design: Design { of, ranges, reference, duration, velocity_delay, model: OnceLock::new() } }
+        Self { parameters, defaults, design: Design { of, ranges, reference, duration, velocity_delay, model: OnceLock::new() } }
     }
 
     /// What the model-derived default gains are designed from (sampled on first use).
     pub fn design(&self) -> &DesignModel<N> {
         let d = &self.design;
-        d.model.get_or_init(|| (d.of)(&self.beta, self.flexible, &d.ranges, &d.reference, d.duration).with_velocity_delay(d.velocity_delay))
+        d.model.get_or_init(|| (d.of)(&self.parameters.beta, self.parameters.flexible, &d.ranges, &d.reference, d.duration).with_velocity_delay(d.velocity_delay))
     }
 }
 
@@ -297,7 +295,7 @@ where
         Ok(ctx.design().nac(&R::THETA_LAYOUT))
     }
     fn nominal(ctx: &RobotContext<N, P>) -> Table {
-        let k = ctx.flexible.k.iter().map(|&k| Value::Float(k)).collect();
+        let k = ctx.parameters.flexible.k.iter().map(|&k| Value::Float(k)).collect();
         Table::from_iter([("k_theta".to_string(), Value::Array(k))])
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
@@ -384,7 +382,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     }
     fn designed(ctx: &RobotContext<N, P>) -> Result<Self::Gains, DesignError> {
         ctx.design().velocity_lag("AJTF")?;
-        Ok(ctx.design().ajtf(&ctx.beta))
+        Ok(ctx.design().ajtf(&ctx.parameters.beta))
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
         AjtfGains { k_tau_d: g.k_tau_d * factor, lambda_tau: g.lambda_tau * factor, ..*g }

@@ -77,7 +77,7 @@ pub fn effects_lines<R: RigidDynamics<N, P>, const N: usize, const P: usize>(env
         Some(_) => "joint limits: ON (hard stops with limit switches)".into(),
         None => "joint limits: off".into(),
     });
-    lines.push(match env.plant.beta == env.nominal.beta && env.plant.flexible == env.nominal.flexible {
+    lines.push(match env.plant.beta == env.nominal.parameters.beta && env.plant.flexible == env.nominal.parameters.flexible {
         true => "parameter error: none (plant = the controllers' nominal model)".into(),
         false => {
             let rel = relative_error(env);
@@ -97,10 +97,10 @@ fn relative_error<const N: usize, const P: usize>(env: &Env<N, P>) -> f64 {
         .plant
         .beta
         .iter()
-        .zip(env.nominal.beta.iter())
-        .chain(env.plant.flexible.k.iter().zip(env.nominal.flexible.k.iter()))
-        .chain(env.plant.flexible.j.iter().zip(env.nominal.flexible.j.iter()))
-        .chain(env.plant.flexible.fvm.iter().zip(env.nominal.flexible.fvm.iter()));
+        .zip(env.nominal.parameters.beta.iter())
+        .chain(env.plant.flexible.k.iter().zip(env.nominal.parameters.flexible.k.iter()))
+        .chain(env.plant.flexible.j.iter().zip(env.nominal.parameters.flexible.j.iter()))
+        .chain(env.plant.flexible.fvm.iter().zip(env.nominal.parameters.flexible.fvm.iter()));
     pairs.filter(|(_, n)| **n != 0.0).map(|(t, n)| (t / n - 1.0).abs()).fold(0.0, f64::max)
 }
 

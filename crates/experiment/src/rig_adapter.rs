@@ -14,7 +14,7 @@ use fjr_controller::filters::RIG_AVERAGE_ORDER;
 use fjr_controller::{Controller, Measurement, PaperTrajectory, ReferenceTrajectory, RigVelocityFilter};
 use fjr_hw::control_loop::CycleController;
 use fjr_hw::{LimitSwitches, RawCommand, RawSample, RigCalibration, SimulatedRig};
-use fjr_plant::{FlexibleJointModel, JointLimitsConfig, PlantEffects, PlantParameters, PlantState, Simulator, SimulatorConfig};
+use fjr_plant::{FlexibleJointModel, JointLimitsConfig, PlantEffects, PlantError, PlantState, RobotParameters, Simulator, SimulatorConfig};
 use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
 
@@ -35,7 +35,9 @@ impl<R: RigidDynamics<2, P> + Clone, const P: usize> PlantRig<R, P> {
     /// Robot `R` at rest at q = 0 with its nominal β and described K, J, Fvm,
     /// integrated at `period_s` (the driver's period).
     pub fn new(calibration: RigCalibration<2>, period_s: f64) -> Result<Self> {
-        let params = PlantParameters::<2, P>::described::<R>().context("the rig's plant parameters")?;
+        let params = RobotParameters::<2, P>::described::<R>()
+            .map_err(|joint| PlantError::NotFlexible { robot: R::NAME, joint })
+            .context("the rig's plant parameters")?;
         let config = SimulatorConfig {
             period: period_s,
             effects: PlantEffects { joint_limits: Some(JointLimitsConfig::default()), ..PlantEffects::default() },

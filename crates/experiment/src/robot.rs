@@ -9,8 +9,8 @@
 //! the paper's.
 
 use anyhow::{anyhow, Result};
-use fjr_controller::{FlexibleParameters, PaperTrajectory};
-use fjr_plant::{PlantParameters, SimulatorConfig};
+use fjr_controller::{FlexibleParameters, PaperTrajectory, RobotParameters};
+use fjr_plant::{PlantError, SimulatorConfig};
 use fjr_robots::generated::ENABLED;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::SVector;
@@ -62,7 +62,8 @@ fn flexible<R: RigidDynamics<N, P>, const N: usize, const P: usize>(config: &Con
             j: f.rotor_inertia.resolve::<N>("flexible.rotor_inertia")?,
             fvm: f.rotor_friction.resolve::<N>("flexible.rotor_friction")?,
         }),
-        None => PlantParameters::<N, P>::described::<R>().map(|p| p.flexible).map_err(|e| {
+        None => FlexibleParameters::described::<R, P>().map_err(|joint| {
+            let e = PlantError::NotFlexible { robot: R::NAME, joint };
             anyhow!("{e}; give its flexible-joint data in the configuration: [flexible] stiffness, rotor_inertia, rotor_friction")
         }),
     }
@@ -82,7 +83,7 @@ pub fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, cons
     let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
     let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
     let defaults = settings::for_robot::<R, N, P>(&Default::default())?;
-    Ok(RobotContext::new::<R>((beta, flexible), defaults, (joint_ranges::<R, N, P>(), reference, duration, velocity_delay)))
+    Ok(RobotContext::new::<R>(RobotParameters { beta, flexible }, defaults, (joint_ranges::<R, N, P>(), reference, duration, velocity_delay)))
 }
 
 /// Each coordinate's range: its limits, or ±π for a joint without limits.

@@ -18,7 +18,7 @@
 use anyhow::{bail, Result};
 use fjr_controller::{Controller, DerivativeSource, Fault, FilterSettings, Jet, Measurement, PaperTrajectory, Setup};
 use fjr_plant::{
-    run_closed_loop, DivergenceCause, EncoderConfig, FlexibleJointModel, PlantEffects, PlantParameters,
+    run_closed_loop, DivergenceCause, EncoderConfig, FlexibleJointModel, PlantEffects, RobotParameters,
     PlantState, RunConfig, RunLog, Sensing, Simulator, SimulatorConfig,
 };
 use fjr_robots::RigidDynamics;
@@ -54,7 +54,7 @@ pub struct Env<const N: usize, const P: usize> {
     /// The controllers' nominal model (and whether the robot is the rig).
     pub nominal: RobotContext<N, P>,
     /// The plant's true parameters.
-    pub plant: PlantParameters<N, P>,
+    pub plant: RobotParameters<N, P>,
     /// Period, integrator and effects of the simulated plant.
     pub simulator: SimulatorConfig,
     /// The reference.
@@ -176,9 +176,10 @@ impl<const N: usize, const P: usize> Env<N, P> {
                 ..PlantEffects::default()
             },
         };
-        let mut plant = PlantParameters::new(nominal.beta, nominal.flexible)?;
+        nominal.parameters.validate()?;
+        let mut plant = nominal.parameters;
         if let Some(p) = config.parameter_error {
-            plant = plant.perturbed(p)?;
+            plant = p.apply(&plant)?;
         }
         let simulator = SimulatorConfig { effects, integrator: config.integrator.unwrap_or_default(), ..SimulatorConfig::default() };
         let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
@@ -303,8 +304,7 @@ where
     // A controller that needs no derivatives (`None`) is built with the default.
     let source = derivatives.unwrap_or_default();
     let setup = Setup {
-        beta: env.nominal.beta,
-        flexible: env.nominal.flexible,
+        parameters: env.nominal.parameters,
         period: env.simulator.period,
         derivatives: source,
         filter,

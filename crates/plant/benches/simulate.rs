@@ -11,7 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use fjr_controller::paper_rig;
 use fjr_plant::{
     run_closed_loop, EncoderConfig, FlexibleJointModel, Integrator, JointLimitsConfig, PlantEffects,
-    PlantParameters, PlantState, RunConfig, Sensing, Simulator, SimulatorConfig,
+    RobotParameters, PlantState, RunConfig, Sensing, Simulator, SimulatorConfig,
 };
 use fjr_robots::generated::Quanser2dof;
 use nalgebra::SVector;
@@ -22,7 +22,7 @@ mod pd;
 const SECONDS: f64 = 50.0;
 
 fn rig() -> FlexibleJointModel<Quanser2dof, 2, 5> {
-    FlexibleJointModel::new(PlantParameters::described::<Quanser2dof>().expect("flexible rig"))
+    FlexibleJointModel::new(RobotParameters::described::<Quanser2dof>().expect("flexible rig"))
 }
 
 fn bench_config(c: &mut Criterion, name: &str, config: SimulatorConfig, samples: usize) {

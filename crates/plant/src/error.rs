@@ -2,6 +2,8 @@
 //! while simulating (an indefinite inertia matrix, a non-finite state, an integrator
 //! that gave up).
 
+use fjr_core::GainError;
+
 use crate::integrate::IntegrateError;
 use crate::sensing::SensorError;
 
@@ -93,5 +95,18 @@ pub(crate) fn nonnegative(what: &'static str, x: f64) -> Result<f64, PlantError>
         Ok(x)
     } else {
         Err(PlantError::Invalid { what, reason: "must be finite and non-negative" })
+    }
+}
+
+impl From<GainError> for PlantError {
+    /// A rejected parameter (β, K, J, Fvm) as [`PlantError::Invalid`] naming it.
+    fn from(e: GainError) -> Self {
+        let (what, reason) = match e {
+            GainError::NonFinite(what) => (what, "must be finite"),
+            GainError::Negative(what) => (what, "must be non-negative"),
+            GainError::NonPositive(what) => (what, "must be positive"),
+            _ => ("robot parameters", "rejected"),
+        };
+        PlantError::Invalid { what, reason }
     }
 }

@@ -10,14 +10,14 @@
 //! [`FlexibleJointModel::with_coulomb`]); τext is an external link torque, the hard
 //! stops of [`crate::stops`] when they are enabled, zero otherwise.
 //!
-//! The plant's true parameters ([`PlantParameters`]: β, K, J, Fvm) are held apart
+//! The plant's true parameters ([`RobotParameters`]: β, K, J, Fvm) are held apart
 //! from any controller's, so a parameter error is set by perturbing the plant's copy
-//! ([`PlantParameters::perturbed`]).
+//! ([`Perturbation::apply`]).
 
 use core::marker::PhantomData;
 
 use fjr_core::spd::Ldlt;
-use fjr_core::{FlexibleParameters, GainError};
+use fjr_core::RobotParameters;
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 use rand::{Rng, SeedableRng};
@@ -66,18 +66,6 @@ impl<const N: usize> PlantState<N> {
     }
 }
 
-/// The plant's true parameters: the robot's base parameters β (M, C, g, Fvl) and the
-/// flexible-joint diagonals K, J, Fvm of eqs (1)–(2) — the same two parts a
-/// controller's `fjr_controller::Setup` holds, so nominal and true values are
-/// interchangeable.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlantParameters<const N: usize, const P: usize> {
-    /// Base parameters β of the rigid link dynamics (Assumption 1, eq (12)).
-    pub beta: SVector<f64, P>,
-    /// K (> 0), J (> 0) and Fvm (≥ 0).
-    pub flexible: FlexibleParameters<N>,
-}
-
 /// A parameter error: how the plant's true parameters differ from the nominal ones
 /// a controller is given.
 ///
@@ -101,38 +89,10 @@ pub enum Perturbation {
     },
 }
 
-impl<const N: usize, const P: usize> PlantParameters<N, P> {
-    /// Checked parameters: β finite, K and J finite and positive, Fvm finite and ≥ 0.
-    pub fn new(beta: SVector<f64, P>, flexible: FlexibleParameters<N>) -> Result<Self, PlantError> {
-        if !beta.iter().all(|b| b.is_finite()) {
-            return Err(PlantError::Invalid { what: "beta", reason: "must be finite" });
-        }
-        flexible.validate().map_err(|e| match e {
-            GainError::NonFinite(what) => PlantError::Invalid { what, reason: "must be finite" },
-            GainError::Negative(what) => PlantError::Invalid { what, reason: "must be non-negative" },
-            GainError::NonPositive(what) => PlantError::Invalid { what, reason: "must be positive" },
-            _ => PlantError::Invalid { what: "flexible parameters", reason: "rejected" },
-        })?;
-        Ok(Self { beta, flexible })
-    }
-
-    /// The description's nominal β of robot `R` with the given flexible data.
-    pub fn nominal<R: RigidDynamics<N, P>>(flexible: FlexibleParameters<N>) -> Result<Self, PlantError> {
-        Self::new(R::nominal_base_parameters(), flexible)
-    }
-
-    /// The nominal β of `R` and K, J, Fvm from its description's flexible-joint data
-    /// ([`RigidDynamics::JOINTS`]: stiffness, rotor inertia, rotor friction).
-    ///
-    /// Errors: a joint has no flexible data ([`PlantError::NotFlexible`] names it).
-    pub fn described<R: RigidDynamics<N, P>>() -> Result<Self, PlantError> {
-        let flexible = FlexibleParameters::described::<R, P>().map_err(|joint| PlantError::NotFlexible { robot: R::NAME, joint })?;
-        Self::nominal::<R>(flexible)
-    }
-
-    /// These parameters with a parameter error applied (see [`Perturbation`]).
-    pub fn perturbed(&self, perturbation: Perturbation) -> Result<Self, PlantError> {
-        let mut draw: Box<dyn FnMut() -> f64> = match perturbation {
+impl Perturbation {
+    /// `parameters` with this parameter error applied.
+    pub fn apply<const N: usize, const P: usize>(&self, parameters: &RobotParameters<N, P>) -> Result<RobotParameters<N, P>, PlantError> {
+        let mut draw: Box<dyn FnMut() -> f64> = match *self {
             Perturbation::Uniform { fraction, seed } => {
                 if !(fraction.is_finite() && (0.0..1.0).contains(&fraction)) {
                     return Err(PlantError::Invalid { what: "perturbation fraction", reason: "must be in [0, 1)" });
@@ -148,18 +108,12 @@ impl<const N: usize, const P: usize> PlantParameters<N, P> {
             }
         };
         let mut scale = |v: &mut [f64]| v.iter_mut().for_each(|x| *x *= 1.0 + draw());
-        let mut p = *self;
+        let mut p = *parameters;
         scale(p.beta.as_mut_slice());
         scale(p.flexible.k.as_mut_slice());
         scale(p.flexible.j.as_mut_slice());
         scale(p.flexible.fvm.as_mut_slice());
-        Self::new(p.beta, p.flexible)
-    }
-
-    /// Shorthand for [`Self::perturbed`] with [`Perturbation::Uniform`]: every true
-    /// parameter off by a seeded uniform factor in ±`fraction` (0.10 for ±10 %).
-    pub fn with_parameter_error(&self, fraction: f64, seed: u64) -> Result<Self, PlantError> {
-        self.perturbed(Perturbation::Uniform { fraction, seed })
+        Ok(RobotParameters::new(p.beta, p.flexible)?)
     }
 }
 
@@ -218,7 +172,7 @@ pub struct Accelerations<const N: usize> {
 /// parameters.
 #[derive(Clone, Copy, Debug)]
 pub struct FlexibleJointModel<R, const N: usize, const P: usize> {
-    params: PlantParameters<N, P>,
+    params: RobotParameters<N, P>,
     /// 1/J, so that q̈m takes no division per evaluation.
     inverse_rotor_inertia: SVector<f64, N>,
     coulomb: Option<CoulombFriction<N>>,
@@ -227,7 +181,7 @@ pub struct FlexibleJointModel<R, const N: usize, const P: usize> {
 
 impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<R, N, P> {
     /// The model with true parameters `params` and no Coulomb friction.
-    pub fn new(params: PlantParameters<N, P>) -> Self {
+    pub fn new(params: RobotParameters<N, P>) -> Self {
         let inverse_rotor_inertia = params.flexible.j.map(|j| 1.0 / j);
         Self { params, inverse_rotor_inertia, coulomb: None, robot: PhantomData }
     }
@@ -239,7 +193,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
     }
 
     /// The true parameters.
-    pub fn parameters(&self) -> &PlantParameters<N, P> {
+    pub fn parameters(&self) -> &RobotParameters<N, P> {
         &self.params
     }
 

@@ -1,7 +1,7 @@
 //! Tests of the reduced model (1)–(2): parameters, perturbation, accelerations, energy.
 
 use fjr_plant::{
-    CoulombFriction, FlexibleJointModel, Integrator, Perturbation, PlantError, PlantParameters, PlantState,
+    CoulombFriction, FlexibleJointModel, Integrator, Perturbation, PlantError, RobotParameters, PlantState,
     SimulatorConfig,
 };
 use fjr_controller::FlexibleParameters;
@@ -23,8 +23,8 @@ fn rig_parameters_are_table_1() {
 
 #[test]
 fn a_description_without_flexible_data_is_a_clear_error() {
-    let err = PlantParameters::described::<ScaraRrpr>().unwrap_err();
-    assert_eq!(err, PlantError::NotFlexible { robot: "scara_rrpr", joint: "shoulder" });
+    assert_eq!(RobotParameters::described::<ScaraRrpr>(), Err("shoulder"));
+    let err = PlantError::NotFlexible { robot: "scara_rrpr", joint: "shoulder" };
     assert!(err.to_string().contains("scara_rrpr") && err.to_string().contains("\"shoulder\""), "{err}");
 }
 
@@ -34,7 +34,7 @@ fn invalid_parameters_are_rejected() {
     let with = |edit: fn(&mut FlexibleParameters<2>)| {
         let mut f = p.flexible;
         edit(&mut f);
-        PlantParameters::new(p.beta, f).unwrap_err()
+        PlantError::from(RobotParameters::new(p.beta, f).unwrap_err())
     };
     assert!(matches!(with(|f| f.k[0] = 0.0), PlantError::Invalid { what: "K", reason: "must be positive" }));
     assert!(matches!(with(|f| f.j[1] = f64::NAN), PlantError::Invalid { what: "J", reason: "must be finite" }));
@@ -42,35 +42,35 @@ fn invalid_parameters_are_rejected() {
     println!("{}", with(|f| f.k[0] = -2.0));
     let mut beta = p.beta;
     beta[0] = f64::INFINITY;
-    assert!(matches!(PlantParameters::new(beta, p.flexible), Err(PlantError::Invalid { what: "beta", .. })));
+    assert!(matches!(RobotParameters::new(beta, p.flexible).map_err(PlantError::from), Err(PlantError::Invalid { what: "beta", .. })));
 }
 
 #[test]
 fn parameter_error_scales_every_true_parameter() {
     let p = rig_parameters();
-    let all = |q: &PlantParameters<2, 5>| -> Vec<f64> {
+    let all = |q: &RobotParameters<2, 5>| -> Vec<f64> {
         let f = &q.flexible;
         q.beta.iter().chain(f.k.iter()).chain(f.j.iter()).chain(f.fvm.iter()).copied().collect()
     };
     // Exactly +10 %.
-    let high = p.perturbed(Perturbation::Scale { fraction: 0.10 }).unwrap();
+    let high = Perturbation::Scale { fraction: 0.10 }.apply(&p).unwrap();
     for (a, b) in all(&p).iter().zip(all(&high)) {
         assert!((b / a - 1.10).abs() < 1e-15);
     }
     // Seeded ±10 %: within the band, reproducible, seed-dependent, not all equal.
-    let a = p.with_parameter_error(0.10, 1).unwrap();
-    assert_eq!(a, p.with_parameter_error(0.10, 1).unwrap());
-    assert_ne!(a, p.with_parameter_error(0.10, 2).unwrap());
+    let a = Perturbation::Uniform { fraction: 0.10, seed: 1 }.apply(&p).unwrap();
+    assert_eq!(a, Perturbation::Uniform { fraction: 0.10, seed: 1 }.apply(&p).unwrap());
+    assert_ne!(a, Perturbation::Uniform { fraction: 0.10, seed: 2 }.apply(&p).unwrap());
     let ratios: Vec<f64> = all(&p).iter().zip(all(&a)).map(|(x, y)| y / x - 1.0).collect();
     println!("seed 1, ±10 %: relative errors {ratios:.4?}");
     assert!(ratios.iter().all(|r| r.abs() <= 0.10 + 1e-15));
     assert!(ratios.iter().any(|r| (r - ratios[0]).abs() > 1e-3));
-    assert_eq!(p.with_parameter_error(0.0, 9).unwrap(), p);
+    assert_eq!(Perturbation::Uniform { fraction: 0.0, seed: 9 }.apply(&p).unwrap(), p);
     for bad in [Perturbation::Uniform { fraction: 1.0, seed: 0 }, Perturbation::Uniform { fraction: -0.1, seed: 0 }] {
-        assert!(matches!(p.perturbed(bad), Err(PlantError::Invalid { .. })));
+        assert!(matches!(bad.apply(&p), Err(PlantError::Invalid { .. })));
     }
-    assert!(p.perturbed(Perturbation::Scale { fraction: -1.0 }).is_err());
-    assert!(p.perturbed(Perturbation::Scale { fraction: f64::NAN }).is_err());
+    assert!(Perturbation::Scale { fraction: -1.0 }.apply(&p).is_err());
+    assert!(Perturbation::Scale { fraction: f64::NAN }.apply(&p).is_err());
 }
 
 #[test]

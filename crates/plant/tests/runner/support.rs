@@ -1,6 +1,6 @@
 //! Shared fixtures: the rig (Table 1 via its description) and a made-up flexible SCARA.
 
-use fjr_plant::{FlexibleJointModel, PlantParameters, PlantState, Simulator, SimulatorConfig};
+use fjr_plant::{FlexibleJointModel, RobotParameters, PlantState, Simulator, SimulatorConfig};
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_controller::FlexibleParameters;
 use nalgebra::SVector;
@@ -11,8 +11,8 @@ pub type Rig = FlexibleJointModel<Quanser2dof, 2, 5>;
 pub type Scara = FlexibleJointModel<ScaraRrpr, 4, 12>;
 
 /// The rig's true parameters: Table 1, from `robots/quanser_2dof.toml` as generated.
-pub fn rig_parameters() -> PlantParameters<2, 5> {
-    PlantParameters::described::<Quanser2dof>().expect("rig is flexible")
+pub fn rig_parameters() -> RobotParameters<2, 5> {
+    RobotParameters::described::<Quanser2dof>().expect("rig is flexible")
 }
 
 /// The rig's model.
@@ -31,7 +31,7 @@ pub fn frictionless_rig() -> Rig {
 
 /// The SCARA with made-up flexible data k = 100, J = 0.1, Fvm = 0.1 (its description has none).
 pub fn scara() -> Scara {
-    let p = PlantParameters::nominal::<ScaraRrpr>(FlexibleParameters::uniform(100.0, 0.1, 0.1)).expect("valid made-up data");
+    let p = RobotParameters::nominal::<ScaraRrpr>(FlexibleParameters::uniform(100.0, 0.1, 0.1)).expect("valid made-up data");
     FlexibleJointModel::new(p)
 }
 
