@@ -8,7 +8,7 @@
 //!   state ζ = (η1, η2, η3, y) of (23) is compared with the solution of (32)–(33).
 
 use fjr_controller::{Controller, Measurement, Mb, Nac, NacGains, OutputGains, ReferenceTrajectory, Setup};
-use fjr_plant::{rk4_step, FlexibleJointModel, RobotParameters, PlantState};
+use fjr_plant::{rk4_step, FlexibleJointModel, RobotParameters, JointState};
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 
@@ -17,16 +17,16 @@ use crate::rig::{beta, flexible, Rig, P};
 type V2d = SVector<f64, 2>;
 type X = SMatrix<f64, 2, 4>;
 
-fn state(x: &X) -> PlantState<2> {
-    PlantState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() }
+fn state(x: &X) -> JointState<2> {
+    JointState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() }
 }
 
-fn matrix(s: &PlantState<2>) -> X {
+fn matrix(s: &JointState<2>) -> X {
     X::from_columns(&[s.ql, s.qld, s.qm, s.qmd])
 }
 
-fn measurement(t: f64, s: &PlantState<2>) -> Measurement<2> {
-    Measurement { t, ql: s.ql, qld: s.qld, qm: s.qm, qmd: s.qmd }
+fn measurement(t: f64, s: &JointState<2>) -> Measurement<2> {
+    Measurement { t, state: JointState { ql: s.ql, qld: s.qld, qm: s.qm, qmd: s.qmd } }
 }
 
 /// ẋ of the plant (1)–(2) at torque τ; `None` where M is not positive definite.
@@ -65,7 +65,7 @@ pub(crate) struct Sample<'a> {
     /// Sample time.
     pub t: f64,
     /// The plant state at t.
-    pub state: &'a PlantState<2>,
+    pub state: &'a JointState<2>,
     /// The reference jet at t.
     pub reference: &'a fjr_controller::Jet<SVector<f64, 2>, 5>,
     /// The controller after its step at t (signals of t, state of t + T).
@@ -107,11 +107,11 @@ pub(crate) fn nac_simulate(
     let new = || RigNac::new(gains, setup).expect("paper gains are valid").with_initial_estimate(*theta0);
     let probe = |qm: V2d| {
         let mut nac = new();
-        nac.step(&Measurement { t: 0.0, ql, qld, qm, qmd: V2d::zeros() }, &r0);
+        nac.step(&Measurement { t: 0.0, state: JointState { ql, qld, qm, qmd: V2d::zeros() } }, &r0);
         nac.signals()
     };
     let qm = probe(ql).qmd - e(2);
-    let mut s = PlantState { ql, qld, qm, qmd: probe(qm).qmd_d - e(3) };
+    let mut s = JointState { ql, qld, qm, qmd: probe(qm).qmd_d - e(3) };
     let mut nac = new();
     let model = plant();
     let steps = (t_end / period).round() as usize;
@@ -160,7 +160,7 @@ pub fn nac_run_from_estimate(gains: NacGains<2, 7, 10>, theta0: &SVector<f64, 7>
 /// The normal-form state ζ = (η1, η2, η3, y) of (23) for the MB controller.
 pub type Normal = SVector<f64, 8>;
 
-fn normal_form(mb: &mut Mb<Rig, 2, P>, t: f64, s: &PlantState<2>, reference: &impl ReferenceTrajectory<2>) -> (Normal, V2d) {
+fn normal_form(mb: &mut Mb<Rig, 2, P>, t: f64, s: &JointState<2>, reference: &impl ReferenceTrajectory<2>) -> (Normal, V2d) {
     let r = reference.jet(t);
     let tau = mb.step(&measurement(t, s), &r);
     let sig = mb.signals();
@@ -192,7 +192,7 @@ pub fn linear_rate(gains: &OutputGains<2>, kp0: &SMatrix<f64, 2, 2>, t: f64, z: 
 /// Simulates the continuous-time MB loop from the plant state `s0` at `t0` > 0 (the
 /// reference's q⃛ld jumps at t = 0, and with it q̇md and y) to `t_end` with RK4 steps `h`; returns (t, ζ from the simulation, ζ from (32)–(33)
 /// with Kp0, ζ from (32)–(33) with the printed Kp in (33)) every `every` steps.
-pub fn mb_normal_form(s0: PlantState<2>, reference: &impl ReferenceTrajectory<2>, (t0, t_end): (f64, f64), h: f64, every: usize) -> Vec<(f64, Normal, Normal, Normal)> {
+pub fn mb_normal_form(s0: JointState<2>, reference: &impl ReferenceTrajectory<2>, (t0, t_end): (f64, f64), h: f64, every: usize) -> Vec<(f64, Normal, Normal, Normal)> {
     let gains = OutputGains::paper_rig();
     let mut mb = Mb::<Rig, 2, P>::new(gains, Setup::nominal::<Rig>(flexible())).expect("paper gains are valid");
     let model = plant();

@@ -7,7 +7,7 @@
 //! [`constants_markdown`].
 
 use fjr_controller::NacGains;
-use fjr_plant::PlantState;
+use fjr_plant::JointState;
 use fjr_robots::visit_every_robot;
 use nalgebra::SVector;
 
@@ -388,7 +388,7 @@ pub fn theorem1() -> Vec<Outcome> {
 /// 1e-7 − max |ζ_sim − ζ_(32)–(33)|.
 pub fn mb_linear(budget: Budget) -> Outcome {
     let seconds = budget.pick(5.0, 20.0);
-    let s0 = PlantState { ql: SVector::from([0.05, -0.04]), qld: SVector::from([0.1, 0.0]), qm: SVector::from([0.02, 0.03]), qmd: SVector::zeros() };
+    let s0 = JointState { ql: SVector::from([0.05, -0.04]), qld: SVector::from([0.1, 0.0]), qm: SVector::from([0.02, 0.03]), qmd: SVector::zeros() };
     let samples = mb_normal_form(s0, &trajectory(), (0.5, 0.5 + seconds), 1e-3, 100);
     let worst = samples.iter().map(|(_, sim, lin, _)| (sim - lin).amax()).fold(0.0, f64::max);
     let printed = samples.iter().map(|(_, sim, _, p)| (sim - p).amax()).fold(0.0, f64::max);

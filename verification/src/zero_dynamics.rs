@@ -23,7 +23,7 @@
 //! holds with Q33 = λmin{K}λmin{α2}/λmax{β1} (printed λmax{β2}).
 
 use fjr_controller::{NacGains, ReferenceTrajectory};
-use fjr_plant::{FlexibleJointModel, RobotParameters, PlantState};
+use fjr_plant::{FlexibleJointModel, RobotParameters, JointState};
 use fjr_robots::{Jet, RigidDynamics, ScaledRegressor};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -98,7 +98,7 @@ impl<T: ReferenceTrajectory<2>> ZeroDynamics<T> {
         let plant = FlexibleJointModel::<Rig, 2, P>::new(
             RobotParameters::new(self.beta, self.config.flexible).expect("Table 1 is valid"),
         );
-        let state = PlantState { ql, qld, qm: qmd - e3, qmd: V2d::zeros() };
+        let state = JointState { ql, qld, qm: qmd - e3, qmd: V2d::zeros() };
         let acc = plant.accelerations(&state, &V2d::zeros(), &V2d::zeros()).expect("M is positive definite");
         let b2inv = o.beta2.try_inverse().expect("β2 diagonal positive");
         let e3d = -b2inv * (o.alpha1 * e1 + o.beta1 * e2 + o.alpha2 * e3);

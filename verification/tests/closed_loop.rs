@@ -2,7 +2,7 @@
 //! linear normal form (32)–(33), and Theorem 1 — the NAC from initial tracking errors
 //! inside and outside B_r of (67) (the runs of `fjr_verification::summary::theorem1`).
 
-use fjr_plant::PlantState;
+use fjr_plant::JointState;
 use fjr_controller::NacGains;
 use fjr_verification::closed_loop::{mb_normal_form, nac_run_from_estimate};
 use fjr_verification::conditions::{radius, Config};
@@ -14,7 +14,7 @@ use nalgebra::SVector;
 
 #[test]
 fn mb_closed_loop_matches_the_linear_normal_form() {
-    let s0 = PlantState { ql: SVector::from([0.05, -0.04]), qld: SVector::from([0.1, 0.0]), qm: SVector::from([0.02, 0.03]), qmd: SVector::zeros() };
+    let s0 = JointState { ql: SVector::from([0.05, -0.04]), qld: SVector::from([0.1, 0.0]), qm: SVector::from([0.02, 0.03]), qmd: SVector::zeros() };
     let samples = mb_normal_form(s0, &trajectory(), (0.5, 5.5), 1e-3, 100);
     let (mut worst, mut worst_printed) = (0.0f64, 0.0f64);
     for (_, simulated, linear, printed) in &samples {

@@ -5,7 +5,7 @@
 
 use fjr_controller::{lyapunov_companion, AjtfGains, AnnGains, Measurement, RobotModel};
 use fjr_plant::sensing::DEFAULT_QUADRATURE;
-use fjr_plant::{Encoder, FlexibleJointModel, RobotParameters, PlantState};
+use fjr_plant::{Encoder, FlexibleJointModel, RobotParameters, JointState};
 use fjr_robots::{Jet, JointVector, RigidDynamics};
 use fjr_verification::rig::{beta, flexible, Rig};
 use fjr_verification::rounds_to;
@@ -162,7 +162,7 @@ fn ajtf_torque_regressor_needs_link_accelerations() {
     // holds on the plant with q̈l (printed column: q̇l).
     let f = flexible();
     let plant = FlexibleJointModel::<Rig, 2, 5>::new(RobotParameters::new(beta(), f).unwrap());
-    let x = PlantState { ql: V2d::from([0.3, -0.2]), qld: V2d::from([0.5, 1.0]), qm: V2d::from([0.31, -0.18]), qmd: V2d::from([0.4, 1.2]) };
+    let x = JointState { ql: V2d::from([0.3, -0.2]), qld: V2d::from([0.5, 1.0]), qm: V2d::from([0.31, -0.18]), qmd: V2d::from([0.4, 1.2]) };
     let tau = V2d::from([0.2, -0.1]);
     let acc = plant.accelerations(&x, &tau, &V2d::zeros()).unwrap();
     let (tau_s, tau_s_d) = (f.k.component_mul(&(x.qm - x.ql)), f.k.component_mul(&(x.qmd - x.qld)));
@@ -194,14 +194,14 @@ fn fourth_order_link_dynamics_match_finite_differences() {
     let model = RobotModel::<Rig, 2, 5>::new(RobotParameters { beta: beta(), flexible: f }).unwrap();
     let plant = FlexibleJointModel::<Rig, 2, 5>::new(RobotParameters::new(beta(), f).unwrap());
     let tau = V2d::from([0.3, -0.2]);
-    let x0 = PlantState { ql: V2d::from([0.3, -0.2]), qld: V2d::from([0.5, 1.0]), qm: V2d::from([0.32, -0.17]), qmd: V2d::from([0.4, 1.2]) };
+    let x0 = JointState { ql: V2d::from([0.3, -0.2]), qld: V2d::from([0.5, 1.0]), qm: V2d::from([0.32, -0.17]), qmd: V2d::from([0.4, 1.2]) };
     let flow = |x: &SMatrix<f64, 2, 4>| {
-        let s = PlantState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() };
+        let s = JointState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() };
         let a = plant.accelerations(&s, &tau, &V2d::zeros()).unwrap();
         SMatrix::<f64, 2, 4>::from_columns(&[s.qld, a.qldd, s.qmd, a.qmdd])
     };
     let jerk = |x: &SMatrix<f64, 2, 4>| {
-        let m = Measurement { t: 0.0, ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() };
+        let m = Measurement { t: 0.0, state: JointState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() } };
         (model.link_jet(&m).unwrap(), m)
     };
     let x = SMatrix::<f64, 2, 4>::from_columns(&[x0.ql, x0.qld, x0.qm, x0.qmd]);

@@ -1,6 +1,7 @@
 //! `step` latency of each controller on the rig, with analytic and filtered
 //! derivatives (paper gains; NAC with V ~ U[−0.1, 0.1]).
 
+use fjr_controller::JointState;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -16,7 +17,7 @@ use nalgebra::SVector;
 fn measurement(t: f64) -> Measurement<2> {
     let jet = paper_rig().jet(t);
     let offset = SVector::<f64, 2>::new(0.01, -0.02);
-    Measurement { t, ql: jet[0] + offset, qld: jet[1], qm: jet[0] + offset * 0.5, qmd: jet[1] }
+    Measurement { t, state: JointState { ql: jet[0] + offset, qld: jet[1], qm: jet[0] + offset * 0.5, qmd: jet[1] } }
 }
 
 fn bench_step(c: &mut Criterion, name: &str, controller: &mut impl Controller<2>) {

@@ -221,12 +221,12 @@ fn compute<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
 ) -> Option<(SVector<f64, N>, AjtfState<N, P>)> {
     {
         let fl = &model.parameters.flexible;
-        let (el, eld) = (m.ql - r[0], m.qld - r[1]);
+        let (el, eld) = (m.state.ql - r[0], m.state.qld - r[1]);
         let vl = r[1] - g.lambda * el;
         let vld = r[2] - g.lambda * eld;
-        let rl = m.qld - vl;
-        let tau_s = fl.k.component_mul(&(m.qm - m.ql));
-        let tau_s_d = fl.k.component_mul(&(m.qmd - m.qld));
+        let rl = m.state.qld - vl;
+        let tau_s = fl.k.component_mul(&(m.state.qm - m.state.ql));
+        let tau_s_d = fl.k.component_mul(&(m.state.qmd - m.state.qld));
         let mut next = *st;
         let (qdd, v_tau, v_tau_d, theta_d) = match &mut next.filters {
             None => {
@@ -250,15 +250,15 @@ fn compute<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
                 (lj[2], v_tau, v_tau_d, theta_d)
             }
             Some(f) => {
-                let y = R::regressor(&m.ql, &m.qld, &vl, &vld);
+                let y = R::regressor(&m.state.ql, &m.state.qld, &vl, &vld);
                 let theta_d = projected(-g.gamma2.component_mul(&(y.transpose() * rl)), &st.theta, &g.lower, &g.upper);
                 let tau_sd = y * st.theta - g.k_ld * rl;
                 let v_tau = f.tau_sd.update(tau_sd) - g.lambda_tau * (tau_s - tau_sd);
-                (f.qdd.update(m.ql), v_tau, f.v_tau.update(v_tau), theta_d)
+                (f.qdd.update(m.state.ql), v_tau, f.v_tau.update(v_tau), theta_d)
             }
         };
         let r_tau = tau_s_d - v_tau;
-        let tau = torque_law(g.rho, g.eps2, &g.k_tau_d, fl, [qdd, m.qld, tau_s, v_tau, v_tau_d], &r_tau);
+        let tau = torque_law(g.rho, g.eps2, &g.k_tau_d, fl, [qdd, m.state.qld, tau_s, v_tau, v_tau_d], &r_tau);
         next.theta = (st.theta + theta_d * period).zip_zip_map(&g.lower, &g.upper, |x, l, b| x.clamp(l, b));
         Some((tau, next))
     }

@@ -266,12 +266,12 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const LY: usize> An
         let mut next = *st;
         let jq = match &mut next.filters {
             None => self.model.link_jet(m)?,
-            Some(f) => Jet([m.ql, m.qld, f.qdd.update(m.ql), f.qddd.update(m.ql)]),
+            Some(f) => Jet([m.state.ql, m.state.qld, f.qdd.update(m.state.ql), f.qddd.update(m.state.ql)]),
         };
         let x = [r[0] - jq[0], r[1] - jq[1], r[2] - jq[2], r[3] - jq[3]];
         let fo = self.model.fourth_order(&jq, m)?;
-        let eta = rbf(&[m.ql, m.qld, m.qm, m.qmd], &g.centres, g.width2);
-        let xi = rbf(&[m.ql], &g.centres, g.width2);
+        let eta = rbf(&[m.state.ql, m.state.qld, m.state.qm, m.state.qmd], &g.centres, g.width2);
+        let xi = rbf(&[m.state.ql], &g.centres, g.width2);
         let f_hat = fo.f + st.phi.transpose() * eta;
         let m_hat = fo.m + SMatrix::<f64, N, N>::from_fn(|i, k| st.psi[k].column(i).dot(&xi));
         let v = r[4] + g.k[0] * x[0] + g.k[1] * x[1] + g.k[2] * x[2] + g.k[3] * x[3] - f_hat;

@@ -113,7 +113,7 @@ fn law<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
     zeta_d: &SVector<f64, N>,
 ) -> SVector<f64, N> {
     let (beta, fl) = (&model.parameters.beta, &model.parameters.flexible);
-    let (e, ed) = (r[0] - m.ql, r[1] - m.qld);
+    let (e, ed) = (r[0] - m.state.ql, r[1] - m.state.qld);
     let a = r[2] + g.lambda * ed;
     let k = SMatrix::from_diagonal(&fl.k);
     let k_kp = k + g.kp_zeta;
@@ -122,9 +122,9 @@ fn law<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
         + R::coriolis_matrix(beta, &r[0], &r[1]) * (r[1] + g.lambda * e)
         + R::friction(beta, &r[1])
         + R::gravity(beta, &r[0])
-        + k * k_kp_inv * (fl.j.component_mul(&a) + fl.fvm.component_mul(&m.qmd))
+        + k * k_kp_inv * (fl.j.component_mul(&a) + fl.fvm.component_mul(&m.state.qmd))
         + g.ks * (ed + g.lambda * e);
-    let zeta = m.qm - m.ql;
+    let zeta = m.state.qm - m.state.ql;
     k_kp * tau_d.component_div(&fl.k) - g.kp_zeta * zeta - g.kd_zeta * zeta_d
 }
 
@@ -142,7 +142,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Controller<N> for D
             reference,
             |s| s.zeta_prev.as_ref().is_none_or(all_finite),
             |s| {
-                let zeta = measurement.qm - measurement.ql;
+                let zeta = measurement.state.qm - measurement.state.ql;
                 let zeta_d = s.zeta_prev.map_or(SVector::zeros(), |p| (zeta - p) / period);
                 Some((law(g, model, measurement, reference, &zeta_d), DcbdState { zeta_prev: Some(zeta) }))
             },

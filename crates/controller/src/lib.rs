@@ -16,7 +16,7 @@ pub mod mb;
 pub mod model;
 pub mod nac;
 
-pub use fjr_core::{controller, filters, jet, params, rng, spd, trajectory};
+pub use fjr_core::{controller, filters, jet, params, rng, spd, state, trajectory};
 
 pub use ajtf::{Ajtf, AjtfGains};
 pub use ann::{lyapunov_companion, Ann, AnnGains};
@@ -33,4 +33,5 @@ pub use nac::{Nac, NacGains};
 pub use params::{FlexibleParameters, GainError, RobotParameters};
 pub use rng::{RandomWeights, SplitMix64, WeightDistribution};
 pub use jet::Jet;
+pub use state::JointState;
 pub use trajectory::{paper_rig, PaperTrajectory, ReferenceTrajectory};

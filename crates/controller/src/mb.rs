@@ -238,32 +238,32 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> MbCore<R, N, P> {
         let fl = &self.model.parameters.flexible;
         let beta = &self.model.parameters.beta;
         let lj = self.model.link_jet(m)?;
-        let (e, ed, edd, eddd) = (r[0] - m.ql, r[1] - m.qld, r[2] - lj[2], r[3] - lj[3]);
+        let (e, ed, edd, eddd) = (r[0] - m.state.ql, r[1] - m.state.qld, r[2] - lj[2], r[3] - lj[3]);
         let a = Jet([r[2], r[3], r[4]]);
-        let base = m.ql + g.kp * e + g.kd * ed;
+        let base = m.state.ql + g.kp * e + g.kd * ed;
         let mut next = *st;
         let (qmd, qmd_d, qmd_dd) = match &mut next.source {
             QmdSource::Analytic => {
-                let v = Jet([m.qld, lj[2], lj[3]]);
+                let v = Jet([m.state.qld, lj[2], lj[3]]);
                 let yj = R::regressor_jet(&lj, &v, &a);
                 let kinv = |w: SVector<f64, N>| w.component_div(&fl.k);
                 (
                     kinv(yj[0] * beta) + base,
-                    kinv(yj[1] * beta) + m.qld + g.kp * ed + g.kd * edd,
+                    kinv(yj[1] * beta) + m.state.qld + g.kp * ed + g.kd * edd,
                     kinv(yj[2] * beta) + lj[2] + g.kp * edd + g.kd * eddd,
                 )
             }
             QmdSource::Filtered(d) => {
-                let w = R::regressor(&m.ql, &m.qld, &m.qld, &r[2]) * beta;
+                let w = R::regressor(&m.state.ql, &m.state.qld, &m.state.qld, &r[2]) * beta;
                 let qmd = w.component_div(&fl.k) + base;
                 let (d1, d2) = d.update(qmd);
                 (qmd, d1, d2)
             }
         };
-        let errors = TrackingErrors { ql: e, qm: qmd - m.qm, qld: ed, qmd: qmd_d - m.qmd };
+        let errors = TrackingErrors { ql: e, qm: qmd - m.state.qm, qld: ed, qmd: qmd_d - m.state.qmd };
         let y = g.output(&errors);
         let f2 = edd;
-        let f4 = qmd_dd + (fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - m.ql))).component_div(&fl.j);
+        let f4 = qmd_dd + (fl.fvm.component_mul(&m.state.qmd) + fl.k.component_mul(&(m.state.qm - m.state.ql))).component_div(&fl.j);
         let inner = self.beta2_inv * (g.alpha1 * errors.qld + g.alpha2 * errors.qmd + g.beta1 * f2);
         let tau = fl.j.component_mul(&(inner + f4)) + g.kp0 * y;
         next.signals = RotorSignals { y, qmd, qmd_d, qmd_dd };

@@ -127,15 +127,15 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
     /// paper's remark after (36)). `None` if M is not positive definite at q_l.
     pub fn link_jet(&self, m: &Measurement<N>) -> Option<Jet<JointVector<N>, 4>> {
         let zero = SVector::zeros();
-        let (mass, h) = R::mass_matrix_and_bias(&self.parameters.beta, &m.ql, &m.qld);
+        let (mass, h) = R::mass_matrix_and_bias(&self.parameters.beta, &m.state.ql, &m.state.qld);
         let chol = Ldlt::new(&mass)?;
         let k = &self.parameters.flexible.k;
-        let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
-        let jq = Jet([m.ql, m.qld, qdd, zero]);
-        let v = Jet([m.qld, qdd, zero]);
+        let qdd = chol.solve(&(k.component_mul(&(m.state.qm - m.state.ql)) - h));
+        let jq = Jet([m.state.ql, m.state.qld, qdd, zero]);
+        let v = Jet([m.state.qld, qdd, zero]);
         let a = Jet([qdd, zero, zero]);
         let mqdd_hd = R::regressor_jet(&jq, &v, &a)[1] * self.parameters.beta;
-        let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - mqdd_hd));
+        let qddd = chol.solve(&(k.component_mul(&(m.state.qmd - m.state.qld)) - mqdd_hd));
         Some(jq.with(3, qddd))
     }
 
@@ -162,7 +162,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> RobotModel<R, N, P>
         let mqdd_hdd = R::regressor_jet(jq, &v, &a)[2] * self.parameters.beta;
         let fl = &self.parameters.flexible;
         let kj = fl.k.component_div(&fl.j);
-        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq[0]))));
+        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.state.qmd) + fl.k.component_mul(&(m.state.qm - jq[0]))));
         let rhs = -rotor - fl.k.component_mul(&jq[2]) - mqdd_hdd;
         let f = chol.solve(&rhs);
         let m_y = chol.solve(&SMatrix::from_diagonal(&kj));
@@ -197,6 +197,7 @@ mod tests {
     //! the a ≡ 0 regressor jet, nalgebra's Cholesky), on two robots.
     use super::*;
     use crate::rng::SplitMix64;
+    use crate::state::JointState;
     use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 
     fn uniform<const N: usize>(rng: &mut SplitMix64, scale: f64) -> SVector<f64, N> {
@@ -222,14 +223,14 @@ mod tests {
         m: &Measurement<N>,
     ) -> Jet<JointVector<N>, 4> {
         let (b, k, z) = (&model.parameters.beta, &model.parameters.flexible.k, SVector::zeros());
-        let chol = R::mass_matrix(b, &m.ql).cholesky().unwrap();
-        let h = R::coriolis_torque(b, &m.ql, &m.qld) + R::friction(b, &m.qld) + R::gravity(b, &m.ql);
-        let qdd = chol.solve(&(k.component_mul(&(m.qm - m.ql)) - h));
-        let jq = Jet([m.ql, m.qld, qdd, z]);
+        let chol = R::mass_matrix(b, &m.state.ql).cholesky().unwrap();
+        let h = R::coriolis_torque(b, &m.state.ql, &m.state.qld) + R::friction(b, &m.state.qld) + R::gravity(b, &m.state.ql);
+        let qdd = chol.solve(&(k.component_mul(&(m.state.qm - m.state.ql)) - h));
+        let jq = Jet([m.state.ql, m.state.qld, qdd, z]);
         let mj = R::mass_matrix_jet(b, &jq);
-        let v = Jet([m.qld, qdd, z]);
+        let v = Jet([m.state.qld, qdd, z]);
         let hd = R::regressor_jet(&jq, &v, &Jet([z, z, z]))[1] * b;
-        let qddd = chol.solve(&(k.component_mul(&(m.qmd - m.qld)) - hd - mj[1] * qdd));
+        let qddd = chol.solve(&(k.component_mul(&(m.state.qmd - m.state.qld)) - hd - mj[1] * qdd));
         jq.with(3, qddd)
     }
 
@@ -245,7 +246,7 @@ mod tests {
         let v = Jet([jq[1], jq[2], jq[3]]);
         let hdd = R::regressor_jet(jq, &v, &Jet([z, z, z]))[2] * b;
         let kj = fl.k.component_div(&fl.j);
-        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.qmd) + fl.k.component_mul(&(m.qm - jq[0]))));
+        let rotor = kj.component_mul(&(fl.fvm.component_mul(&m.state.qmd) + fl.k.component_mul(&(m.state.qm - jq[0]))));
         let rhs = -rotor - fl.k.component_mul(&jq[2]) - hdd - mj[2] * jq[2] - mj[1] * jq[3] * 2.0;
         FourthOrder { f: chol.solve(&rhs), m: chol.solve(&SMatrix::from_diagonal(&kj)) }
     }
@@ -255,13 +256,7 @@ mod tests {
         let mut rng = SplitMix64::new(seed);
         for _ in 0..50 {
             let ql = uniform::<N>(&mut rng, 2.0);
-            let m = Measurement {
-                t: 0.0,
-                ql,
-                qld: uniform(&mut rng, 2.0),
-                qm: ql + uniform(&mut rng, 0.05),
-                qmd: uniform(&mut rng, 2.0),
-            };
+            let m = Measurement { t: 0.0, state: JointState { ql, qld: uniform(&mut rng, 2.0), qm: ql + uniform(&mut rng, 0.05), qmd: uniform(&mut rng, 2.0) } };
             let (new, old) = (model.link_jet(&m).unwrap(), link_jet_separately(&model, &m));
             assert!(close(&new[2], &old[2], 1e-12), "q̈l {new:?} {old:?}");
             assert!(close(&new[3], &old[3], 1e-12), "q⃛l {new:?} {old:?}");

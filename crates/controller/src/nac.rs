@@ -341,7 +341,7 @@ where
     ) -> Option<(SVector<f64, N>, NacState<N, S, L>)> {
         let g = &self.gains;
         let d = &self.diag;
-        let (e, ed) = (r[0] - m.ql, r[1] - m.qld);
+        let (e, ed) = (r[0] - m.state.ql, r[1] - m.state.qld);
         let adapt = d.k_theta.component_mul(&(e * g.gamma + ed));
         // The next state is built field by field (no copy of the whole state first;
         // only the filters' state is copied, in the filtered case).
@@ -360,11 +360,11 @@ where
                         + R::split_tr_mul(&yj[0], &d.k_theta.component_mul(&(ed * g.gamma + edd)))),
                 );
                 (
-                    R::split_mul(&yj[0], &st.theta) + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed),
+                    R::split_mul(&yj[0], &st.theta) + m.state.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed),
                     theta_d,
                     R::split_mul(&yj[0], &theta_d)
                         + R::split_mul(&yj[1], &st.theta)
-                        + m.qld
+                        + m.state.qld
                         + d.kp.component_mul(&ed)
                         + d.kd.component_mul(&edd),
                     R::split_mul(&yj[0], &theta_dd)
@@ -377,15 +377,15 @@ where
                 )
             }
             QmdSource::Filtered(f) => {
-                let y = R::regressor(&m.ql, &m.qld, &m.qld, &r[2]);
+                let y = R::regressor(&m.state.ql, &m.state.qld, &m.state.qld, &r[2]);
                 let theta_d = g.gamma_theta.component_mul(&R::split_tr_mul(&y, &adapt));
-                let qmd = R::split_mul(&y, &st.theta) + m.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed);
+                let qmd = R::split_mul(&y, &st.theta) + m.state.ql + d.kp.component_mul(&e) + d.kd.component_mul(&ed);
                 let mut f = *f;
                 let (qmd_d, qmd_dd) = f.update(qmd);
                 (qmd, theta_d, qmd_d, qmd_dd, QmdSource::Filtered(f))
             }
         };
-        let (em, emd) = (qmd - m.qm, qmd_d - m.qmd);
+        let (em, emd) = (qmd - m.state.qm, qmd_d - m.state.qmd);
         // y = α1 q̃l + α2 q̃m + β1 q̃̇l + β2 q̃̇m (OutputGains::output, diagonal gains).
         let y = d.alpha1.component_mul(&e)
             + d.alpha2.component_mul(&em)

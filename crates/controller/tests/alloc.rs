@@ -1,6 +1,7 @@
 //! `step` allocates nothing, for every controller: a counting global allocator
 //! (its own test binary, since the allocator is process-wide).
 
+use fjr_controller::JointState;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -37,7 +38,7 @@ fn allocations_in_steps<C: Controller<2>>(mut c: C) -> usize {
     for k in 0..200 {
         let t = k as f64 * 1e-3;
         let q = SVector::from([0.01 * t, -0.02 * t]);
-        let m = Measurement { t, ql: q, qld: q, qm: q * 1.01, qmd: q };
+        let m = Measurement { t, state: JointState { ql: q, qld: q, qm: q * 1.01, qmd: q } };
         std::hint::black_box(c.step(&m, &traj.jet(t)));
     }
     ALLOCS.load(Ordering::SeqCst) - before

@@ -8,6 +8,7 @@
 //! filtered AJTF's and ANN's replica filters are the crate's tested `DerivativeFilter`,
 //! and the ANN's P is the controller's, its Lyapunov residual checked here).
 
+use fjr_controller::JointState;
 use fjr_controller::{
     Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeFilter, DerivativeSource,
     Discretization, FilterSettings, FlexibleParameters, Jet, Measurement, Nac, NacGains, RobotParameters, Setup,
@@ -68,7 +69,7 @@ fn rel_err<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f
 /// (78)–(79) as `docs/equations.md` reads them, with general matrix inverses (no use
 /// of the gains being diagonal), for the rig: ζ = qm − ql, ζ̇ given.
 fn dcbd_law(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>, zeta_d: &V2) -> V2 {
-    dcbd_law_with_errors(g, m, r, zeta_d, (r[0] - m.ql, r[1] - m.qld))
+    dcbd_law_with_errors(g, m, r, zeta_d, (r[0] - m.state.ql, r[1] - m.state.qld))
 }
 
 /// (78)–(79) with `(e, ed)` in the places of q̃l, q̃̇l: the read law with the tracking
@@ -82,9 +83,9 @@ fn dcbd_law_with_errors(g: &DcbdGains<2>, m: &Measurement<2>, r: &Jet<SVector<f6
     let tau_d = rig_mass(&r[0]) * (r[2] + g.lambda * ed)
         + rig_coriolis(&r[0], &r[1]) * (r[1] + g.lambda * e)
         + fvl * r[1]
-        + k * k_kp.try_inverse().unwrap() * (j * (r[2] + g.lambda * ed) + fvm * m.qmd)
+        + k * k_kp.try_inverse().unwrap() * (j * (r[2] + g.lambda * ed) + fvm * m.state.qmd)
         + g.ks * (ed + g.lambda * e);
-    let zeta = m.qm - m.ql;
+    let zeta = m.state.qm - m.state.ql;
     k.try_inverse().unwrap() * k_kp * tau_d - g.kp_zeta * zeta - g.kd_zeta * zeta_d
 }
 
@@ -94,7 +95,7 @@ fn dcbd_gains() -> DcbdGains<2> {
 }
 
 fn meas(t: f64, ql: V2, qld: V2, qm: V2, qmd: V2) -> Measurement<2> {
-    Measurement { t, ql, qld, qm, qmd }
+    Measurement { t, state: JointState { ql, qld, qm, qmd } }
 }
 
 fn jet(q: V2, qd: V2, qdd: V2) -> Jet<SVector<f64, 2>, 5> {
@@ -117,7 +118,7 @@ fn dcbd_step_is_eqs_78_79() {
     let r2 = jet(v2(0.33, -0.45), v2(0.78, -1.05), v2(-0.55, 2.2));
     let m2 = meas(period, v2(0.252, -0.372), v2(0.66, -0.93), v2(0.2835, -0.3345), v2(0.72, -1.18));
     let tau2 = c.step(&m2, &r2);
-    let zeta_d = ((m2.qm - m2.ql) - (m1.qm - m1.ql)) / period;
+    let zeta_d = ((m2.state.qm - m2.state.ql) - (m1.state.qm - m1.state.ql)) / period;
     let want2 = dcbd_law(&g, &m2, &r2, &zeta_d);
     assert!(rel_err(&tau2, &want2) < 1e-12, "second sample: {tau2} vs {want2}");
     // The ζ̇ term is really exercised: dropping it moves τm by more than the tolerance.
@@ -142,7 +143,7 @@ fn dcbd_torque_on_the_reference_does_not_depend_on_lambda_or_ks() {
     let step = |g| Dcbd::<Quanser2dof, 2, 5>::new(g, rig_setup(1e-3, DerivativeSource::Analytic)).unwrap().step(&m, &r);
     let (tau1, tau2) = (step(g1), step(g2));
     assert!(rel_err(&tau1, &tau2) < 1e-12, "Λ, Ks act on the reference: {tau1} vs {tau2}");
-    let printed = |g: &DcbdGains<2>| dcbd_law_with_errors(g, &m, &r, &V2::zeros(), (m.qld, m.qld));
+    let printed = |g: &DcbdGains<2>| dcbd_law_with_errors(g, &m, &r, &V2::zeros(), (m.state.qld, m.state.qld));
     assert!((printed(&g1) - printed(&g2)).amax() > 1e-2, "printed (79): {} vs {}", printed(&g1), printed(&g2));
     assert!((tau1 - printed(&g1)).amax() > 1e-2, "the printed (79) is not what is implemented");
 }
@@ -161,7 +162,7 @@ fn dcbd_holds_a_static_equilibrium_under_gravity() {
     assert!(grav.amax() > 1.0, "the SCARA has gravity: {grav}");
     let qm = q + grav.component_div(&setup.parameters.flexible.k);
     let z = SVector::zeros();
-    let m = Measurement { t: 0.0, ql: q, qld: z, qm, qmd: z };
+    let m = Measurement { t: 0.0, state: JointState { ql: q, qld: z, qm, qmd: z } };
     for _ in 0..3 {
         let tau = c.step(&m, &Jet::at_rest(q));
         assert!(rel_err(&tau, &grav) < 1e-12, "{tau} vs g = {grav}");
@@ -214,7 +215,7 @@ proptest! {
         let want1 = dcbd_law(&g, &m1, &r1, &V2::zeros());
         prop_assert!(rel_err(&tau1, &want1) < 1e-12, "{} vs {}", tau1, want1);
         let tau2 = c.step(&m2, &r2);
-        let want2 = dcbd_law(&g, &m2, &r2, &(((m2.qm - m2.ql) - (m1.qm - m1.ql)) / period));
+        let want2 = dcbd_law(&g, &m2, &r2, &(((m2.state.qm - m2.state.ql) - (m1.state.qm - m1.state.ql)) / period));
         prop_assert!(rel_err(&tau2, &want2) < 1e-12, "{} vs {}", tau2, want2);
     }
 }
@@ -245,10 +246,10 @@ struct LinkErrors {
 }
 
 fn link_errors(g: &AjtfGains<2, 5>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>) -> LinkErrors {
-    let (el, eld) = (m.ql - r[0], m.qld - r[1]);
+    let (el, eld) = (m.state.ql - r[0], m.state.qld - r[1]);
     let vl = r[1] - g.lambda * el;
     let vld = r[2] - g.lambda * eld;
-    LinkErrors { vl, vld, rl: m.qld - vl }
+    LinkErrors { vl, vld, rl: m.state.qld - vl }
 }
 
 /// A scalar signal with its first two time derivatives: evaluating an expression on
@@ -338,7 +339,7 @@ fn slotine_li<T: Signal>(q2: T, qd: [T; 2], v: [T; 2], vd: [T; 2]) -> [[T; 5]; 2
 
 /// Φτs(ql, q̇l, vl, v̇l) as printed in Sec. 5.1 (columns θ1, θ2, θ3, θ6, θ7).
 fn phi_tau_s(m: &Measurement<2>, le: &LinkErrors) -> SMatrix<f64, 2, 5> {
-    let y = slotine_li(m.ql[1], [m.qld[0], m.qld[1]], [le.vl[0], le.vl[1]], [le.vld[0], le.vld[1]]);
+    let y = slotine_li(m.state.ql[1], [m.state.qld[0], m.state.qld[1]], [le.vl[0], le.vl[1]], [le.vld[0], le.vld[1]]);
     SMatrix::from_fn(|i, j| y[i][j])
 }
 
@@ -388,14 +389,14 @@ struct TorqueTerms {
 /// (docs/equations.md §3: q̈l in the first columns).
 fn ajtf_torque(g: &AjtfGains<2, 5>, m: &Measurement<2>, (qdd, v_tau, v_tau_d): (V2, V2, V2)) -> TorqueTerms {
     let k = diag(TH[9], TH[10]);
-    let tau_s = k * (m.qm - m.ql);
-    let r_tau = k * (m.qmd - m.qld) - v_tau;
+    let tau_s = k * (m.state.qm - m.state.ql);
+    let r_tau = k * (m.state.qmd - m.state.qld) - v_tau;
     let theta_tau = SVector::<f64, 10>::from([
         TH[3], TH[4], TH[7], TH[8], 1.0, 1.0, TH[7] / TH[9], TH[8] / TH[10], TH[3] / TH[9], TH[4] / TH[10],
     ]);
     let mut phi = SMatrix::<f64, 2, 10>::zeros();
     for i in 0..2 {
-        for (block, sig) in [qdd, m.qld, tau_s, v_tau, v_tau_d].iter().enumerate() {
+        for (block, sig) in [qdd, m.state.qld, tau_s, v_tau, v_tau_d].iter().enumerate() {
             phi[(i, 2 * block + i)] = sig[i];
         }
     }
@@ -408,9 +409,9 @@ fn ajtf_torque(g: &AjtfGains<2, 5>, m: &Measurement<2>, (qdd, v_tau, v_tau_d): (
 /// τm of (80), (83) for the filtered (rig) AJTF with estimate θ̂, advancing `f`.
 fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>, f: &mut RigFilters) -> TorqueTerms {
     let le = link_errors(g, m, r);
-    let tau_s = diag(TH[9], TH[10]) * (m.qm - m.ql);
+    let tau_s = diag(TH[9], TH[10]) * (m.state.qm - m.state.ql);
     let tau_sd = phi_tau_s(m, &le) * theta - g.k_ld * le.rl;
-    let qdd = f.qdd.update(m.ql);
+    let qdd = f.qdd.update(m.state.ql);
     let v_tau = f.tau_sd.update(tau_sd) - g.lambda_tau * (tau_s - tau_sd);
     let v_tau_d = f.v_tau.update(v_tau);
     ajtf_torque(g, m, (qdd, v_tau, v_tau_d))
@@ -424,10 +425,10 @@ fn ajtf_filtered_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measur
 fn ajtf_analytic_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>) -> TorqueTerms {
     let k = diag(TH[9], TH[10]);
     let (qdd, qddd) = rig_link_jet(m);
-    let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
-    let qd = jets(m.qld, qdd, qddd);
-    let el = jets(m.ql - r[0], m.qld - r[1], qdd - r[2]);
-    let eld = jets(m.qld - r[1], qdd - r[2], qddd - r[3]);
+    let q2 = TimeJet { v: m.state.ql[1], d: m.state.qld[1], dd: qdd[1] };
+    let qd = jets(m.state.qld, qdd, qddd);
+    let el = jets(m.state.ql - r[0], m.state.qld - r[1], qdd - r[2]);
+    let eld = jets(m.state.qld - r[1], qdd - r[2], qddd - r[3]);
     let (ref_v, ref_vd) = (jets(r[1], r[2], r[3]), jets(r[2], r[3], r[4]));
     let vl = [0, 1].map(|i| ref_v[i] - el[i] * g.lambda[(i, i)]);
     let vld = [0, 1].map(|i| ref_vd[i] - eld[i] * g.lambda[(i, i)]);
@@ -438,7 +439,7 @@ fn ajtf_analytic_torque(g: &AjtfGains<2, 5>, theta: &SVector<f64, 5>, m: &Measur
         TimeJet { v: theta[c], d: rate.v, dd: rate.d }
     });
     let tau_sd = [0, 1].map(|i| (0..5).fold(rl[i] * -g.k_ld[(i, i)], |acc, c| acc + y[i][c] * theta_jet[c]));
-    let (tau_s, tau_s_d) = (k * (m.qm - m.ql), k * (m.qmd - m.qld));
+    let (tau_s, tau_s_d) = (k * (m.state.qm - m.state.ql), k * (m.state.qmd - m.state.qld));
     let v_tau = V2::from_fn(|i, _| tau_sd[i].d - g.lambda_tau[(i, i)] * (tau_s[i] - tau_sd[i].v));
     let v_tau_d = V2::from_fn(|i, _| tau_sd[i].dd - g.lambda_tau[(i, i)] * (tau_s_d[i] - tau_sd[i].d));
     ajtf_torque(g, m, (qdd, v_tau, v_tau_d))
@@ -457,13 +458,7 @@ fn sample_path(k: usize, period: f64) -> (Measurement<2>, Jet<SVector<f64, 2>, 5
     let (m0, r0) = ajtf_sample();
     let t = k as f64 * period;
     let wave = |a: V2, w: f64| a * (w * t).sin();
-    let m = Measurement {
-        t,
-        ql: m0.ql + m0.qld * t + wave(v2(0.02, -0.03), 7.0),
-        qld: m0.qld + wave(v2(0.4, 0.3), 5.0),
-        qm: m0.qm + m0.qmd * t + wave(v2(0.025, -0.02), 9.0),
-        qmd: m0.qmd + wave(v2(-0.3, 0.5), 6.0),
-    };
+    let m = Measurement { t, state: JointState { ql: m0.state.ql + m0.state.qld * t + wave(v2(0.02, -0.03), 7.0), qld: m0.state.qld + wave(v2(0.4, 0.3), 5.0), qm: m0.state.qm + m0.state.qmd * t + wave(v2(0.025, -0.02), 9.0), qmd: m0.state.qmd + wave(v2(-0.3, 0.5), 6.0) } };
     (m, jet(r0[0] + r0[1] * t, r0[1] + r0[2] * t, r0[2] + wave(v2(1.0, -0.5), 3.0)))
 }
 
@@ -574,10 +569,10 @@ fn nac_analytic_qmd_derivatives_are_the_chain_rule_of_eq_43() {
         c.step(&m, &r);
         let sig = c.signals();
         let (qdd, qddd) = rig_link_jet(&m);
-        let q2 = TimeJet { v: m.ql[1], d: m.qld[1], dd: qdd[1] };
-        let (ql, qd) = (jets(m.ql, m.qld, qdd), jets(m.qld, qdd, qddd));
-        let e = jets(r[0] - m.ql, r[1] - m.qld, r[2] - qdd);
-        let ed = jets(r[1] - m.qld, r[2] - qdd, r[3] - qddd);
+        let q2 = TimeJet { v: m.state.ql[1], d: m.state.qld[1], dd: qdd[1] };
+        let (ql, qd) = (jets(m.state.ql, m.state.qld, qdd), jets(m.state.qld, qdd, qddd));
+        let e = jets(r[0] - m.state.ql, r[1] - m.state.qld, r[2] - qdd);
+        let ed = jets(r[1] - m.state.qld, r[2] - qdd, r[3] - qddd);
         let y = slotine_li(q2, qd, qd, jets(r[2], r[3], r[4]));
         let z = TimeJet::constant(0.0);
         let phi = [[y[0][0], y[0][1], y[0][2], y[0][3], z, z, z], [z, z, z, z, y[1][2], y[1][1], y[1][4]]];
@@ -756,13 +751,13 @@ fn mass_shape() -> Matrix2<f64> {
 /// ḣ = θ2 (c2 q̇2 b(q̇, q̇) + 2 s2 b(q̇, q̈)) + Fvl q̈.
 fn rig_link_jet(m: &Measurement<2>) -> (V2, V2) {
     let (k, fvl) = (diag(TH[9], TH[10]), diag(TH[5], TH[6]));
-    let (q, qd) = (m.ql, m.qld);
+    let (q, qd) = (m.state.ql, m.state.qld);
     let (s2, c2) = (q[1].sin(), q[1].cos());
     let minv = rig_mass(&q).try_inverse().unwrap();
-    let qdd = minv * (k * (m.qm - q) - rig_coriolis(&q, &qd) * qd - fvl * qd);
+    let qdd = minv * (k * (m.state.qm - q) - rig_coriolis(&q, &qd) * qd - fvl * qd);
     let m_dot = mass_shape() * (-TH[1] * s2 * qd[1]);
     let h_dot = (coriolis_form(&qd, &qd) * (c2 * qd[1]) + coriolis_form(&qd, &qdd) * (2.0 * s2)) * TH[1] + fvl * qdd;
-    (qdd, minv * (k * (m.qmd - qd) - h_dot - m_dot * qdd))
+    (qdd, minv * (k * (m.state.qmd - qd) - h_dot - m_dot * qdd))
 }
 
 /// f_y and M_y of y⁽⁴⁾ = f_y + M_y τm for the rig by hand, along the link jet
@@ -773,7 +768,7 @@ fn rig_link_jet(m: &Measurement<2>) -> (V2, V2) {
 /// + 2 s2 (b(q̈, q̈) + b(q̇, q⃛))) + Fvl q⃛.
 fn rig_fourth_order(m: &Measurement<2>, qdd: &V2, qddd: &V2) -> (V2, Matrix2<f64>) {
     let (k, j, fvm, fvl) = (diag(TH[9], TH[10]), diag(TH[3], TH[4]), diag(TH[7], TH[8]), diag(TH[5], TH[6]));
-    let (q, qd) = (m.ql, m.qld);
+    let (q, qd) = (m.state.ql, m.state.qld);
     let (s2, c2) = (q[1].sin(), q[1].cos());
     let minv = rig_mass(&q).try_inverse().unwrap();
     let m_dot = mass_shape() * (-TH[1] * s2 * qd[1]);
@@ -784,7 +779,7 @@ fn rig_fourth_order(m: &Measurement<2>, qdd: &V2, qddd: &V2) -> (V2, Matrix2<f64
         * TH[1]
         + fvl * qddd;
     let kj = k * j.try_inverse().unwrap();
-    let rhs = -kj * (fvm * m.qmd + k * (m.qm - q)) - k * qdd - h_ddot - m_ddot * qdd - m_dot * qddd * 2.0;
+    let rhs = -kj * (fvm * m.state.qmd + k * (m.state.qm - q)) - k * qdd - h_ddot - m_ddot * qdd - m_dot * qddd * 2.0;
     (minv * rhs, minv * kj)
 }
 
@@ -827,9 +822,9 @@ impl<const LY: usize> AnnLaw<'_, LY> {
     /// τm for the sample (`m`, `r`) with q̈l, q⃛l = `qdd`, `qddd`, advancing `est`.
     fn step(&self, est: &mut AnnEstimates<LY>, m: &Measurement<2>, r: &Jet<SVector<f64, 2>, 5>, (qdd, qddd): (V2, V2), variant: AnnVariant) -> V2 {
         let (g, p, period) = (self.g, &self.p, self.period);
-        let x = [r[0] - m.ql, r[1] - m.qld, r[2] - qdd, r[3] - qddd];
+        let x = [r[0] - m.state.ql, r[1] - m.state.qld, r[2] - qdd, r[3] - qddd];
         let (f_y, m_y) = rig_fourth_order(m, &qdd, &qddd);
-        let state = [m.ql, m.qld, m.qm, m.qmd];
+        let state = [m.state.ql, m.state.qld, m.state.qm, m.state.qmd];
         let basis = |z: &[V2]| {
             SVector::<f64, LY>::from_fn(|jn, _| {
                 let c = g.centres[jn];
@@ -897,7 +892,7 @@ impl AnnDerivatives {
     fn update(&mut self, m: &Measurement<2>) -> (V2, V2) {
         match &mut self.filters {
             None => rig_link_jet(m),
-            Some((qdd, qddd)) => (qdd.update(m.ql), qddd.update(m.ql)),
+            Some((qdd, qddd)) => (qdd.update(m.state.ql), qddd.update(m.state.ql)),
         }
     }
 }
@@ -998,7 +993,7 @@ fn ann_faults_when_only_the_matrix_estimate_overflows() {
     let mut c = Ann::<Quanser2dof, 2, 5, 3>::new(ann_gains(), rig_setup(1e-3, DerivativeSource::Analytic)).unwrap();
     assert_eq!(c.name(), "ANN");
     let m = meas(0.0, v2(0.1, -0.1), V2::zeros(), v2(0.1, -0.1), V2::zeros());
-    let r = Jet([m.ql, V2::zeros(), V2::zeros(), v2(1e160, 1e160), V2::zeros()]);
+    let r = Jet([m.state.ql, V2::zeros(), V2::zeros(), v2(1e160, 1e160), V2::zeros()]);
     assert_eq!(c.step(&m, &r), V2::zeros());
     assert_eq!(c.fault(), Some(fjr_controller::Fault::NonFiniteState));
     let (quiet, rest) = sample_path(0, 1e-3);

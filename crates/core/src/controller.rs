@@ -4,30 +4,23 @@
 use nalgebra::SVector;
 
 use crate::jet::Jet;
+use crate::state::JointState;
 
-/// What the rig measures (or estimates) at one sample: link and rotor positions and
-/// velocities (velocities from the average filter (71)–(73) on the rig, or exact).
+/// What the rig measures (or estimates) at one sample: the joint state, link and rotor
+/// positions and velocities (velocities from the average filter (71)–(73) on the rig,
+/// or exact), at sample time t.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement<const N: usize> {
     /// Sample time t (s).
     pub t: f64,
-    /// Link positions q_l.
-    pub ql: SVector<f64, N>,
-    /// Link velocities q̇_l.
-    pub qld: SVector<f64, N>,
-    /// Rotor positions q_m (at the link side of the gears).
-    pub qm: SVector<f64, N>,
-    /// Rotor velocities q̇_m.
-    pub qmd: SVector<f64, N>,
+    /// q_l, q̇_l, q_m, q̇_m as measured.
+    pub state: JointState<N>,
 }
 
 impl<const N: usize> Measurement<N> {
     /// Whether every number is finite.
     pub fn is_finite(&self) -> bool {
-        self.t.is_finite()
-            && [self.ql, self.qld, self.qm, self.qmd]
-                .iter()
-                .all(|v| v.iter().all(|x| x.is_finite()))
+        self.t.is_finite() && self.state.is_finite()
     }
 }
 

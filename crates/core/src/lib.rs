@@ -4,6 +4,7 @@
 //! * [`robot`]: the traits every generated robot implements ([`RigidDynamics`],
 //!   [`ScaledRegressor`]) and the description data they carry;
 //! * [`jet`]: [`Jet`], a signal and its time derivatives;
+//! * [`state`]: [`JointState`], link and rotor positions and velocities;
 //! * [`controller`]: the [`Controller`] seam, its [`Measurement`] and [`Fault`];
 //! * [`trajectory`]: the reference, the paper's trajectory (76)–(77);
 //! * [`filters`]: the rig's velocity and derivative filters, eqs (71)–(75);
@@ -23,6 +24,7 @@ pub mod robot;
 pub mod params;
 pub mod rng;
 pub mod spd;
+pub mod state;
 pub mod trajectory;
 
 pub use controller::{Controller, Fault, Measurement};
@@ -34,4 +36,5 @@ pub use params::{FlexibleParameters, GainError, RobotParameters};
 pub use rng::{RandomWeights, SplitMix64, WeightDistribution};
 pub use jet::Jet;
 pub use robot::{JointMatrix, JointVector, ParameterVector, RigidDynamics, ScaledRegressor};
+pub use state::JointState;
 pub use trajectory::{paper_rig, PaperTrajectory, ReferenceTrajectory};

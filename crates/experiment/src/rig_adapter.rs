@@ -14,7 +14,7 @@ use fjr_controller::filters::RIG_AVERAGE_ORDER;
 use fjr_controller::{Controller, Measurement, PaperTrajectory, ReferenceTrajectory, RigVelocityFilter};
 use fjr_hw::control_loop::CycleController;
 use fjr_hw::{LimitSwitches, RawCommand, RawSample, RigCalibration, SimulatedRig};
-use fjr_plant::{FlexibleJointModel, JointLimitsConfig, PlantEffects, PlantError, PlantState, RobotParameters, Simulator, SimulatorConfig};
+use fjr_plant::{FlexibleJointModel, JointLimitsConfig, PlantEffects, PlantError, JointState, RobotParameters, Simulator, SimulatorConfig};
 use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
 
@@ -43,7 +43,7 @@ impl<R: RigidDynamics<2, P> + Clone, const P: usize> PlantRig<R, P> {
             effects: PlantEffects { joint_limits: Some(JointLimitsConfig::default()), ..PlantEffects::default() },
             ..SimulatorConfig::default()
         };
-        let plant = Simulator::new(FlexibleJointModel::new(params), PlantState::at_rest(SVector::zeros()), &config)
+        let plant = Simulator::new(FlexibleJointModel::new(params), JointState::at_rest(SVector::zeros()), &config)
             .context("the rig's simulated plant")?;
         Ok(Self { calibration, initial: plant.clone(), plant })
     }
@@ -123,7 +123,7 @@ impl<C: Controller<2>> RigController<C> {
 impl<C: Controller<2>> CycleController<2> for RigController<C> {
     fn step(&mut self, t: f64, link_angle: &[f64; 2], motor_angle: &[f64; 2]) -> [f64; 2] {
         let (ql, qm) = (SVector::from(*link_angle), SVector::from(*motor_angle));
-        let measurement = Measurement { t, ql, qld: self.link_velocity.update(ql), qm, qmd: self.motor_velocity.update(qm) };
+        let measurement = Measurement { t, state: JointState { ql, qld: self.link_velocity.update(ql), qm, qmd: self.motor_velocity.update(qm) } };
         let reference = self.trajectory.jet(t);
         for (max, e) in self.max_error.iter_mut().zip((ql - reference[0]).iter()) {
             *max = max.max(e.abs());

@@ -19,7 +19,7 @@ use anyhow::{bail, Result};
 use fjr_controller::{Controller, DerivativeSource, Fault, FilterSettings, Jet, Measurement, PaperTrajectory, Setup};
 use fjr_plant::{
     run_closed_loop, DivergenceCause, EncoderConfig, FlexibleJointModel, PlantEffects, RobotParameters,
-    PlantState, RunConfig, RunLog, Sensing, Simulator, SimulatorConfig,
+    JointState, RunConfig, RunLog, Sensing, Simulator, SimulatorConfig,
 };
 use fjr_robots::RigidDynamics;
 use indicatif::ProgressBar;
@@ -315,7 +315,7 @@ where
 /// The simulated plant of `env`, at rest at q = 0.
 fn plant<R: RigidDynamics<N, P>, const N: usize, const P: usize>(env: &Env<N, P>) -> Result<Simulator<R, N, P>> {
     let model = FlexibleJointModel::<R, N, P>::new(env.plant);
-    Ok(Simulator::new(model, PlantState::at_rest(SVector::zeros()), &env.simulator)?)
+    Ok(Simulator::new(model, JointState::at_rest(SVector::zeros()), &env.simulator)?)
 }
 
 /// One run of kind `K` with `gains` and `derivatives`.

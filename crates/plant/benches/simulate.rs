@@ -11,7 +11,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use fjr_controller::paper_rig;
 use fjr_plant::{
     run_closed_loop, EncoderConfig, FlexibleJointModel, Integrator, JointLimitsConfig, PlantEffects,
-    RobotParameters, PlantState, RunConfig, Sensing, Simulator, SimulatorConfig,
+    RobotParameters, JointState, RunConfig, Sensing, Simulator, SimulatorConfig,
 };
 use fjr_robots::generated::Quanser2dof;
 use nalgebra::SVector;
@@ -33,7 +33,7 @@ fn bench_config(c: &mut Criterion, name: &str, config: SimulatorConfig, samples:
     let trajectory = paper_rig();
     group.bench_function(name, |b| {
         b.iter(|| {
-            let mut sim = Simulator::new(model, PlantState::at_rest(SVector::zeros()), &config).expect("simulator");
+            let mut sim = Simulator::new(model, JointState::at_rest(SVector::zeros()), &config).expect("simulator");
             let mut pd = pd::PdMotor::<2>::new(30.0, 3.0);
             run_closed_loop(&mut sim, &mut pd, &trajectory, SECONDS, &RunConfig::default()).expect("run")
         })

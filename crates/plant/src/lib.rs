@@ -28,9 +28,9 @@ pub use integrate::{
     dopri5, integrate_fixed, rk4_step, Dopri5Options, Dopri5Stats, IntegrateError,
 };
 pub use model::{
-    Accelerations, CoulombFriction, FlexibleJointModel, IndefiniteMass, Perturbation, PlantState,
+    Accelerations, CoulombFriction, FlexibleJointModel, IndefiniteMass, Perturbation,
 };
-pub use fjr_core::RobotParameters;
+pub use fjr_core::{JointState, RobotParameters};
 pub use run::{run_closed_loop, Divergence, DivergenceCause, RunConfig, RunLog, Sample};
 pub use sensing::{Encoder, GaussianNoise, SensorError};
 pub use sensor::SensorReading;

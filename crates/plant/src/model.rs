@@ -17,7 +17,7 @@
 use core::marker::PhantomData;
 
 use fjr_core::spd::Ldlt;
-use fjr_core::RobotParameters;
+use fjr_core::{JointState, RobotParameters};
 use fjr_robots::RigidDynamics;
 use nalgebra::{SMatrix, SVector};
 use rand::{Rng, SeedableRng};
@@ -25,46 +25,6 @@ use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 use crate::error::{nonnegative, positive, PlantError};
-
-/// The state x = (q_l, q̇_l, q_m, q̇_m) ∈ R^{4n} of eqs (1)–(2).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlantState<const N: usize> {
-    /// Link positions q_l \[rad or m\].
-    pub ql: SVector<f64, N>,
-    /// Link velocities q̇_l.
-    pub qld: SVector<f64, N>,
-    /// Rotor positions q_m (link side of the gears).
-    pub qm: SVector<f64, N>,
-    /// Rotor velocities q̇_m.
-    pub qmd: SVector<f64, N>,
-}
-
-impl<const N: usize> PlantState<N> {
-    /// At rest with links and rotors at `q` (springs relaxed).
-    pub fn at_rest(q: SVector<f64, N>) -> Self {
-        Self { ql: q, qld: SVector::zeros(), qm: q, qmd: SVector::zeros() }
-    }
-
-    /// Whether every entry is finite.
-    pub fn is_finite(&self) -> bool {
-        self.to_matrix().iter().all(|x| x.is_finite())
-    }
-
-    /// The integrators' form: columns q_l, q̇_l, q_m, q̇_m.
-    pub(crate) fn to_matrix(self) -> SMatrix<f64, N, 4> {
-        SMatrix::from_columns(&[self.ql, self.qld, self.qm, self.qmd])
-    }
-
-    /// From the integrators' form.
-    pub(crate) fn from_matrix(x: &SMatrix<f64, N, 4>) -> Self {
-        Self {
-            ql: x.column(0).into_owned(),
-            qld: x.column(1).into_owned(),
-            qm: x.column(2).into_owned(),
-            qmd: x.column(3).into_owned(),
-        }
-    }
-}
 
 /// A parameter error: how the plant's true parameters differ from the nominal ones
 /// a controller is given.
@@ -210,7 +170,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
     /// positive definite.
     pub fn accelerations(
         &self,
-        x: &PlantState<N>,
+        x: &JointState<N>,
         tau_m: &SVector<f64, N>,
         tau_link: &SVector<f64, N>,
     ) -> Result<Accelerations<N>, IndefiniteMass<N>> {
@@ -264,7 +224,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> FlexibleJointModel<
     ///
     /// Along solutions, dE/dt = q̇mᵀτm + q̇lᵀτext − q̇lᵀFvl q̇l − q̇mᵀFvm q̇m − Coulomb
     /// terms (Property 3, Ṁ − 2C skew): conserved without friction and input.
-    pub fn energy(&self, x: &PlantState<N>) -> f64 {
+    pub fn energy(&self, x: &JointState<N>) -> f64 {
         let (beta, f) = (&self.params.beta, &self.params.flexible);
         let m = R::mass_matrix(beta, &x.ql);
         let dq = x.ql - x.qm;

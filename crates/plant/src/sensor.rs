@@ -14,7 +14,7 @@ use nalgebra::SVector;
 
 use crate::effects::{EncoderConfig, NoiseConfig, Sensing};
 use crate::error::PlantError;
-use crate::model::PlantState;
+use fjr_core::JointState;
 use crate::sensing::{Encoder, GaussianNoise, SensorError};
 
 /// What the simulated rig reports at one sample.
@@ -103,7 +103,7 @@ impl<const N: usize> Sensors<N> {
     }
 
     /// The reading at time `t` of state `x`; advances the velocity filters one sample.
-    pub(crate) fn read(&mut self, t: f64, x: &PlantState<N>, limit_switches: [bool; N]) -> SensorReading<N> {
+    pub(crate) fn read(&mut self, t: f64, x: &JointState<N>, limit_switches: [bool; N]) -> SensorReading<N> {
         let (mut ql, mut qm) = (x.ql, x.qm);
         if let Some(n) = &mut self.noise {
             let sigma = n.position;
@@ -123,6 +123,6 @@ impl<const N: usize> Sensors<N> {
             n.add(sigma, &mut qld);
             n.add(sigma, &mut qmd);
         }
-        SensorReading { measurement: Measurement { t, ql, qld, qm, qmd }, limit_switches }
+        SensorReading { measurement: Measurement { t, state: JointState { ql, qld, qm, qmd } }, limit_switches }
     }
 }

@@ -15,7 +15,8 @@ use serde::Deserialize;
 use crate::effects::{torque_limits, PlantEffects};
 use crate::error::{nonnegative, positive, PlantError};
 use crate::integrate::{dopri5, integrate_fixed, Dopri5Options, IntegrateError};
-use crate::model::{FlexibleJointModel, PlantState};
+use crate::model::FlexibleJointModel;
+use fjr_core::JointState;
 use crate::sensor::{SensorReading, Sensors};
 use crate::stops::HardStops;
 
@@ -88,7 +89,7 @@ pub struct Simulator<R, const N: usize, const P: usize> {
     saturation: Option<SVector<f64, N>>,
     stops: Option<HardStops<N>>,
     sensors: Sensors<N>,
-    state: PlantState<N>,
+    state: JointState<N>,
     steps: u64,
     reading: SensorReading<N>,
     /// λ̄ = trace(M⁻¹) for [`Integrator::Rk4Auto`] and the step it was computed at.
@@ -100,7 +101,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
     /// The effects' Coulomb friction, when configured, replaces the model's.
     pub fn new(
         model: FlexibleJointModel<R, N, P>,
-        initial: PlantState<N>,
+        initial: JointState<N>,
         config: &SimulatorConfig,
     ) -> Result<Self, PlantError> {
         let period = positive("period", config.period)?;
@@ -153,7 +154,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
     }
 
     /// The true state.
-    pub fn state(&self) -> &PlantState<N> {
+    pub fn state(&self) -> &JointState<N> {
         &self.state
     }
 
@@ -214,7 +215,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
         let (model, stops) = (&self.model, self.stops);
         let mut indefinite = None;
         let mut rhs = |_t: f64, x: &SMatrix<f64, N, 4>| {
-            let s = PlantState::from_matrix(x);
+            let s = JointState::from_columns(x);
             let external = stops.map_or_else(SVector::zeros, |st| st.torque(&s.ql, &s.qld));
             match model.accelerations(&s, &applied, &external) {
                 Ok(a) => SMatrix::from_columns(&[s.qld, a.qldd, s.qmd, a.qmdd]),
@@ -224,7 +225,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
                 }
             }
         };
-        let x0 = self.state.to_matrix();
+        let x0 = self.state.columns();
         let result = match self.integrator {
             Integrator::Rk4 { substeps } => Ok(integrate_fixed(&mut rhs, t0, x0, t1, substeps)),
             Integrator::Rk4Auto { h_lambda } => {
@@ -250,7 +251,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Simulator<R, N, P> 
             return Err(PlantError::MassMatrixNotPositiveDefinite { t: t0, ql: ql.iter().copied().collect() });
         }
         let next = match result {
-            Ok(x) => PlantState::from_matrix(&x),
+            Ok(x) => JointState::from_columns(&x),
             Err(IntegrateError::NonFinite { .. }) => return Err(PlantError::NonFiniteState { t: t0 }),
             Err(e) => return Err(e.into()),
         };

@@ -1,11 +1,12 @@
 //! The latched fault every controller shares (docs/equations.md §3, "Fault behaviour").
 
+use fjr_controller::JointState;
 use fjr_controller::{Controller, Fault, Jet, Measurement};
 use nalgebra::SVector;
 
 fn meas<const N: usize>(x: f64) -> Measurement<N> {
     let v = SVector::repeat(x);
-    Measurement { t: 0.1, ql: v, qld: v, qm: v * 1.01, qmd: v }
+    Measurement { t: 0.1, state: JointState { ql: v, qld: v, qm: v * 1.01, qmd: v } }
 }
 
 fn reference<const N: usize>() -> Jet<SVector<f64, N>, 5> {
@@ -23,7 +24,7 @@ pub fn check_latch<C: Controller<N>, const N: usize>(c: &mut C) {
     c.reset();
 
     let mut bad = meas::<N>(0.1);
-    bad.qm[0] = f64::NAN;
+    bad.state.qm[0] = f64::NAN;
     assert_eq!(c.step(&bad, &r), SVector::<f64, N>::zeros());
     assert_eq!(c.fault(), Some(Fault::NonFiniteMeasurement), "{}", c.name());
     assert_eq!(c.step(&meas(0.1), &r), SVector::<f64, N>::zeros(), "{}: latched", c.name());
@@ -37,7 +38,7 @@ pub fn check_latch<C: Controller<N>, const N: usize>(c: &mut C) {
     c.reset();
 
     let mut huge = meas::<N>(0.1);
-    (huge.ql[0], huge.qm[0]) = (-1e308, 1e308); // finite, but K(qm − ql) overflows
+    (huge.state.ql[0], huge.state.qm[0]) = (-1e308, 1e308); // finite, but K(qm − ql) overflows
     assert_eq!(c.step(&huge, &r), SVector::<f64, N>::zeros());
     assert_eq!(c.fault(), Some(Fault::NonFiniteState), "{}", c.name());
     assert_eq!(c.step(&meas(0.1), &r), SVector::<f64, N>::zeros(), "{}: latched", c.name());

@@ -38,9 +38,9 @@ fn output_derivative_is_eq21_at_every_sample() {
     let mut worst: f64 = 0.0;
     run(&mut c, &mut p, &paper_rig(), 5.0, 1e-3, 1, 0.0, |_, m, r, tau, c| {
         let s = c.signals();
-        let x = State { ql: m.ql, qld: m.qld, qm: m.qm, qmd: m.qmd };
+        let x = State { ql: m.state.ql, qld: m.state.qld, qm: m.state.qm, qmd: m.state.qmd };
         let d = plant.deriv(&x, tau);
-        let yd = g.alpha1 * (r[1] - m.qld) + g.alpha2 * (s.qmd_d - m.qmd)
+        let yd = g.alpha1 * (r[1] - m.state.qld) + g.alpha2 * (s.qmd_d - m.state.qmd)
             + g.beta1 * (r[2] - d.qld) + g.beta2 * (s.qmd_dd - d.qmd);
         let pred = -rates().component_mul(&s.y);
         worst = worst.max((yd - pred).amax() / (1.0 + pred.amax()));

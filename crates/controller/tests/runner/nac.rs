@@ -67,7 +67,7 @@ fn unit_scale_input_weights_diverge_output_loop_first() {
         let mut first_y = None;
         let res = run(&mut c, &mut rig_plant(), &paper_rig(), 20.0, 1e-3, 1, 0.0, |k, m, r, _, c| {
             if first_y.is_none() && c.signals().y.norm() > 1.0 {
-                first_y = Some((k as f64 * 1e-3, (r[0] - m.ql).norm(), c.weights().norm()));
+                first_y = Some((k as f64 * 1e-3, (r[0] - m.state.ql).norm(), c.weights().norm()));
             }
         });
         let (ty, el, w) = first_y.expect("y never grew");
@@ -108,12 +108,12 @@ fn one_step_matches_the_printed_laws() {
     let tau = c.step(&m, &r);
     let s = c.signals();
     let o = g.output;
-    let (e, ed) = (r[0] - m.ql, r[1] - m.qld);
-    let phi = Quanser2dof::scaled_regressor(&m.ql, &m.qld, &r[2]);
-    assert!((s.qmd - (phi * theta0 + m.ql + o.kp * e + o.kd * ed)).amax() < 1e-12, "(43)");
+    let (e, ed) = (r[0] - m.state.ql, r[1] - m.state.qld);
+    let phi = Quanser2dof::scaled_regressor(&m.state.ql, &m.state.qld, &r[2]);
+    assert!((s.qmd - (phi * theta0 + m.state.ql + o.kp * e + o.kd * ed)).amax() < 1e-12, "(43)");
     let theta_d = SMatrix::<f64, 7, 7>::from_diagonal(&g.gamma_theta) * phi.transpose() * (g.k_theta * (e * g.gamma + ed));
     assert!((c.theta() - (theta0 + theta_d * 1e-3)).amax() < 1e-15, "(44)");
-    let (em, emd) = (s.qmd - m.qm, s.qmd_d - m.qmd);
+    let (em, emd) = (s.qmd - m.state.qm, s.qmd_d - m.state.qmd);
     let y = o.alpha1 * e + o.alpha2 * em + o.beta1 * ed + o.beta2 * emd;
     assert!((s.y - y).amax() < 1e-12, "y");
     let mut xf = SVector::<f64, 13>::zeros();
@@ -187,8 +187,8 @@ fn initial_estimate_is_the_reset_state() {
     let r: Jet<SVector<f64, 2>, 5> = fjr_controller::ReferenceTrajectory::jet(&traj, 0.5);
     c.step(&m, &r);
     let o = NacGains::paper_rig().output;
-    let phi = Quanser2dof::scaled_regressor(&m.ql, &m.qld, &r[2]);
-    let want = phi * theta + m.ql + o.kp * (r[0] - m.ql) + o.kd * (r[1] - m.qld);
+    let phi = Quanser2dof::scaled_regressor(&m.state.ql, &m.state.qld, &r[2]);
+    let want = phi * theta + m.state.ql + o.kp * (r[0] - m.state.ql) + o.kd * (r[1] - m.state.qld);
     assert!((c.signals().qmd - want).amax() < 1e-12, "(43) with θ̂(0)");
     assert!(c.theta() != theta, "θ̂ adapts");
     c.reset();

@@ -6,6 +6,7 @@
 //! it. The plant here uses `mass_matrix`, `coriolis_matrix`, `gravity`, `friction`
 //! — a different generated code path from the controllers' regressor.)
 
+use fjr_controller::JointState;
 use core::marker::PhantomData;
 
 use fjr_controller::{Controller, FlexibleParameters, Jet, Measurement, ReferenceTrajectory};
@@ -76,7 +77,7 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Plant<R, N, P> {
     }
 
     pub fn measure(&self) -> Measurement<N> {
-        Measurement { t: self.t, ql: self.x.ql, qld: self.x.qld, qm: self.x.qm, qmd: self.x.qmd }
+        Measurement { t: self.t, state: JointState { ql: self.x.ql, qld: self.x.qld, qm: self.x.qm, qmd: self.x.qmd } }
     }
 }
 
@@ -116,8 +117,8 @@ pub fn run<C: Controller<N>, R: RigidDynamics<N, P>, const N: usize, const P: us
         let r = traj.jet(t);
         let tau = ctrl.step(&m, &r);
         observe(k, &m, &r, &tau, ctrl);
-        let e = r[0] - m.ql;
-        let bad = ctrl.fault().is_some() || !m.is_finite() || m.ql.iter().any(|x| x.abs() > 10.0);
+        let e = r[0] - m.state.ql;
+        let bad = ctrl.fault().is_some() || !m.is_finite() || m.state.ql.iter().any(|x| x.abs() > 10.0);
         if bad {
             return Run { rms: SVector::repeat(f64::INFINITY), max_err: f64::INFINITY, diverged_at: Some(t) };
         }

@@ -4,7 +4,7 @@
 use fjr_controller::filters::RigVelocityFilter;
 use fjr_plant::{
     CoulombConfig, Encoder, EncoderConfig, JointLimitsConfig, NoiseConfig, PerJoint, PlantEffects, PlantError,
-    PlantState, Sensing, Simulator, SimulatorConfig,
+    JointState, Sensing, Simulator, SimulatorConfig,
 };
 use nalgebra::{SVector, Vector2};
 
@@ -15,18 +15,18 @@ fn with(effects: PlantEffects) -> SimulatorConfig {
 }
 
 /// A moving start: links and rotors at `q`, all velocities `v`.
-fn moving(q: [f64; 2], v: [f64; 2]) -> PlantState<2> {
+fn moving(q: [f64; 2], v: [f64; 2]) -> JointState<2> {
     let (q, v) = (Vector2::from(q), Vector2::from(v));
-    PlantState { ql: q, qld: v, qm: q, qmd: v }
+    JointState { ql: q, qld: v, qm: q, qmd: v }
 }
 
 /// The readings and states of `seconds` under the torque `tau(t)`.
 fn run(
     config: &SimulatorConfig,
-    x0: PlantState<2>,
+    x0: JointState<2>,
     seconds: f64,
     tau: impl Fn(f64) -> Vector2<f64>,
-) -> (Vec<fjr_plant::SensorReading<2>>, Vec<PlantState<2>>) {
+) -> (Vec<fjr_plant::SensorReading<2>>, Vec<JointState<2>>) {
     let mut sim: Simulator<_, 2, 5> = simulator(rig(), x0, config);
     let (mut readings, mut states) = (vec![*sim.reading()], vec![*sim.state()]);
     for _ in 0..(seconds / sim.period()).round() as usize {
@@ -49,7 +49,7 @@ fn effects_are_off_by_default() {
     let (readings, states) = run(&config, moving([0.1, 0.2], [0.3, -0.4]), 0.5, wave);
     for (r, x) in readings.iter().zip(&states) {
         let m = r.measurement;
-        assert_eq!((m.ql, m.qld, m.qm, m.qmd), (x.ql, x.qld, x.qm, x.qmd));
+        assert_eq!((m.state.ql, m.state.qld, m.state.qm, m.state.qmd), (x.ql, x.qld, x.qm, x.qmd));
         assert_eq!(r.limit_switches, [false; 2]);
     }
 }
@@ -83,7 +83,7 @@ fn effects_deserialize_from_toml() {
     assert_eq!(fx.noise, Some(NoiseConfig { seed: 7, position: 1e-5, velocity: 0.0 }));
     let limits = fx.joint_limits.as_ref().unwrap();
     assert_eq!((limits.stiffness, &limits.upper), (2e4, &PerJoint::All(std::f64::consts::FRAC_PI_2)));
-    Simulator::new(rig(), PlantState::at_rest(SVector::zeros()), &config).unwrap();
+    Simulator::new(rig(), JointState::at_rest(SVector::zeros()), &config).unwrap();
     let dp: SimulatorConfig = toml::from_str("integrator = { dopri5 = { rtol = 1e-9, atol = 1e-12 } }").unwrap();
     assert_eq!(dp.integrator, fjr_plant::Integrator::Dopri5 { rtol: 1e-9, atol: 1e-12 });
 
@@ -93,7 +93,7 @@ fn effects_deserialize_from_toml() {
 
 #[test]
 fn bad_effects_are_clear_errors() {
-    let x0 = PlantState::at_rest(SVector::zeros());
+    let x0 = JointState::at_rest(SVector::zeros());
     let err = |effects: PlantEffects| Simulator::new(rig(), x0, &with(effects)).unwrap_err();
     let e = err(PlantEffects { saturation: Some(PerJoint::Each(vec![1.0, 2.0, 3.0])), ..Default::default() });
     assert_eq!(e, PlantError::WrongLength { what: "saturation", got: 3, expected: 2 });
@@ -117,7 +117,7 @@ fn bad_effects_are_clear_errors() {
 fn saturation_clips_the_applied_torque() {
     let limits = Vector2::new(0.4, 0.1);
     let config = with(PlantEffects { saturation: Some(PerJoint::Each(vec![0.4, 0.1])), ..Default::default() });
-    let x0 = PlantState::at_rest(SVector::zeros());
+    let x0 = JointState::at_rest(SVector::zeros());
     let mut sim = simulator(rig(), x0, &config);
     assert_eq!(sim.step(&Vector2::new(5.0, -5.0)).unwrap(), Vector2::new(0.4, -0.1));
     assert_eq!(sim.step(&Vector2::new(0.2, 0.05)).unwrap(), Vector2::new(0.2, 0.05));
@@ -140,14 +140,14 @@ fn quantization_gives_the_encoder_resolution() {
     for (r, x) in readings.iter().zip(&states) {
         let m = r.measurement;
         for i in 0..2 {
-            for (meas, truth, res) in [(m.ql[i], x.ql[i], link), (m.qm[i], x.qm[i], motor[i])] {
+            for (meas, truth, res) in [(m.state.ql[i], x.ql[i], link), (m.state.qm[i], x.qm[i], motor[i])] {
                 let counts = meas / res;
                 assert!((counts - counts.round()).abs() < 1e-6, "not on the count grid");
                 assert!((meas - truth).abs() <= 0.5 * res * (1.0 + 1e-9));
                 worst[i] = worst[i].max((meas - truth).abs() / res);
             }
         }
-        assert_eq!((m.qld, m.qmd), (x.qld, x.qmd), "ideal velocities stay exact");
+        assert_eq!((m.state.qld, m.state.qmd), (x.qld, x.qmd), "ideal velocities stay exact");
     }
     println!("quantization: resolution link {link:.3e}, motors {:.3e} {:.3e} rad; worst error/resolution {worst:.3?}", motor[0], motor[1]);
     assert!(worst.iter().all(|w| *w > 0.4), "errors should span the half count");
@@ -156,7 +156,7 @@ fn quantization_gives_the_encoder_resolution() {
 #[test]
 fn encoders_default_to_the_description_and_the_configuration_overrides_them() {
     // The SCARA's description has no encoder data: each missing quantity is named.
-    let x0 = PlantState::at_rest(SVector::zeros());
+    let x0 = JointState::at_rest(SVector::zeros());
     let scara_with = |q: EncoderConfig| {
         let config = with(PlantEffects { quantization: Some(q), ..Default::default() });
         Simulator::new(scara(), x0, &config).err()
@@ -178,7 +178,7 @@ fn encoders_default_to_the_description_and_the_configuration_overrides_them() {
     let (readings, _) = run(&config, moving([0.1, -0.3], [0.7, 0.9]), 0.05, wave);
     let coarse = Encoder::new(1000, 2, 6.4).unwrap().resolution();
     for r in &readings {
-        for q in r.measurement.ql.iter() {
+        for q in r.measurement.state.ql.iter() {
             assert!((q / coarse - (q / coarse).round()).abs() < 1e-6, "{q} is not on the 1000×2 grid");
         }
     }
@@ -194,17 +194,17 @@ fn rig_sensing_uses_the_average_velocity_filter() {
     let mut worst = 0.0f64;
     for (k, r) in readings.iter().enumerate() {
         let m = r.measurement;
-        assert_eq!(m.qld, fl.update(m.ql));
-        assert_eq!(m.qmd, fm.update(m.qm));
+        assert_eq!(m.state.qld, fl.update(m.state.ql));
+        assert_eq!(m.state.qmd, fm.update(m.state.qm));
         if k > 20 {
             // The filter delays by (p + ½)T = 4.5 ms: compare with the true velocity then.
             let delayed = states[k.saturating_sub(4)].qld.lerp(&states[k - 5].qld, 0.5);
-            worst = worst.max((m.qld - delayed).amax());
+            worst = worst.max((m.state.qld - delayed).amax());
         }
     }
     println!("rig sensing: |q̇l,measured − q̇l(t − 4.5 ms)|∞ ≤ {worst:.3e} rad/s");
     assert!(worst < 0.02);
-    assert_eq!(readings[0].measurement.qld, Vector2::zeros(), "primed at rest: no startup spike");
+    assert_eq!(readings[0].measurement.state.qld, Vector2::zeros(), "primed at rest: no startup spike");
 }
 
 #[test]
@@ -216,7 +216,7 @@ fn noise_is_deterministic_per_seed() {
     let (c, _) = run(&with(fx(6)), x0, 0.5, wave);
     assert_eq!(a, b);
     assert_ne!(a, c);
-    let errs: Vec<f64> = a.iter().zip(&states).map(|(r, x)| r.measurement.ql[0] - x.ql[0]).collect();
+    let errs: Vec<f64> = a.iter().zip(&states).map(|(r, x)| r.measurement.state.ql[0] - x.ql[0]).collect();
     let sd = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
     println!("noise σ = 1e-4 rad: sample σ of q_l1 error {sd:.3e} over {} samples", errs.len());
     assert!((sd / 1e-4 - 1.0).abs() < 0.15);
@@ -237,7 +237,7 @@ fn coulomb_effect_slows_a_coasting_rig() {
     println!("coasting 1 s from q̇ = (1, −1): energy left {es:.4} J viscous only, {er:.4} J with Coulomb");
     assert!(er < 0.8 * es);
     // Rotor 1 (Fvm1 = 0.003, nearly undamped) coasts much less far with Coulomb friction.
-    let travel = |xs: &[PlantState<2>]| xs.last().unwrap().qm[0] - xs[0].qm[0];
+    let travel = |xs: &[JointState<2>]| xs.last().unwrap().qm[0] - xs[0].qm[0];
     assert!(travel(&rough) < travel(&smooth) && travel(&rough) > 0.0);
 }
 
@@ -247,7 +247,7 @@ fn hard_stops_hold_the_links_and_trip_the_switches() {
     let limit = std::f64::consts::FRAC_PI_2;
     // Push both links hard towards +90° and −90°.
     let push = |_t: f64| Vector2::new(1.5, -0.8);
-    let (readings, states) = run(&config, PlantState::at_rest(SVector::zeros()), 3.0, push);
+    let (readings, states) = run(&config, JointState::at_rest(SVector::zeros()), 3.0, push);
     let peak = states.iter().map(|x| x.ql.abs().max()).fold(0.0, f64::max);
     let first = readings.iter().position(|r| r.limit_switches.iter().any(|s| *s));
     println!(
@@ -267,6 +267,6 @@ fn hard_stops_hold_the_links_and_trip_the_switches() {
     let pen = (last.ql.abs() - SVector::repeat(limit)).abs();
     assert!((pen - spring / 1e4).amax() < 1e-5, "{pen:?} vs {:?}", spring / 1e4);
     // Without the effect the links sail past 90°.
-    let (_, free) = run(&SimulatorConfig::default(), PlantState::at_rest(SVector::zeros()), 3.0, push);
+    let (_, free) = run(&SimulatorConfig::default(), JointState::at_rest(SVector::zeros()), 3.0, push);
     assert!(free.iter().any(|x| x.ql.abs().max() > limit + 0.5));
 }

@@ -1,7 +1,7 @@
 //! Tests of the reduced model (1)–(2): parameters, perturbation, accelerations, energy.
 
 use fjr_plant::{
-    CoulombFriction, FlexibleJointModel, Integrator, Perturbation, PlantError, RobotParameters, PlantState,
+    CoulombFriction, FlexibleJointModel, Integrator, Perturbation, PlantError, RobotParameters, JointState,
     SimulatorConfig,
 };
 use fjr_controller::FlexibleParameters;
@@ -77,7 +77,7 @@ fn parameter_error_scales_every_true_parameter() {
 fn accelerations_satisfy_eqs_1_and_2() {
     let model = rig().with_coulomb(CoulombFriction::new(Vector2::new(0.02, 0.01), Vector2::new(0.03, 0.04), 1e-2).unwrap());
     let p = *model.parameters();
-    let x = PlantState {
+    let x = JointState {
         ql: Vector2::new(0.3, -0.7),
         qld: Vector2::new(0.5, -1.2),
         qm: Vector2::new(0.35, -0.6),
@@ -106,7 +106,7 @@ fn coulomb_friction_opposes_motion() {
     let (plain, rough) = (rig(), rig().with_coulomb(coulomb));
     let z = SVector::zeros();
     for v in [Vector2::new(0.3, -0.2), Vector2::new(-1.0, 2.0)] {
-        let x = PlantState { ql: Vector2::new(0.1, 0.4), qld: v, qm: Vector2::new(0.1, 0.4), qmd: v };
+        let x = JointState { ql: Vector2::new(0.1, 0.4), qld: v, qm: Vector2::new(0.1, 0.4), qmd: v };
         let (a0, a1) = (plain.accelerations(&x, &z, &z).unwrap(), rough.accelerations(&x, &z, &z).unwrap());
         // Rotor: J diagonal, so the extra deceleration is −Fcm sgn(q̇m)/J componentwise.
         let d_rotor = a1.qmdd - a0.qmdd;
@@ -124,7 +124,7 @@ fn indefinite_inertia_is_reported() {
     let mut p = rig_parameters();
     p.beta[2] = -0.01; // θ3 = M22 < 0
     let model = FlexibleJointModel::<Quanser2dof, 2, 5>::new(p);
-    let x = PlantState::at_rest(Vector2::new(0.2, 0.1));
+    let x = JointState::at_rest(Vector2::new(0.2, 0.1));
     let err = model.accelerations(&x, &SVector::zeros(), &SVector::zeros()).unwrap_err();
     assert_eq!(err.ql, x.ql);
 }

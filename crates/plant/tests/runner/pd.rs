@@ -46,8 +46,8 @@ impl<const N: usize> Controller<N> for PdMotor<N> {
             return SVector::zeros();
         }
         self.bias_torque
-            + self.kp.component_mul(&(r[0] + self.bias_position - m.qm))
-            + self.kd.component_mul(&(r[1] - m.qmd))
+            + self.kp.component_mul(&(r[0] + self.bias_position - m.state.qm))
+            + self.kd.component_mul(&(r[1] - m.state.qmd))
     }
 
     fn fault(&self) -> Option<Fault> {

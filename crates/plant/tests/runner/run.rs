@@ -3,7 +3,7 @@
 
 use fjr_controller::{paper_rig, Controller, Fault, Jet, Measurement, ReferenceTrajectory};
 use fjr_plant::{
-    run_closed_loop, DivergenceCause, FlexibleJointModel, Integrator, PlantError, PlantState, RunConfig, RunLog,
+    run_closed_loop, DivergenceCause, FlexibleJointModel, Integrator, PlantError, JointState, RunConfig, RunLog,
     SimulatorConfig,
 };
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
@@ -48,7 +48,7 @@ fn short_window(t1: f64) -> RunConfig {
 #[test]
 fn pd_on_the_motors_holds_a_setpoint_on_the_rig() {
     let target = Vector2::new(0.6, -0.4);
-    let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
     let mut pd = PdMotor::<2>::new(20.0, 4.0);
     let log = run_closed_loop(&mut sim, &mut pd, &Setpoint(target), 10.0, &short_window(10.0)).unwrap();
     assert_no_nan(&log);
@@ -77,7 +77,7 @@ fn pd_with_gravity_compensation_holds_a_setpoint_on_the_scara() {
     let mut pd = PdMotor::<4>::new(100.0, 20.0);
     pd.bias_torque = g;
     pd.bias_position = g.component_div(&k);
-    let mut sim = simulator(model, PlantState::at_rest(SVector::zeros()), &coarse());
+    let mut sim = simulator(model, JointState::at_rest(SVector::zeros()), &coarse());
     let log = run_closed_loop(&mut sim, &mut pd, &Setpoint(target), 15.0, &short_window(15.0)).unwrap();
     assert_no_nan(&log);
     assert!(log.divergence.is_none(), "{:?}", log.divergence);
@@ -102,14 +102,14 @@ fn rms_is_over_the_window_of_the_error() {
             Jet::at_rest(SVector::repeat(if t < 1.0 - 1e-9 { 0.1 } else { 0.3 }))
         }
     }
-    let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
     let mut idle = PdMotor::<2>::new(0.0, 0.0);
     let config = RunConfig { rms_window: [1.0, 2.0], ..Default::default() };
     let log = run_closed_loop(&mut sim, &mut idle, &Step, 2.0, &config).unwrap();
     let rms = log.rms.unwrap();
     assert!((rms - SVector::repeat(0.3)).amax() < 1e-13, "{rms}");
     // A run shorter than the window has no RMS.
-    let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
     let log = run_closed_loop(&mut sim, &mut idle, &Step, 1.5, &config).unwrap();
     assert_eq!(log.rms, None);
 }
@@ -117,7 +117,7 @@ fn rms_is_over_the_window_of_the_error() {
 #[test]
 fn the_paper_window_is_the_default() {
     assert_eq!(RunConfig::default().rms_window, [20.0, 50.0]);
-    let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &coarse());
+    let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &coarse());
     let mut pd = PdMotor::<2>::new(30.0, 3.0);
     let log = run_closed_loop(&mut sim, &mut pd, &paper_rig(), 50.0, &RunConfig::default()).unwrap();
     assert_no_nan(&log);
@@ -131,7 +131,7 @@ fn the_paper_window_is_the_default() {
 #[test]
 fn divergence_is_detected_with_its_time() {
     // Positive feedback on the motors: exponential growth until the bound.
-    let mut sim = simulator(rig(), PlantState::at_rest(Vector2::new(0.01, 0.0)), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(Vector2::new(0.01, 0.0)), &SimulatorConfig::default());
     let mut unstable = PdMotor::<2>::new(-50.0, 0.0);
     let config = RunConfig { position_bound: 10.0, ..Default::default() };
     let log = run_closed_loop(&mut sim, &mut unstable, &Setpoint(SVector::zeros()), 50.0, &config).unwrap();
@@ -180,7 +180,7 @@ fn divergence_is_detected_with_its_time() {
         (Mode::Nan, DivergenceCause::Plant(PlantError::NonFiniteTorque { t: 0.25 })),
         (Mode::Fault, DivergenceCause::ControllerFault(Fault::NonFiniteState)),
     ] {
-        let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+        let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
         let mut c = Misbehaving { at: 0.25, mode, fault: None };
         let log = run_closed_loop(&mut sim, &mut c, &paper_rig(), 1.0, &RunConfig::default()).unwrap();
         assert_no_nan(&log);
@@ -194,7 +194,7 @@ fn divergence_is_detected_with_its_time() {
     let mut p = rig_parameters();
     p.beta[2] = -0.01;
     let model = FlexibleJointModel::<Quanser2dof, 2, 5>::new(p);
-    let mut sim = simulator(model, PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+    let mut sim = simulator(model, JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
     let log = run_closed_loop(&mut sim, &mut PdMotor::<2>::new(10.0, 1.0), &paper_rig(), 1.0, &RunConfig::default()).unwrap();
     assert_no_nan(&log);
     assert!(matches!(log.divergence.unwrap().cause, DivergenceCause::Plant(PlantError::MassMatrixNotPositiveDefinite { .. })));
@@ -202,7 +202,7 @@ fn divergence_is_detected_with_its_time() {
 
 #[test]
 fn bad_run_arguments_are_errors() {
-    let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
     let mut pd = PdMotor::<2>::new(10.0, 1.0);
     let t = paper_rig();
     assert!(run_closed_loop(&mut sim, &mut pd, &t, -1.0, &RunConfig::default()).is_err());
@@ -215,7 +215,7 @@ fn bad_run_arguments_are_errors() {
 
 #[test]
 fn the_log_writes_as_csv() {
-    let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
     let mut pd = PdMotor::<2>::new(10.0, 1.0);
     let log = run_closed_loop(&mut sim, &mut pd, &paper_rig(), 0.1, &RunConfig::default()).unwrap();
     let path = std::env::temp_dir().join(format!("fjr-plant-run-{}.csv", std::process::id()));

@@ -2,7 +2,7 @@
 //! period bookkeeping and the failure paths.
 
 use fjr_plant::{
-    CoulombConfig, FlexibleJointModel, Integrator, JointLimitsConfig, PerJoint, PlantEffects, PlantError, PlantState, Simulator,
+    CoulombConfig, FlexibleJointModel, Integrator, JointLimitsConfig, PerJoint, PlantEffects, PlantError, JointState, Simulator,
     SimulatorConfig,
 };
 use fjr_robots::generated::Quanser2dof;
@@ -16,14 +16,14 @@ fn open_loop(t: f64) -> Vector2<f64> {
 }
 
 /// The states at every sample of `seconds` of the rig under [`open_loop`].
-fn trajectory(integrator: Integrator, seconds: f64) -> Vec<PlantState<2>> {
+fn trajectory(integrator: Integrator, seconds: f64) -> Vec<JointState<2>> {
     trajectory_with(integrator, PlantEffects::default(), seconds)
 }
 
 /// [`trajectory`] with the plant effects `effects`.
-fn trajectory_with(integrator: Integrator, effects: PlantEffects, seconds: f64) -> Vec<PlantState<2>> {
+fn trajectory_with(integrator: Integrator, effects: PlantEffects, seconds: f64) -> Vec<JointState<2>> {
     let config = SimulatorConfig { integrator, effects, ..Default::default() };
-    let mut sim = simulator(rig(), PlantState::at_rest(Vector2::new(0.1, -0.2)), &config);
+    let mut sim = simulator(rig(), JointState::at_rest(Vector2::new(0.1, -0.2)), &config);
     let mut out = vec![*sim.state()];
     for _ in 0..(seconds / sim.period()).round() as usize {
         sim.step(&open_loop(sim.time())).unwrap();
@@ -42,8 +42,8 @@ fn stiff_effects() -> PlantEffects {
     }
 }
 
-fn max_diff(a: &[PlantState<2>], b: &[PlantState<2>]) -> (f64, f64) {
-    let diff = |x: &PlantState<2>, y: &PlantState<2>| {
+fn max_diff(a: &[JointState<2>], b: &[JointState<2>]) -> (f64, f64) {
+    let diff = |x: &JointState<2>, y: &JointState<2>| {
         [x.ql - y.ql, x.qld - y.qld, x.qm - y.qm, x.qmd - y.qmd].iter().map(|v| v.amax()).fold(0.0, f64::max)
     };
     let size = a.iter().map(|x| [x.ql, x.qld, x.qm, x.qmd].iter().map(|v| v.amax()).fold(0.0, f64::max)).fold(0.0, f64::max);
@@ -51,7 +51,7 @@ fn max_diff(a: &[PlantState<2>], b: &[PlantState<2>]) -> (f64, f64) {
 }
 
 /// Mean RK4 steps per period [`Integrator::Rk4Auto`] takes along `states`.
-fn mean_auto_steps(states: &[PlantState<2>], effects: &PlantEffects, h_lambda: f64) -> f64 {
+fn mean_auto_steps(states: &[JointState<2>], effects: &PlantEffects, h_lambda: f64) -> f64 {
     let config = SimulatorConfig { integrator: Integrator::Rk4Auto { h_lambda }, effects: effects.clone(), ..Default::default() };
     let steps: usize = states.iter().map(|x| simulator(rig(), *x, &config).auto_substeps(h_lambda).unwrap()).sum();
     steps as f64 / states.len() as f64
@@ -91,7 +91,7 @@ fn rk4_auto_adds_steps_near_a_stop() {
     let effects = stiff_effects();
     let config = SimulatorConfig { integrator: Integrator::Rk4Auto { h_lambda: 1.0 }, effects: PlantEffects { coulomb: None, ..effects }, ..Default::default() };
     let at = |q: [f64; 2], v: [f64; 2]| {
-        let mut x = PlantState::at_rest(Vector2::from(q));
+        let mut x = JointState::at_rest(Vector2::from(q));
         x.qld = Vector2::from(v);
         simulator(rig(), x, &config).auto_substeps(1.0).unwrap()
     };
@@ -136,7 +136,7 @@ fn rk4_x10_agrees_with_dopri5_on_the_rig() {
 
 #[test]
 fn time_is_counted_in_periods() {
-    let mut sim = simulator(rig(), PlantState::at_rest(SVector::zeros()), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(SVector::zeros()), &SimulatorConfig::default());
     assert_eq!(sim.time(), 0.0);
     for _ in 0..1000 {
         sim.step(&Vector2::new(0.1, 0.0)).unwrap();
@@ -147,7 +147,7 @@ fn time_is_counted_in_periods() {
 
 #[test]
 fn failures_leave_the_state_unchanged() {
-    let mut sim = simulator(rig(), PlantState::at_rest(Vector2::new(0.1, 0.2)), &SimulatorConfig::default());
+    let mut sim = simulator(rig(), JointState::at_rest(Vector2::new(0.1, 0.2)), &SimulatorConfig::default());
     sim.step(&Vector2::new(0.3, 0.1)).unwrap();
     let (x, t) = (*sim.state(), sim.time());
     assert_eq!(sim.step(&Vector2::new(f64::NAN, 0.0)), Err(PlantError::NonFiniteTorque { t }));
@@ -159,7 +159,7 @@ fn failures_leave_the_state_unchanged() {
     p.beta[2] = -0.01;
     for integrator in [Integrator::Rk4 { substeps: 10 }, Integrator::Dopri5 { rtol: 1e-8, atol: 1e-10 }] {
         let config = SimulatorConfig { integrator, ..Default::default() };
-        let x0 = PlantState::at_rest(Vector2::new(0.1, 0.2));
+        let x0 = JointState::at_rest(Vector2::new(0.1, 0.2));
         let mut bad = Simulator::new(FlexibleJointModel::<Quanser2dof, 2, 5>::new(p), x0, &config).unwrap();
         let err = bad.step(&SVector::zeros()).unwrap_err();
         println!("{err}");
@@ -170,7 +170,7 @@ fn failures_leave_the_state_unchanged() {
 
 #[test]
 fn bad_simulator_configuration_is_rejected() {
-    let x0 = PlantState::at_rest(SVector::zeros());
+    let x0 = JointState::at_rest(SVector::zeros());
     let try_config = |config: SimulatorConfig| Simulator::new(rig(), x0, &config).err();
     let base = SimulatorConfig::default();
     assert!(matches!(try_config(SimulatorConfig { period: 0.0, ..base.clone() }), Some(PlantError::Invalid { what: "period", .. })));

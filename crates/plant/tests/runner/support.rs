@@ -1,6 +1,6 @@
 //! Shared fixtures: the rig (Table 1 via its description) and a made-up flexible SCARA.
 
-use fjr_plant::{FlexibleJointModel, RobotParameters, PlantState, Simulator, SimulatorConfig};
+use fjr_plant::{FlexibleJointModel, RobotParameters, JointState, Simulator, SimulatorConfig};
 use fjr_robots::generated::{Quanser2dof, ScaraRrpr};
 use fjr_controller::FlexibleParameters;
 use nalgebra::SVector;
@@ -38,7 +38,7 @@ pub fn scara() -> Scara {
 /// A simulator of `model` from `x0` with `config`.
 pub fn simulator<R, const N: usize, const P: usize>(
     model: FlexibleJointModel<R, N, P>,
-    x0: PlantState<N>,
+    x0: JointState<N>,
     config: &SimulatorConfig,
 ) -> Simulator<R, N, P>
 where
@@ -48,8 +48,8 @@ where
 }
 
 /// The rig at rest, springs deflected by `deflection` (links at 0, rotors at `deflection`).
-pub fn deflected(deflection: [f64; 2]) -> PlantState<2> {
-    let mut x = PlantState::at_rest(SVector::zeros());
+pub fn deflected(deflection: [f64; 2]) -> JointState<2> {
+    let mut x = JointState::at_rest(SVector::zeros());
     x.qm = SVector::from(deflection);
     x
 }
