@@ -14,21 +14,11 @@ use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
 
 /// The plant state (ql, q̇l, qm, q̇m).
-#[derive(Clone, Copy, Debug)]
-pub struct State<const N: usize> {
-    pub ql: SVector<f64, N>,
-    pub qld: SVector<f64, N>,
-    pub qm: SVector<f64, N>,
-    pub qmd: SVector<f64, N>,
-}
+pub type State<const N: usize> = JointState<N>;
 
-impl<const N: usize> State<N> {
-    fn axpy(&self, h: f64, d: &State<N>) -> State<N> {
-        State { ql: self.ql + d.ql * h, qld: self.qld + d.qld * h, qm: self.qm + d.qm * h, qmd: self.qmd + d.qmd * h }
-    }
-    pub fn at_rest(ql: SVector<f64, N>) -> Self {
-        State { ql, qld: SVector::zeros(), qm: ql, qmd: SVector::zeros() }
-    }
+/// x + h·d.
+fn axpy<const N: usize>(x: &State<N>, h: f64, d: &State<N>) -> State<N> {
+    State::from_columns(&(x.columns() + d.columns() * h))
 }
 
 /// Eqs (1)–(2) for robot `R`.
@@ -63,21 +53,17 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize> Plant<R, N, P> {
         for _ in 0..substeps {
             let x = self.x;
             let k1 = self.deriv(&x, tau);
-            let k2 = self.deriv(&x.axpy(h / 2.0, &k1), tau);
-            let k3 = self.deriv(&x.axpy(h / 2.0, &k2), tau);
-            let k4 = self.deriv(&x.axpy(h, &k3), tau);
-            self.x = State {
-                ql: x.ql + (k1.ql + k2.ql * 2.0 + k3.ql * 2.0 + k4.ql) * (h / 6.0),
-                qld: x.qld + (k1.qld + k2.qld * 2.0 + k3.qld * 2.0 + k4.qld) * (h / 6.0),
-                qm: x.qm + (k1.qm + k2.qm * 2.0 + k3.qm * 2.0 + k4.qm) * (h / 6.0),
-                qmd: x.qmd + (k1.qmd + k2.qmd * 2.0 + k3.qmd * 2.0 + k4.qmd) * (h / 6.0),
-            };
+            let k2 = self.deriv(&axpy(&x, h / 2.0, &k1), tau);
+            let k3 = self.deriv(&axpy(&x, h / 2.0, &k2), tau);
+            let k4 = self.deriv(&axpy(&x, h, &k3), tau);
+            let slope = k1.columns() + k2.columns() * 2.0 + k3.columns() * 2.0 + k4.columns();
+            self.x = State::from_columns(&(x.columns() + slope * (h / 6.0)));
         }
         self.t += dt;
     }
 
     pub fn measure(&self) -> Measurement<N> {
-        Measurement { t: self.t, state: JointState { ql: self.x.ql, qld: self.x.qld, qm: self.x.qm, qmd: self.x.qmd } }
+        Measurement { t: self.t, state: self.x }
     }
 }
 
