@@ -68,10 +68,7 @@ pub fn is_symmetric_positive_definite_dyn(m: &nalgebra::DMatrix<f64>, tol: f64) 
     (m - m.transpose()).amax() <= tol * m.amax() && m.clone().cholesky().is_some()
 }
 
-/// N pseudo-random entries uniform on (−`bound`, `bound`), reproducible from `seed`.
-pub fn uniform<const N: usize>(seed: u64, bound: f64) -> SVector<f64, N> {
-    fjr_controller::RandomWeights { seed, distribution: fjr_controller::WeightDistribution::Uniform, scale: bound }.draw()
-}
+pub use fjr_conditions::constants::uniform;
 
 /// The componentwise worst [`Residuals`] of robot `R` (nominal β) over `cases`
 /// reproducible random states: q ∈ (−3.2, 3.2), q̇, v ∈ (−2, 2), q̈, a ∈ (−5, 5),

@@ -2,12 +2,12 @@
 //!
 //! * [`rig`]: the rig of Sec. 5.1 (Table 1), its workspace and the constants the
 //!   paper prints;
-//! * [`search`]: dense-grid + golden-section extremization on an interval;
-//! * [`constants`]: Property 1 (λmin, λmax of M), Property 2 (kC1, eq (9)) and the
-//!   reference-speed bound ‖q̇ld‖;
+//! * [`search`], [`constants`], [`conditions`] (from `fjr-conditions`, which
+//!   `fjr conditions` also uses): extremization on an interval; Property 1 (λmin,
+//!   λmax of M), Property 2 (kC1, eq (9)) and the reference-speed bound ‖q̇ld‖; the
+//!   gain conditions (52)–(54), (61), (67)–(69) as rows;
 //! * [`identities`]: Property 3 (eqs (10)–(11)) and Assumption 1 (eq (12)) as
 //!   residuals of the generated code;
-//! * [`conditions`]: the gain conditions (52)–(54), (61), (67)–(69) as rows;
 //! * [`output_dynamics`]: V1 of (51) along the output dynamics (49)–(50);
 //! * [`rig_output`]: V1 of (51) along the rig's NAC closed loop, with an estimated W;
 //! * [`zero_dynamics`]: V2 of (59) along the zero dynamics (56)–(58);
@@ -16,15 +16,14 @@
 //! * [`rounds_to`]: whether a computed value is a number as `MISPRINTS.md` states it.
 
 pub mod closed_loop;
-pub mod conditions;
-pub mod constants;
 pub mod identities;
 pub mod output_dynamics;
 pub mod rig;
 pub mod rig_output;
-pub mod search;
 pub mod summary;
 pub mod zero_dynamics;
+
+pub use fjr_conditions::{conditions, constants, search};
 
 /// Whether `value` rounds to the decimal `stated`, written as `MISPRINTS.md` states
 /// numbers ("0.120", "5.7e-7", "39", "-0.0359"): |value − stated| is at most half a

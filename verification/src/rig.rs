@@ -2,7 +2,9 @@
 //! parameters, its workspace (links limited to ±90°), and the constants the paper
 //! prints after the gains of Sec. 5.1 (the claims, to compare computed values with).
 
-use fjr_controller::{FlexibleParameters, PaperTrajectory};
+use fjr_conditions::conditions::{Config, Constants};
+use fjr_conditions::constants::two_joint_constants;
+use fjr_controller::{FlexibleParameters, NacGains, PaperTrajectory};
 use fjr_robots::generated::Quanser2dof;
 use fjr_robots::RigidDynamics;
 use nalgebra::SVector;
@@ -38,24 +40,17 @@ pub fn trajectory() -> PaperTrajectory<2> {
     fjr_controller::paper_rig()
 }
 
-/// The constants printed at the end of Sec. 5.1.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Constants {
-    /// Bound on ‖q̇ld‖.
-    pub speed: f64,
-    /// λmax{M} over the workspace.
-    pub mass_max: f64,
-    /// λmin{M} over the workspace.
-    pub mass_min: f64,
-    /// kC1 of Property 2, eq (9).
-    pub kc1: f64,
+/// The paper's conditions setting: its gains and printed constants, Table 1's K;
+/// ε̄ = ‖W‖_F = 0, the most favourable values for (54) (the largest admissible ‖W‖_F
+/// is a row of its own).
+pub fn paper_conditions() -> Config {
+    Config { gains: NacGains::paper_rig(), flexible: flexible(), constants: Constants::printed(), epsilon: 0.0, ideal_weight_norm: 0.0 }
 }
 
-impl Constants {
-    /// As printed: ‖q̇ld‖ ≤ 2.1259, λmax{M} = 0.2464, λmin{M} = 0.0091, kC1 = 0.0703.
-    pub fn printed() -> Self {
-        Self { speed: 2.1259, mass_max: 0.2464, mass_min: 0.0091, kc1: 0.0703 }
-    }
+/// The constants of Sec. 5.1 recomputed for the rig: the workspace's λ's, the tight
+/// kC1 and sup ‖q̇ld‖ on [0, 50] s ([`fjr_conditions::constants::two_joint_constants`]).
+pub fn rig_constants() -> Constants {
+    two_joint_constants::<Rig, P>(&beta(), (-JOINT_LIMIT, JOINT_LIMIT), &trajectory(), RUN_END)
 }
 
 /// The printed bound λmin{Kd} > 0.0355 (Sec. 5.1, the right side of (69)).

@@ -28,7 +28,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::closed_loop::{nac_simulate, plant};
 use crate::conditions::{evaluate, Config};
 use crate::output_dynamics::{sign, OutputLoop, OutputState, Weights, INPUTS, NEURONS};
-use crate::rig::{flexible, trajectory};
+use crate::rig::{flexible, paper_conditions, trajectory};
 
 type V2d = SVector<f64, 2>;
 
@@ -187,7 +187,7 @@ pub fn analyse(run: &OutputRun, window: f64) -> V1OnRig {
     let v1: Vec<f64> = rec.iter().map(|r| sys.v1(&OutputState { y: r.y, w: r.w })).collect();
     let g = &run.gains;
     let admissible = |e: f64| {
-        let rows = evaluate(&Config { gains: *g, epsilon: e, ideal_weight_norm: ideal.norm(), ..Config::paper() });
+        let rows = evaluate(&Config { gains: *g, epsilon: e, ideal_weight_norm: ideal.norm(), ..paper_conditions() });
         rows.iter().find(|r| r.name.starts_with("(54) derived: λmin")).is_some_and(|r| r.holds)
     };
     let (mut holds54, mut dec54, mut dec) = (0usize, 0usize, 0usize);

@@ -12,11 +12,11 @@ use fjr_robots::visit_every_robot;
 use nalgebra::SVector;
 
 use crate::closed_loop::{mb_normal_form, nac_run};
-use crate::conditions::{evaluate, radius, Config};
-use crate::constants::{christoffel_bound_range, coriolis_gain, mass_eigenvalue_range, reference_speed, rig_constants, NominalCoriolisSurvey};
+use crate::conditions::{evaluate, radius, Config, Constants};
+use crate::constants::{christoffel_bound_range, coriolis_gain, mass_eigenvalue_range, reference_speed, NominalCoriolisSurvey};
 use crate::identities::{WorstMassDefiniteness, WorstResiduals};
 use crate::output_dynamics::{OutputLoop, OutputState, Weights};
-use crate::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, PRINTED_KD_MIN, RUN_END};
+use crate::rig::{beta, configuration, paper_conditions, rig_constants, trajectory, Rig, JOINT_LIMIT, PRINTED_KD_MIN, RUN_END};
 use crate::rig_output::{analyse, record};
 use crate::zero_dynamics::{join, ZeroDynamics};
 
@@ -199,7 +199,7 @@ pub fn reference_speed_bound() -> Outcome {
 /// right. Then the worst row with the recomputed constants (ε̄ = ‖W‖ = 0).
 pub fn gain_conditions() -> Vec<Outcome> {
     let a = analyse(&record(NacGains::paper_rig(), &SVector::zeros(), RUN_END, 2), 5.0);
-    let rig = Config { epsilon: a.max_epsilon, ideal_weight_norm: a.ideal_norm, ..Config::paper() };
+    let rig = Config { epsilon: a.max_epsilon, ideal_weight_norm: a.ideal_norm, ..paper_conditions() };
     let cases = format!("paper's gains, printed constants, ε̄ = {:.3}, ‖W‖_F = {:.2} (rig loop)", a.max_epsilon, a.ideal_norm);
     let mut out: Vec<Outcome> = evaluate(&rig)
         .into_iter()
@@ -212,7 +212,7 @@ pub fn gain_conditions() -> Vec<Outcome> {
             o
         })
         .collect();
-    let rows = evaluate(&Config { constants: rig_constants(), ..Config::paper() });
+    let rows = evaluate(&Config { constants: rig_constants(), ..paper_conditions() });
     let worst = rows.iter().min_by(|a, b| (a.left - a.right).total_cmp(&(b.left - b.right))).expect("rows");
     let mut o = Outcome::new("(52)–(69) with the recomputed constants", "paper's gains, tight kC1, workspace λ's, sup ‖q̇ld‖, ε̄ = ‖W‖ = 0".into(), worst.left - worst.right, true);
     o.details = vec![format!("tightest row: {} ({:.6} vs {:.6})", worst.name, worst.left, worst.right)];
@@ -275,7 +275,7 @@ pub fn v1_rig(budget: Budget) -> Vec<Outcome> {
 /// relative mismatch.
 pub fn v2_closed_form(budget: Budget) -> Outcome {
     let cases = budget.pick(200, 20_000);
-    let z = ZeroDynamics::new(Config::paper(), trajectory());
+    let z = ZeroDynamics::new(paper_conditions(), trajectory());
     Outcome::new("V̇2 of (59) re-derived = d/dt V2 (printed (63) is not)", format!("rig, {cases} random states, ‖η‖ ≲ 0.1"), 1e-6 - z.worst_rate_mismatch(cases, 1), true)
 }
 
@@ -283,7 +283,7 @@ pub fn v2_closed_form(budget: Budget) -> Outcome {
 /// (V̇2 − bound, bound).
 pub fn v2_sign_in_ball(budget: Budget) -> Outcome {
     let cases = budget.pick(500, 50_000);
-    let z = ZeroDynamics::new(Config::paper(), trajectory());
+    let z = ZeroDynamics::new(paper_conditions(), trajectory());
     let (above, bound) = z.worst_in_ball(cases, 1);
     let mut o = Outcome::new("V̇2 ≤ −‖η‖ᵀQ‖η‖ ≤ 0 in B_r (64)–(67)", format!("rig, {cases} random states, r = {:.4}", z.radius()), -above.max(bound), true);
     o.holds = above <= 1e-15 && bound <= 0.0;
@@ -295,7 +295,7 @@ pub fn v2_sign_in_ball(budget: Budget) -> Outcome {
 pub fn initial_level() -> Outcome {
     let mut worst = f64::INFINITY;
     let mut details = Vec::new();
-    for (label, config) in [("printed", Config::paper()), ("recomputed", Config { constants: rig_constants(), ..Config::paper() })] {
+    for (label, config) in [("printed", paper_conditions()), ("recomputed", Config { constants: rig_constants(), ..paper_conditions() })] {
         let z = ZeroDynamics::new(config, trajectory());
         let x0 = join(SVector::zeros(), SVector::zeros(), SVector::zeros(), z.theta());
         let (v0, level) = (z.v2(0.0, &x0), z.guaranteed_level());
@@ -358,7 +358,7 @@ impl Theorem1Run {
 /// The runs of [`theorem1`], 50 s each, seeds 1–3: from inside B_r of (67) (printed
 /// constants; ‖η(0)‖ = 0.5r, 0.99r) if `inside`, else from 10r and 50r.
 pub fn theorem1_runs(inside: bool) -> Vec<Theorem1Run> {
-    let r = radius(&Config::paper());
+    let r = radius(&paper_conditions());
     let sizes = if inside { [0.5 * r, 0.99 * r] } else { [10.0 * r, 50.0 * r] };
     sizes.iter().flat_map(|&size| (1..=3u64).map(move |seed| Theorem1Run::simulate(size, seed, RUN_END))).collect()
 }
@@ -370,7 +370,7 @@ pub fn theorem1_runs(inside: bool) -> Vec<Theorem1Run> {
 /// (c) outside B_r (no claim of the paper) every run stays bounded (margin −the
 /// number of diverging runs; expected to fail: 5 of 6 diverge).
 pub fn theorem1() -> Vec<Outcome> {
-    let r = radius(&Config::paper());
+    let r = radius(&paper_conditions());
     let (inside, outside) = (theorem1_runs(true), theorem1_runs(false));
     let cases = |runs: &[Theorem1Run]| format!("rig, {} runs of {RUN_END} s, r = {r:.4}", runs.len());
     let diverged = |runs: &[Theorem1Run]| runs.iter().filter(|x| x.diverged_at.is_some()).count() as f64;
@@ -433,7 +433,7 @@ pub fn constants_markdown() -> String {
     let ws = (-JOINT_LIMIT, JOINT_LIMIT);
     let (frobenius, n2) = christoffel_bound_range::<Rig, 2, 5>(&beta(), configuration, ws);
     let k_min = crate::rig::flexible().k.min();
-    let recomputed = Config { constants: c, ..Config::paper() };
+    let recomputed = Config { constants: c, ..paper_conditions() };
     let rows: Vec<(&str, f64, String)> = vec![
         ("sup ‖q̇ld‖ on [0, 50] s", c.speed, format!("≤ {}", p.speed)),
         ("λmax{M} (workspace)", c.mass_max, format!("{}", p.mass_max)),
@@ -444,7 +444,7 @@ pub fn constants_markdown() -> String {
         ("kC1, n²·max \\|c_ijk\\|", n2.value, format!("{}", p.kc1)),
         ("λmin{Kd} bound kC1‖q̇ld‖/λmin{K} (69), printed constants", p.kc1 * p.speed / k_min, format!("> {PRINTED_KD_MIN}")),
         ("λmin{Kd} bound (69), recomputed constants", c.kc1 * c.speed / k_min, format!("> {PRINTED_KD_MIN}")),
-        ("r of (67), printed constants", radius(&Config::paper()), "—".into()),
+        ("r of (67), printed constants", radius(&paper_conditions()), "—".into()),
         ("r of (67), recomputed constants", radius(&recomputed), "—".into()),
     ];
     let mut s = String::from("| constant | computed | paper |\n|---|---|---|\n");

@@ -2,10 +2,11 @@
 //! linear normal form (32)–(33), and Theorem 1 — the NAC from initial tracking errors
 //! inside and outside B_r of (67) (the runs of `fjr_verification::summary::theorem1`).
 
+use fjr_verification::rig::paper_conditions;
 use fjr_plant::JointState;
 use fjr_controller::NacGains;
 use fjr_verification::closed_loop::{mb_normal_form, nac_run_from_estimate};
-use fjr_verification::conditions::{radius, Config};
+use fjr_verification::conditions::radius;
 use fjr_verification::rig::{trajectory, RUN_END};
 use fjr_verification::rounds_to;
 use fjr_verification::summary::{initial_errors, markdown, theorem1, theorem1_runs, Theorem1Run};
@@ -34,7 +35,7 @@ fn mb_closed_loop_matches_the_linear_normal_form() {
 /// outside the level set the proof needs, see zero_dynamics.rs).
 #[test]
 fn nac_from_inside_the_ball_leaves_it_and_does_not_converge() {
-    let r = radius(&Config::paper());
+    let r = radius(&paper_conditions());
     let runs = theorem1_runs(true);
     println!("{}", markdown(&theorem1()[..2]));
     for run in &runs {
@@ -65,7 +66,7 @@ fn nac_from_outside_the_ball_five_of_six_diverge() {
 /// V2 decreasing and η → 0: zero_dynamics.rs.)
 #[test]
 fn nac_from_inside_the_guaranteed_level_set_does_not_converge() {
-    let z = ZeroDynamics::new(Config::paper(), trajectory());
+    let z = ZeroDynamics::new(paper_conditions(), trajectory());
     let x0 = initial_errors(1e-4, 1);
     let e = |i: usize| -> SVector<f64, 2> { x0.fixed_rows::<2>(2 * i).into() };
     let v2 = z.v2(0.0, &join(e(0), e(1), e(2), SVector::zeros()));

@@ -1,8 +1,9 @@
 //! The gain conditions (52)–(54), (61), (67)–(69) for the paper's gains, with the
 //! printed constants and with the recomputed ones; the outcome is pinned.
 
+use fjr_verification::rig::paper_conditions;
 use fjr_verification::conditions::{evaluate, Config, ConditionRow};
-use fjr_verification::constants::rig_constants;
+use fjr_verification::rig::rig_constants;
 use fjr_controller::NacGains;
 use fjr_verification::rig::PRINTED_KD_MIN;
 use fjr_verification::rounds_to;
@@ -20,7 +21,7 @@ fn find<'a>(rows: &'a [ConditionRow], prefix: &str) -> &'a ConditionRow {
 
 #[test]
 fn paper_gains_outcome_is_pinned() {
-    let rows = evaluate(&Config::paper());
+    let rows = evaluate(&paper_conditions());
     print("paper's gains, printed constants", &rows);
     // Every condition holds with the printed constants and ε̄ = ‖W‖ = 0 …
     assert!(rows.iter().all(|r| r.holds));
@@ -48,12 +49,12 @@ fn paper_gains_outcome_is_pinned() {
 
 #[test]
 fn conditions_with_recomputed_constants() {
-    let config = Config { constants: rig_constants(), ..Config::paper() };
+    let config = Config { constants: rig_constants(), ..paper_conditions() };
     let rows = evaluate(&config);
     print("paper's gains, recomputed constants (tight kC1)", &rows);
     assert!(rows.iter().all(|r| r.holds));
     // The tight kC1 enlarges the ball of (67) by more than an order of magnitude.
-    let (r_printed, r_tight) = (find(&evaluate(&Config::paper()), "(67)").left, find(&rows, "(67)").left);
+    let (r_printed, r_tight) = (find(&evaluate(&paper_conditions()), "(67)").left, find(&rows, "(67)").left);
     println!("r of (67): printed constants {r_printed:.6}, recomputed {r_tight:.6}");
     assert!(r_tight > 10.0 * r_printed);
     assert!(rounds_to(r_printed, "0.0116") && rounds_to(r_tight, "2.10"), "{r_printed} {r_tight}");
@@ -63,7 +64,7 @@ fn conditions_with_recomputed_constants() {
 fn condition_54_fails_for_large_ideal_weights() {
     // (54) is a real restriction: with ‖W‖_F = 0.34 the printed form (λmax{α} = 45)
     // still holds while the derived one (λmin{α} = 40) fails.
-    let rows = evaluate(&Config { ideal_weight_norm: 0.34, ..Config::paper() });
+    let rows = evaluate(&Config { ideal_weight_norm: 0.34, ..paper_conditions() });
     assert!(find(&rows, "(54) as printed").holds);
     assert!(!find(&rows, "(54) derived: λmin").holds);
     assert!(!find(&rows, "(54) derived: √").holds);

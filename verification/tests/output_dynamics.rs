@@ -3,6 +3,7 @@
 //! wrong, and V1 along the rig's NAC closed loop with an estimated W
 //! (`fjr_verification::rig_output`).
 
+use fjr_verification::rig::paper_conditions;
 use fjr_controller::NacGains;
 use fjr_verification::conditions::{evaluate, Config};
 use fjr_verification::output_dynamics::{OutputLoop, OutputState, Weights};
@@ -39,7 +40,7 @@ fn v1_rate_matches_closed_form() {
 fn v1_non_increasing_and_y_converges() {
     // ‖W‖_F = 0.3 < 0.3266, the derived (54) with ε̄ = 0.
     let sys = OutputLoop::example(0.3);
-    let config = Config { ideal_weight_norm: sys.ideal.norm(), ..Config::paper() };
+    let config = Config { ideal_weight_norm: sys.ideal.norm(), ..paper_conditions() };
     assert!(evaluate(&config).iter().filter(|r| r.name.starts_with("(54)")).all(|r| r.holds));
     let run = sys.simulate(&initial(), 1e-4, 200_000);
     let (v0, v1) = run.v1_first_last;
@@ -58,14 +59,14 @@ fn v1_non_increasing_and_y_converges() {
 #[test]
 fn printed_condition_54_admits_increasing_v1() {
     let holds = |w2: f64, prefix: &str| {
-        let rows = evaluate(&Config { ideal_weight_norm: w2.sqrt(), ..Config::paper() });
+        let rows = evaluate(&Config { ideal_weight_norm: w2.sqrt(), ..paper_conditions() });
         rows.iter().find(|r| r.name.starts_with(prefix)).expect("a (54) row").holds
     };
     let (derived, printed) = ("(54) derived: λmin", "(54) as printed");
     assert!(holds(0.10665, derived) && !holds(0.10668, derived), "derived (54) switches at 0.1067");
     assert!(holds(0.11995, printed) && !holds(0.12005, printed), "printed (54) switches at 0.12");
     let sys = OutputLoop::example(0.113f64.sqrt());
-    let rows = evaluate(&Config { ideal_weight_norm: sys.ideal.norm(), ..Config::paper() });
+    let rows = evaluate(&Config { ideal_weight_norm: sys.ideal.norm(), ..paper_conditions() });
     assert!(rows.iter().find(|r| r.name.starts_with("(54) as printed")).is_some_and(|r| r.holds));
     assert!(rows.iter().find(|r| r.name.starts_with("(54) derived: λmin")).is_some_and(|r| !r.holds));
     let x = OutputState { y: SVector::from([0.0, 1e-3]), w: sys.ideal * 0.5 };

@@ -11,7 +11,8 @@ use fjr_verification::constants::{
     frobenius_certificate, reference_speed,
 };
 use fjr_verification::identities::{is_symmetric_positive_definite_dyn, WorstMassDefiniteness};
-use fjr_verification::rig::{beta, configuration, trajectory, Constants, Rig, JOINT_LIMIT, RUN_END};
+use fjr_verification::conditions::Constants;
+use fjr_verification::rig::{beta, configuration, trajectory, Rig, JOINT_LIMIT, RUN_END};
 use fjr_verification::rounds_to;
 use nalgebra::{DMatrix, SVector};
 use proptest::prelude::*;

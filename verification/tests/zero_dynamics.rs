@@ -3,16 +3,17 @@
 //! bound (64) ≤ 0 inside B_r, and the initial parameter error of Sec. 5.1 is far
 //! outside the level set the proof needs.
 
+use fjr_verification::rig::paper_conditions;
 use fjr_controller::{PaperTrajectory, ReferenceTrajectory};
 use fjr_verification::conditions::Config;
-use fjr_verification::constants::rig_constants;
+use fjr_verification::rig::rig_constants;
 use fjr_verification::rig::trajectory;
 use fjr_verification::zero_dynamics::{join, State, ZeroDynamics};
 use fjr_verification::rounds_to;
 use nalgebra::{SMatrix, SVector};
 
 fn system() -> ZeroDynamics<impl ReferenceTrajectory<2>> {
-    ZeroDynamics::new(Config::paper(), trajectory())
+    ZeroDynamics::new(paper_conditions(), trajectory())
 }
 
 /// The re-derived V̇2 equals the central difference of V2 along the true model's flow
@@ -69,7 +70,7 @@ fn v2_derivative_matches_closed_form() {
 /// the derived.
 #[test]
 fn printed_p33_and_q33_are_not_bounds() {
-    let mut config = Config::paper();
+    let mut config = paper_conditions();
     let o = &mut config.gains.output;
     o.beta1 = SMatrix::from_diagonal(&SVector::from([0.5, 2.4]));
     o.beta2 = SMatrix::from_diagonal(&SVector::from([0.8, 0.8]));
@@ -89,7 +90,7 @@ fn printed_p33_and_q33_are_not_bounds() {
     let stated = [(p33_printed, "6.7405"), (p33, "1.4043"), (k.component_mul(&b2).component_div(&b1).min(), "1.4043"), (q33_printed, "52.6601"), (q33, "17.5534")];
     assert!(stated.iter().all(|(v, t)| rounds_to(*v, t)), "{stated:?}");
     // With the paper's gains the printed P33 equals the true λmin{Kβ1⁻¹β2}.
-    let paper = Config::paper().gains.output;
+    let paper = paper_conditions().gains.output;
     let (pb1, pb2) = (paper.beta1.diagonal(), paper.beta2.diagonal());
     assert!((k.min() * pb2.min() / pb1.min() - k.component_mul(&pb2).component_div(&pb1).min()).abs() < 1e-12);
     assert!(v2 < 0.5 * p33_printed * n2 && v2 >= 0.5 * p33 * n2 * (1.0 - 1e-12), "V2 {v2}");
@@ -121,7 +122,7 @@ fn initial_parameter_error_is_outside_the_guaranteed_level() {
     // Theorem 1 is stated for η(0) ∈ B_r, but V2 contains ½θ̃ᵀΓ⁻¹θ̃: the proof covers
     // only {V2 < ½λmin{P}r²} ⊂ B_r. With θ̂(0) = 0 (Sec. 5.1) θ̃(0) = θ alone puts
     // V2(0) far above that level, for the printed and the recomputed constants.
-    for (label, config) in [("printed", Config::paper()), ("recomputed", Config { constants: rig_constants(), ..Config::paper() })] {
+    for (label, config) in [("printed", paper_conditions()), ("recomputed", Config { constants: rig_constants(), ..paper_conditions() })] {
         let z = ZeroDynamics::new(config, trajectory());
         let x0 = join(SVector::zeros(), SVector::zeros(), SVector::zeros(), z.theta());
         let (v0, level) = (z.v2(0.0, &x0), z.guaranteed_level());

@@ -3,8 +3,8 @@
 //! default), as a table: condition, left side, right side, holds or not.
 //!
 //! On the rig (the default) the conditions are evaluated twice: with the constants
-//! printed in Sec. 5.1 and with the constants recomputed for the rig
-//! (`fjr-verification`). On any other robot (`--robot NAME`) once, with its constants
+//! printed in Sec. 5.1 and with the constants recomputed for the rig over its
+//! elbow's range (`fjr-conditions`). On any other robot (`--robot NAME`) once, with its constants
 //! sampled over its joint ranges and its default reference, for its NAC gains (the
 //! configuration's or the defaults, see `controllers`).
 
@@ -14,9 +14,8 @@ use anyhow::Result;
 use clap::Args;
 use fjr_robots::generated::{visit_robot, Quanser2dof};
 use fjr_robots::{RigidDynamics, RobotVisitor, ScaledRegressor};
-use fjr_verification::conditions::{self, ConditionRow};
-use fjr_verification::constants::{rig_constants, sampled_constants};
-use fjr_verification::rig::Constants;
+use fjr_conditions::conditions::{self, ConditionRow, Constants};
+use fjr_conditions::constants::{sampled_constants, two_joint_constants};
 
 use fjr_experiment::controllers::{Kind, NacKind};
 use fjr_experiment::{robot, settings};
@@ -45,9 +44,13 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
     let (config, context) = crate::experiment::rig_setup(args.config.as_deref())?;
     // x̄f of (38) has 6n + 1 = 13 entries for the rig.
     let gains = <NacKind<13> as Kind<Quanser2dof, 2, 5, 7>>::gains(&config, &context)?;
-    let computed = rig_constants();
+    let (parameters, duration) = (context.parameters, config.duration.unwrap_or(settings::DEFAULT_DURATION));
+    let reference = settings::configured_trajectory(&config, robot::trajectory::<Quanser2dof, 2, 5>())?;
+    let elbow = robot::joint_ranges::<Quanser2dof, 2, 5>()[1];
+    let computed = two_joint_constants::<Quanser2dof, 5>(&parameters.beta, elbow, &reference, duration);
     for (title, constants) in [("printed in Sec. 5.1", Constants::printed()), ("recomputed for the rig", computed)] {
-        let setting = conditions::Config { gains, constants, ..conditions::Config::paper() };
+        let flexible = parameters.flexible;
+        let setting = conditions::Config { gains, flexible, constants, epsilon: 0.0, ideal_weight_norm: 0.0 };
         println!("Constants {title}: ‖q̇ld‖ ≤ {:.6}, λmax{{M}} = {:.6}, λmin{{M}} = {:.6}, kC1 = {:.6}", constants.speed, constants.mass_max, constants.mass_min, constants.kc1);
         print_table(&conditions::evaluate(&setting));
         println!();

@@ -91,6 +91,9 @@ fn the_layers_depend_downward_only() {
         ("fjr-plant", &["fjr-controller", "fjr-hw", "fjr-experiment", "fjr"][..]),
         ("fjr-hw", &["fjr-robots", "fjr-core", "fjr-controller", "fjr-plant", "fjr-experiment", "fjr"][..]),
         ("fjr-experiment", &["fjr", "fjr-codegen", "fjr-description", "fjr-numeric"][..]),
+        ("fjr-conditions", &["fjr-plant", "fjr-hw", "fjr-experiment", "fjr-verification", "fjr"][..]),
+        // The command line runs the product's code, not the verification suite.
+        ("fjr", &["fjr-verification"][..]),
     ];
     for (package, not) in forbidden {
         let have = deps(package);

@@ -1,9 +1,8 @@
 //! The gain conditions of Sec. 4.3 evaluated as rows (condition, left, right,
-//! holds), each meaning "left > right" — for the paper's gains by default
-//! ([`Config::paper`]).
+//! holds), each meaning "left > right", for a NAC's gains and a robot's constants.
 //!
-//! Re-derived (see `MISPRINTS.md` and `tests/output_dynamics.rs`,
-//! `tests/zero_dynamics.rs`):
+//! Re-derived (the verification suite checks these readings against the output and
+//! zero dynamics, and lists the misprints):
 //!
 //! * V̇1 ≤ −λmin{α}λmin{Kp0}‖y‖² − κ‖y‖(‖W̃‖_F − ‖W‖_F/2)²
 //!   − (λmin{α}λmin{Δ} − λmax{α}ε̄ − κ‖W‖_F²/4)‖y‖, so (54) reads
@@ -17,7 +16,28 @@
 use fjr_controller::{FlexibleParameters, NacGains};
 use nalgebra::SMatrix;
 
-use crate::rig::Constants;
+
+/// The constants of the robot's model the conditions use (Sec. 4.3; for the rig the
+/// paper prints them at the end of Sec. 5.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Constants {
+    /// Bound on ‖q̇ld‖.
+    pub speed: f64,
+    /// λmax{M} over the workspace.
+    pub mass_max: f64,
+    /// λmin{M} over the workspace.
+    pub mass_min: f64,
+    /// kC1 of Property 2, eq (9).
+    pub kc1: f64,
+}
+
+impl Constants {
+    /// As printed for the rig at the end of Sec. 5.1: ‖q̇ld‖ ≤ 2.1259, λmax{M} = 0.2464,
+    /// λmin{M} = 0.0091, kC1 = 0.0703.
+    pub fn printed() -> Self {
+        Self { speed: 2.1259, mass_max: 0.2464, mass_min: 0.0091, kc1: 0.0703 }
+    }
+}
 
 /// One evaluated condition: `holds` iff `left > right`.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +57,8 @@ fn row(name: &str, left: f64, right: f64) -> ConditionRow {
 }
 
 /// What the conditions depend on, for a robot of N joints (the rig's 2 by default),
-/// S columns of Φ and L neurons.
+/// S columns of Φ and L neurons (the verification suite's `rig::paper_conditions` is
+/// the paper's setting).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Config<const N: usize = 2, const S: usize = 7, const L: usize = 10> {
     /// The NAC gains (α, Δ, κ, γ, Kp0, Kp, Kd, α2, β1, β2).
@@ -50,20 +71,6 @@ pub struct Config<const N: usize = 2, const S: usize = 7, const L: usize = 10> {
     pub epsilon: f64,
     /// ‖W‖_F of the ideal output weights (not given in the paper).
     pub ideal_weight_norm: f64,
-}
-
-impl Config {
-    /// The paper's gains and printed constants, Table 1's K; ε̄ = ‖W‖_F = 0, the most
-    /// favourable values for (54) (the largest admissible ‖W‖_F is a row of its own).
-    pub fn paper() -> Self {
-        Self {
-            gains: NacGains::paper_rig(),
-            flexible: crate::rig::flexible(),
-            constants: Constants::printed(),
-            epsilon: 0.0,
-            ideal_weight_norm: 0.0,
-        }
-    }
 }
 
 fn min_diag<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {

@@ -1,4 +1,4 @@
-//! The constants of Sec. 5.1 recomputed from Table 1: λmin{M}, λmax{M} over the
+//! The constants of a robot's model the gain conditions use: λmin{M}, λmax{M} over the
 //! workspace (Property 1, eq (8)), kC1 of Property 2 (eq (9)) and sup ‖q̇ld‖ of the
 //! reference (76)–(77).
 //!
@@ -29,12 +29,18 @@ use fjr_controller::ReferenceTrajectory;
 use fjr_robots::{Jet, RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::{DMatrix, SMatrix, SVector, SymmetricEigen};
 
+use crate::conditions::Constants;
 use crate::search::{maximize, minimize, Extremum};
 
 /// Grid points of the workspace sweeps (before refinement).
 pub const WORKSPACE_GRID: usize = 2001;
 /// Grid points of φ in [`coriolis_gain_at`].
 pub const DIRECTION_GRID: usize = 181;
+
+/// N pseudo-random entries uniform on (−`bound`, `bound`), reproducible from `seed`.
+pub fn uniform<const N: usize>(seed: u64, bound: f64) -> SVector<f64, N> {
+    fjr_controller::RandomWeights { seed, distribution: fjr_controller::WeightDistribution::Uniform, scale: bound }.draw()
+}
 
 /// The extreme eigenvalues of the symmetric part of M(q).
 pub fn mass_eigenvalues<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
@@ -124,25 +130,30 @@ pub fn reference_speed<const N: usize>(reference: &impl ReferenceTrajectory<N>, 
     maximize(|t| reference.jet(t)[1].norm(), 0.0, t_end, points)
 }
 
-/// The constants of Sec. 5.1 recomputed for the rig: tight kC1, workspace λ's and
-/// sup ‖q̇ld‖ on [0, 50] s.
-pub fn rig_constants() -> crate::rig::Constants {
-    use crate::rig::{beta, configuration, trajectory, Rig, JOINT_LIMIT, RUN_END};
-    let ws = (-JOINT_LIMIT, JOINT_LIMIT);
-    let b = beta();
-    let (min, max) = mass_eigenvalue_range::<Rig, 2, 5>(&b, configuration, ws);
-    crate::rig::Constants {
-        speed: reference_speed(&trajectory(), RUN_END).value,
+/// The constants of Sec. 4.3 for a 2-joint robot over its elbow's `range` (q1 enters
+/// neither M nor C, so a 1-D sweep of q2 at q1 = 0 covers every configuration): λmin{M}
+/// and λmax{M} ([`mass_eigenvalue_range`]), the tight kC1 ([`coriolis_gain`]) and
+/// sup ‖q̇ld‖ of `reference` on [0, t_end] ([`reference_speed`]).
+pub fn two_joint_constants<R: RigidDynamics<2, P>, const P: usize>(
+    beta: &SVector<f64, P>,
+    range: (f64, f64),
+    reference: &impl ReferenceTrajectory<2>,
+    t_end: f64,
+) -> Constants {
+    let elbow = |q2: f64| SVector::from([0.0, q2]);
+    let (min, max) = mass_eigenvalue_range::<R, 2, P>(beta, elbow, range);
+    Constants {
+        speed: reference_speed(reference, t_end).value,
         mass_max: max.value,
         mass_min: min.value,
-        kc1: coriolis_gain::<Rig, 5>(&b, configuration, ws).value,
+        kc1: coriolis_gain::<R, P>(beta, elbow, range).value,
     }
 }
 
 /// sup over unit x, y of ‖C(q, x) y‖ at one q for any number of joints: the largest
 /// zᵀC(q, x)y over unit x, y, z by alternating maximization — for fixed x, (z, y) the
 /// top singular pair of C(q, x); for fixed (y, z), x ∥ g with g_k = zᵀC(q, e_k)y (C is
-/// linear in its second argument, checked by [`crate::identities`]) — from `restarts`
+/// linear in its second argument, which the verification suite checks) — from `restarts`
 /// reproducible random x. Each step cannot decrease the value, so it converges to a
 /// local maximum; the restarts make the global one likely (a lower bound in any case).
 pub fn coriolis_gain_at_any<R: RigidDynamics<N, P>, const N: usize, const P: usize>(
@@ -155,7 +166,7 @@ pub fn coriolis_gain_at_any<R: RigidDynamics<N, P>, const N: usize, const P: usi
         core::array::from_fn(|k| R::coriolis_matrix(beta, q, &SVector::from_fn(|i, _| if i == k { 1.0 } else { 0.0 })));
     let mut best = 0.0f64;
     for r in 0..restarts as u64 {
-        let mut x = crate::identities::uniform::<N>((seed << 32) + r, 1.0).normalize();
+        let mut x = uniform::<N>((seed << 32) + r, 1.0).normalize();
         let mut value = 0.0f64;
         for _ in 0..200 {
             let c: SMatrix<f64, N, N> = (0..N).map(|k| basis[k] * x[k]).sum();
@@ -240,7 +251,7 @@ pub fn coriolis_gain_survey<R: RigidDynamics<N, P>, const N: usize, const P: usi
         g
     };
     for c in 0..samples as u64 {
-        visit(&crate::identities::uniform::<N>((seed << 40) + c, core::f64::consts::PI), &mut survey);
+        visit(&uniform::<N>((seed << 40) + c, core::f64::consts::PI), &mut survey);
     }
     for _ in 0..sweeps {
         for i in 0..N {
@@ -320,7 +331,7 @@ pub fn sampled_constants<R: RigidDynamics<N, P>, const N: usize, const P: usize>
         frobenius = frobenius.max(christoffel_bounds::<R, N, P>(beta, &q).0);
     }
     SampledConstants {
-        constants: crate::rig::Constants { speed: reference_speed(reference, t_end).value, mass_max, mass_min, kc1 },
+        constants: Constants { speed: reference_speed(reference, t_end).value, mass_max, mass_min, kc1 },
         frobenius,
         samples,
     }
@@ -330,7 +341,7 @@ pub fn sampled_constants<R: RigidDynamics<N, P>, const N: usize, const P: usize>
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampledConstants {
     /// λ's, kC1 and ‖q̇ld‖ as used by the conditions.
-    pub constants: crate::rig::Constants,
+    pub constants: Constants,
     /// The largest ‖c(q)‖_F at the same configurations: an upper bound on the gain at
     /// each of them (so kC1 ≤ it there), not over every q.
     pub frobenius: f64,
