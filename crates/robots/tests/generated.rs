@@ -23,16 +23,12 @@ fn description(module: &str) -> RobotModel {
 
 /// A smooth deterministic joint signal and its derivatives up to the third.
 fn signal<const N: usize>(t: f64, seed: f64) -> [JointVector<N>; 4] {
-    let mut out = [JointVector::<N>::zeros(); 4];
-    for i in 0..N {
+    let joint = |i: usize| {
         let (a, w, phase) = (0.4 + 0.1 * i as f64, 0.7 + 0.3 * i as f64 + seed, 0.5 * i as f64 + seed);
         let x = w * t + phase;
-        out[0][i] = a * x.sin() + 0.2 * seed;
-        out[1][i] = a * w * x.cos();
-        out[2][i] = -a * w * w * x.sin();
-        out[3][i] = -a * w * w * w * x.cos();
-    }
-    out
+        [a * x.sin() + 0.2 * seed, a * w * x.cos(), -a * w * w * x.sin(), -a * w * w * w * x.cos()]
+    };
+    std::array::from_fn(|order| JointVector::from_fn(|i, _| joint(i)[order]))
 }
 
 fn joint_jet<const N: usize>(t: f64) -> Jet<JointVector<N>, 4> {
