@@ -22,7 +22,7 @@ use fjr_robots::generated::Quanser2dof;
 /// Arguments of `fjr experiment`.
 #[derive(Args)]
 pub struct ExperimentArgs {
-    /// TOML configuration (gains, effects, seed, duration, V); every field optional.
+    /// TOML configuration (gains, V, effects, duration, reference); every field optional.
     #[arg(long)]
     config: Option<PathBuf>,
     /// Output directory; results go to DIR/experiment.
