@@ -589,6 +589,18 @@ mod toml_text {
         assert_eq!(read.k, g.k);
     }
 
+    /// One number for every entry may come as a float or as a signed or unsigned integer
+    /// (TOML gives i64, other formats u64).
+    #[test]
+    fn one_number_of_any_numeric_type_fills_every_entry() {
+        use serde::de::{value::Error, IntoDeserializer};
+        let from_u64: nalgebra::SVector<f64, 3> = fjr_core::gain_format::entries::deserialize(IntoDeserializer::<Error>::into_deserializer(5u64)).unwrap();
+        let from_i64: nalgebra::SVector<f64, 3> = fjr_core::gain_format::entries::deserialize(IntoDeserializer::<Error>::into_deserializer(-5i64)).unwrap();
+        let from_f64: SMatrix<f64, 2, 2> = fjr_core::gain_format::diagonal::deserialize(IntoDeserializer::<Error>::into_deserializer(0.5f64)).unwrap();
+        assert_eq!((from_u64, from_i64), (nalgebra::SVector::repeat(5.0), nalgebra::SVector::repeat(-5.0)));
+        assert_eq!(from_f64, SMatrix::<f64, 2, 2>::identity() * 0.5);
+    }
+
     /// A list of the wrong length, a key that is no gain and a missing gain are errors
     /// that say so.
     #[test]
