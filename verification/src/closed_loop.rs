@@ -17,21 +17,9 @@ use crate::rig::{beta, flexible, Rig, P};
 type V2d = SVector<f64, 2>;
 type X = SMatrix<f64, 2, 4>;
 
-fn state(x: &X) -> JointState<2> {
-    JointState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() }
-}
-
-fn matrix(s: &JointState<2>) -> X {
-    X::from_columns(&[s.ql, s.qld, s.qm, s.qmd])
-}
-
-fn measurement(t: f64, s: &JointState<2>) -> Measurement<2> {
-    Measurement { t, state: JointState { ql: s.ql, qld: s.qld, qm: s.qm, qmd: s.qmd } }
-}
-
 /// ẋ of the plant (1)–(2) at torque τ; `None` where M is not positive definite.
 fn plant_rate(model: &FlexibleJointModel<Rig, 2, P>, x: &X, tau: &V2d) -> X {
-    let s = state(x);
+    let s = JointState::from_columns(x);
     match model.accelerations(&s, tau, &V2d::zeros()) {
         Ok(a) => X::from_columns(&[s.qld, a.qldd, s.qmd, a.qmdd]),
         Err(_) => X::from_element(f64::NAN),
@@ -119,7 +107,7 @@ pub(crate) fn nac_simulate(
         let t = k as f64 * period;
         let r = reference.jet(t);
         let weights = nac.weights();
-        let tau = nac.step(&measurement(t, &s), &r);
+        let tau = nac.step(&Measurement { t, state: s }, &r);
         let sig = nac.signals();
         let mut x = SVector::<f64, 8>::zeros();
         for (i, v) in [r[0] - s.ql, r[1] - s.qld, sig.qmd - s.qm, sig.qmd_d - s.qmd].iter().enumerate() {
@@ -130,11 +118,11 @@ pub(crate) fn nac_simulate(
         }
         observe(&Sample { t, state: &s, reference: &r, nac: &nac, weights, torque: tau, errors: x });
         let h = period / substeps as f64;
-        let mut m = matrix(&s);
+        let mut m = s.columns();
         for i in 0..substeps {
             m = rk4_step(&mut |_, x: &X| plant_rate(&model, x, &tau), t + i as f64 * h, &m, h);
         }
-        s = state(&m);
+        s = JointState::from_columns(&m);
     }
     None
 }
@@ -162,7 +150,7 @@ pub type Normal = SVector<f64, 8>;
 
 fn normal_form(mb: &mut Mb<Rig, 2, P>, t: f64, s: &JointState<2>, reference: &impl ReferenceTrajectory<2>) -> (Normal, V2d) {
     let r = reference.jet(t);
-    let tau = mb.step(&measurement(t, s), &r);
+    let tau = mb.step(&Measurement { t, state: *s }, &r);
     let sig = mb.signals();
     let mut z = Normal::zeros();
     for (i, v) in [r[0] - s.ql, r[1] - s.qld, sig.qmd - s.qm, sig.y].iter().enumerate() {
@@ -196,7 +184,7 @@ pub fn mb_normal_form(s0: JointState<2>, reference: &impl ReferenceTrajectory<2>
     let gains = OutputGains::paper_rig();
     let mut mb = Mb::<Rig, 2, P>::new(gains, Setup::nominal::<Rig>(flexible())).expect("paper gains are valid");
     let model = plant();
-    let mut x = matrix(&s0);
+    let mut x = s0.columns();
     let z0 = normal_form(&mut mb, t0, &s0, reference).0;
     let (mut zl, mut zp) = (z0, z0);
     let steps = ((t_end - t0) / h).round() as usize;
@@ -204,9 +192,9 @@ pub fn mb_normal_form(s0: JointState<2>, reference: &impl ReferenceTrajectory<2>
     for k in 0..=steps {
         let t = t0 + k as f64 * h;
         if k % every == 0 {
-            out.push((t, normal_form(&mut mb, t, &state(&x), reference).0, zl, zp));
+            out.push((t, normal_form(&mut mb, t, &JointState::from_columns(&x), reference).0, zl, zp));
         }
-        x = rk4_step(&mut |t, x: &X| plant_rate(&model, x, &normal_form(&mut mb, t, &state(x), reference).1), t, &x, h);
+        x = rk4_step(&mut |t, x: &X| plant_rate(&model, x, &normal_form(&mut mb, t, &JointState::from_columns(x), reference).1), t, &x, h);
         zl = rk4_step(&mut |t, z: &Normal| linear_rate(&gains, &gains.kp0, t, z, reference), t, &zl, h);
         zp = rk4_step(&mut |t, z: &Normal| linear_rate(&gains, &gains.kp, t, z, reference), t, &zp, h);
     }

@@ -40,11 +40,10 @@ pub fn trajectory() -> PaperTrajectory<2> {
     fjr_controller::paper_rig()
 }
 
-/// The paper's conditions setting: its gains and printed constants, Table 1's K;
-/// ε̄ = ‖W‖_F = 0, the most favourable values for (54) (the largest admissible ‖W‖_F
-/// is a row of its own).
+/// The paper's conditions setting: its gains and printed constants, Table 1's K
+/// ([`Config::favourable`]: ε̄ = ‖W‖_F = 0).
 pub fn paper_conditions() -> Config {
-    Config { gains: NacGains::paper_rig(), flexible: flexible(), constants: Constants::printed(), epsilon: 0.0, ideal_weight_norm: 0.0 }
+    Config::favourable(NacGains::paper_rig(), flexible(), Constants::printed())
 }
 
 /// The constants of Sec. 5.1 recomputed for the rig: the workspace's λ's, the tight

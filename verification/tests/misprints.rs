@@ -196,12 +196,12 @@ fn fourth_order_link_dynamics_match_finite_differences() {
     let tau = V2d::from([0.3, -0.2]);
     let x0 = JointState { ql: V2d::from([0.3, -0.2]), qld: V2d::from([0.5, 1.0]), qm: V2d::from([0.32, -0.17]), qmd: V2d::from([0.4, 1.2]) };
     let flow = |x: &SMatrix<f64, 2, 4>| {
-        let s = JointState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() };
+        let s = JointState::from_columns(x);
         let a = plant.accelerations(&s, &tau, &V2d::zeros()).unwrap();
         SMatrix::<f64, 2, 4>::from_columns(&[s.qld, a.qldd, s.qmd, a.qmdd])
     };
     let jerk = |x: &SMatrix<f64, 2, 4>| {
-        let m = Measurement { t: 0.0, state: JointState { ql: x.column(0).into(), qld: x.column(1).into(), qm: x.column(2).into(), qmd: x.column(3).into() } };
+        let m = Measurement { t: 0.0, state: JointState::from_columns(x) };
         (model.link_jet(&m).unwrap(), m)
     };
     let x = SMatrix::<f64, 2, 4>::from_columns(&[x0.ql, x0.qld, x0.qm, x0.qmd]);

@@ -49,8 +49,7 @@ pub fn run(args: &ConditionsArgs) -> Result<()> {
     let elbow = robot::joint_ranges::<Quanser2dof, 2, 5>()[1];
     let computed = two_joint_constants::<Quanser2dof, 5>(&parameters.beta, elbow, &reference, duration);
     for (title, constants) in [("printed in Sec. 5.1", Constants::printed()), ("recomputed for the rig", computed)] {
-        let flexible = parameters.flexible;
-        let setting = conditions::Config { gains, flexible, constants, epsilon: 0.0, ideal_weight_norm: 0.0 };
+        let setting = conditions::Config::favourable(gains, parameters.flexible, constants);
         println!("Constants {title}: ‖q̇ld‖ ≤ {:.6}, λmax{{M}} = {:.6}, λmin{{M}} = {:.6}, kC1 = {:.6}", constants.speed, constants.mass_max, constants.mass_min, constants.kc1);
         print_table(&conditions::evaluate(&setting));
         println!();
@@ -95,7 +94,7 @@ where
         c.speed, c.mass_max, c.mass_min, c.kc1, sampled.frobenius
     );
     println!("  ε̄ = ‖W‖_F = 0 in (54): the most favourable values (neither is known for this robot).");
-    let setting = conditions::Config { gains, flexible, constants: c, epsilon: 0.0, ideal_weight_norm: 0.0 };
+    let setting = conditions::Config::favourable(gains, flexible, c);
     print_table(&conditions::evaluate(&setting));
     Ok(())
 }

@@ -73,6 +73,15 @@ pub struct Config<const N: usize = 2, const S: usize = 7, const L: usize = 10> {
     pub ideal_weight_norm: f64,
 }
 
+impl<const N: usize, const S: usize, const L: usize> Config<N, S, L> {
+    /// `gains` on a robot with `flexible` and `constants`, with ε̄ = ‖W‖_F = 0: the most
+    /// favourable values for (54), since neither is known (the largest admissible ‖W‖_F
+    /// is a row of its own).
+    pub fn favourable(gains: NacGains<N, S, L>, flexible: FlexibleParameters<N>, constants: Constants) -> Self {
+        Self { gains, flexible, constants, epsilon: 0.0, ideal_weight_norm: 0.0 }
+    }
+}
+
 fn min_diag<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
     m.diagonal().min()
 }

@@ -77,7 +77,7 @@ pub fn effects_lines<R: RigidDynamics<N, P>, const N: usize, const P: usize>(env
         Some(_) => "joint limits: ON (hard stops with limit switches)".into(),
         None => "joint limits: off".into(),
     });
-    lines.push(match env.plant.beta == env.nominal.parameters.beta && env.plant.flexible == env.nominal.parameters.flexible {
+    lines.push(match env.plant == env.nominal.parameters {
         true => "parameter error: none (plant = the controllers' nominal model)".into(),
         false => {
             let rel = relative_error(env);

@@ -73,7 +73,8 @@ impl Perturbation {
         scale(p.flexible.k.as_mut_slice());
         scale(p.flexible.j.as_mut_slice());
         scale(p.flexible.fvm.as_mut_slice());
-        Ok(RobotParameters::new(p.beta, p.flexible)?)
+        p.validate()?;
+        Ok(p)
     }
 }
 

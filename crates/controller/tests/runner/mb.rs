@@ -38,7 +38,7 @@ fn output_derivative_is_eq21_at_every_sample() {
     let mut worst: f64 = 0.0;
     run(&mut c, &mut p, &paper_rig(), 5.0, 1e-3, 1, 0.0, |_, m, r, tau, c| {
         let s = c.signals();
-        let x = State { ql: m.state.ql, qld: m.state.qld, qm: m.state.qm, qmd: m.state.qmd };
+        let x = m.state;
         let d = plant.deriv(&x, tau);
         let yd = g.alpha1 * (r[1] - m.state.qld) + g.alpha2 * (s.qmd_d - m.state.qmd)
             + g.beta1 * (r[2] - d.qld) + g.beta2 * (s.qmd_dd - d.qmd);
