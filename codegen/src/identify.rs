@@ -31,7 +31,9 @@ pub struct BaseParameters {
     /// parameter vector π.
     pub definitions: Vec<Vec<(usize, f64)>>,
     /// Y_b = Σ (column, coefficient): each base-parameter column of the regressor as a
-    /// combination of columns of the full regressor.
+    /// combination of columns of the full regressor (of the frames the derivation runs
+    /// in, which for per-link inertials are slid along the joint axes; `definitions`
+    /// are restated in the description's).
     pub regressor_columns: Vec<Vec<(usize, f64)>>,
 }
 

@@ -18,6 +18,7 @@
 
 mod composite;
 mod coupling;
+mod frames;
 mod newton_euler;
 mod vector;
 
@@ -134,8 +135,15 @@ fn stacked_samples(graph: &Graph, full: &[Vec<Expr>], n: usize) -> faer::Mat<f64
     stacked
 }
 
-/// Derives the rigid link dynamics of `model`.
-pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
+/// Derives the rigid link dynamics of `description`.
+pub fn derive(description: &RobotModel) -> Result<Dynamics, DeriveError> {
+    // Per-link inertials can be restated about any point; lumped values are fixed to
+    // the description's frames.
+    let (slid, slides) = match description.inertial_data {
+        InertialData::PerLink => frames::slide(description),
+        InertialData::Lumped(_) => (description.clone(), frames::Slides::none(description)),
+    };
+    let model = &slid;
     let n = model.dof();
     let mut g = Graph::new();
     let coupling = Coupling::of(model, &mut g);
@@ -194,15 +202,19 @@ pub fn derive(model: &RobotModel) -> Result<Dynamics, DeriveError> {
             })?
         }
     };
-    let base = with_friction(inertial_base, model, inertial_columns);
-    let full_nominal: Vec<f64> = model
-        .standard_parameters()
-        .into_iter()
-        .chain(model.viscous_friction())
-        .collect();
-    // Named parameters keep their identified values exactly.
+    let mut base = with_friction(inertial_base, model, inertial_columns);
     let nominal = match &model.inertial_data {
-        InertialData::PerLink => base.values(&full_nominal),
+        // β defined in the slid frames' parameters, restated in the description's,
+        // and its nominal values from the description's.
+        InertialData::PerLink => {
+            for definition in &mut base.definitions {
+                *definition = slides.description_parameters(model, definition);
+            }
+            let full_nominal: Vec<f64> =
+                description.standard_parameters().into_iter().chain(description.viscous_friction()).collect();
+            base.values(&full_nominal)
+        }
+        // Named parameters keep their identified values exactly.
         InertialData::Lumped(lumped) => lumped
             .iter()
             .map(|p| p.value)

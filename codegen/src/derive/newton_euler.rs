@@ -128,24 +128,18 @@ pub struct Motion {
 }
 
 /// P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w)),
-/// computed as P = J [ω]× − [Ī ω]× with J = ½ tr(Ī) E − Ī (the link's second moment
-/// of mass about its origin; (S a) × b + a × (S b) = (tr(S) E − S)(a × b) for a
-/// symmetric S gives the identity), which needs no ½ on any product (`half` is the
-/// constant ½).
+/// computed as P = [ω]× S with S = Ī − ½ tr(Ī) E: for a symmetric Ī,
+/// [Ī ω]× = tr(Ī) [ω]× − Ī [ω]× − [ω]× Ī, which turns the first form into the second.
+/// Each entry of P is then one 2-term product (`half` is the constant ½).
 fn gyroscopic_matrix(g: &mut Graph, inertia: &Mat3, omega: &Vec3, half: Expr) -> Mat3 {
     let trace = g.sum([inertia[0][0], inertia[1][1], inertia[2][2]]);
     let half_trace = g.mul(half, trace);
-    let second_moment: Mat3 = std::array::from_fn(|r| {
-        std::array::from_fn(|c| if r == c { g.sub(half_trace, inertia[r][r]) } else { g.neg(inertia[r][c]) })
+    let shifted: Mat3 = std::array::from_fn(|r| {
+        std::array::from_fn(|c| if r == c { g.sub(inertia[r][r], half_trace) } else { inertia[r][c] })
     });
     let omega_skew = vector::skew(g, omega);
-    let spin = vector::mat_vec(g, inertia, omega);
-    let spin = vector::skew(g, &spin);
     std::array::from_fn(|r| {
-        std::array::from_fn(|c| {
-            let turned = g.dot((0..3).map(|m| second_moment[r][m]), (0..3).map(|m| omega_skew[m][c]));
-            g.sub(turned, spin[r][c])
-        })
+        std::array::from_fn(|c| g.dot((0..3).map(|m| omega_skew[r][m]), (0..3).map(|m| shifted[m][c])))
     })
 }
 

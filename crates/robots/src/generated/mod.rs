@@ -73,7 +73,7 @@ pub fn visit_robot<V: RobotVisitor>(name: &str, visitor: &mut V) -> Option<V::Ou
         #[cfg(feature = "scara_rrpr")]
         "scara_rrpr" => Some(visitor.visit::<ScaraRrpr, 4, 12, 23, 25>()),
         #[cfg(feature = "ur5")]
-        "ur5" => Some(visitor.visit::<Ur5, 6, 42, 147, 37>()),
+        "ur5" => Some(visitor.visit::<Ur5, 6, 42, 145, 37>()),
         _ => None,
     }
 }

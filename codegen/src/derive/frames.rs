@@ -1,0 +1,232 @@
+//! The link frames the recursions run in: each revolute joint's frame slid along its
+//! own axis so that the offsets between consecutive frames have as few nonzero
+//! components as the geometry allows (the freedom Denavit–Hartenberg frames use).
+//!
+//! A frame slid along its joint axis k by d stays a valid joint frame: R(k, q) k = k,
+//! so the origin of joint i's frame in its parent's, r'ᵢ = rᵢ + dᵢ Fᵢ kᵢ − d_p k_p (Fᵢ
+//! the joint's fixed rotation), is still constant. Sliding from the tips to the root,
+//! each dᵢ removes the component along kᵢ of the offset to its child: where consecutive
+//! axes intersect (the iiwa's shoulder, elbow and wrist) the frames then coincide, and
+//! where they are parallel (the UR5's joints 2–4) the offsets lose their component along
+//! the axes. Every product with an offset — the transport of each regressor column
+//! and of each Coriolis column to the root, the lever terms of the accelerations —
+//! gets cheaper; M, C, g and τ are the same matrices, and the standard parameters of
+//! a link are the same body about another point ([`shift_parameters`]), so base
+//! parameters defined in the slid frames are restated in the description's
+//! ([`description_parameters`]).
+
+use fjr_description::{JointKind, RobotModel};
+
+use super::vector::snap;
+
+/// How far each joint's frame is slid along its axis (0 for prismatic joints).
+pub(super) struct Slides(Vec<f64>);
+
+/// `model` with its revolute joints' frames slid along their axes, and the slides.
+pub(super) fn slide(model: &RobotModel) -> (RobotModel, Slides) {
+    let d = Placement::of(model).best();
+    let mut slid = model.clone();
+    for (i, joint) in slid.joints.iter_mut().enumerate() {
+        let parent = joint.parent.map_or(0.0, |p| d[p]);
+        joint.origin.translation = offset(model, i, d[i], parent);
+        joint.link_parameters = shift_parameters(&joint.link_parameters, joint.axis.map(|x| d[i] * x));
+    }
+    (slid, Slides(d))
+}
+
+/// Joint `i`'s origin in its parent's frame with its frame slid by `d` and its
+/// parent's by `parent`: rᵢ + d Fᵢ kᵢ − parent · k_p.
+fn offset(model: &RobotModel, i: usize, d: f64, parent: f64) -> [f64; 3] {
+    let joint = &model.joints[i];
+    let f = joint.origin.rotation;
+    let turned: [f64; 3] = std::array::from_fn(|r| (0..3).map(|c| f[r][c] * joint.axis[c]).sum());
+    let parent_axis = joint.parent.map_or([0.0; 3], |p| model.joints[p].axis);
+    std::array::from_fn(|r| snap(joint.origin.translation[r] + d * turned[r] - parent * parent_axis[r]))
+}
+
+/// The choice of slides: the candidates for each joint (0 and the slides that zero a
+/// component of an offset given a neighbour's candidate), and a dynamic programme over
+/// the tree minimising the offsets' nonzero components, each weighted by the links
+/// beyond it (every regressor and Coriolis column of those links is carried through
+/// it; the offset of a root joint costs nothing, the base does not move).
+struct Placement<'a> {
+    model: &'a RobotModel,
+    candidates: Vec<Vec<f64>>,
+    beyond: Vec<usize>,
+}
+
+/// The longest joint offset of `model`: no slide goes further (a slide that zeroes a
+/// component through a nearly perpendicular axis would be long, and restating the
+/// inertias about a far point costs their precision).
+fn reach(model: &RobotModel) -> f64 {
+    model.joints.iter().map(|j| j.origin.translation.iter().map(|x| x * x).sum::<f64>().sqrt()).fold(0.0, f64::max)
+}
+
+impl<'a> Placement<'a> {
+    /// Rounds of candidate generation: a slide zeroing an offset can enable one that
+    /// zeroes the next, so the values travel this many joints along the chain.
+    const ROUNDS: usize = 6;
+    /// The most candidates a joint keeps (the earliest found): without coincidences
+    /// in the geometry each round multiplies them.
+    const MOST: usize = 12;
+
+    fn of(model: &'a RobotModel) -> Self {
+        let n = model.joints.len();
+        let mut beyond = vec![1usize; n];
+        for i in (0..n).rev() {
+            if let Some(p) = model.joints[i].parent {
+                beyond[p] += beyond[i];
+            }
+        }
+        let mut candidates = vec![vec![0.0]; n];
+        let reach = reach(model);
+        let push_new = |values: &mut Vec<f64>, x: f64| {
+            if values.len() < Self::MOST && x.abs() <= reach && !values.iter().any(|v| (v - x).abs() < 1e-12) {
+                values.push(x);
+            }
+        };
+        for _ in 0..Self::ROUNDS {
+            let mut next = candidates.clone();
+            for (i, joint) in model.joints.iter().enumerate() {
+                if joint.kind != JointKind::Revolute {
+                    continue;
+                }
+                // Zero a component of the incoming offset, given the parent's slide.
+                let f = joint.origin.rotation;
+                let turned: [f64; 3] = std::array::from_fn(|r| (0..3).map(|c| f[r][c] * joint.axis[c]).sum());
+                let parents = joint.parent.map_or(vec![0.0], |p| candidates[p].clone());
+                for parent in parents {
+                    for r in (0..3).filter(|&r| turned[r] != 0.0) {
+                        let zero_at = offset(model, i, 0.0, parent)[r];
+                        push_new(&mut next[i], snap(-zero_at / turned[r]));
+                    }
+                }
+                // Zero a component of an outgoing offset, given the child's slide.
+                for c in (i + 1..n).filter(|&c| model.joints[c].parent == Some(i)) {
+                    for &dc in &candidates[c] {
+                        for r in (0..3).filter(|&r| joint.axis[r] != 0.0) {
+                            let zero_at = offset(model, c, dc, 0.0)[r];
+                            push_new(&mut next[i], snap(zero_at / joint.axis[r]));
+                        }
+                    }
+                }
+            }
+            candidates = next;
+        }
+        for c in &mut candidates {
+            c.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+        }
+        Placement { model, candidates, beyond }
+    }
+
+    /// The weighted count of nonzero components of joint `c`'s offset.
+    fn cost(&self, c: usize, d: f64, parent: f64) -> usize {
+        if self.model.joints[c].parent.is_none() {
+            return 0;
+        }
+        offset(self.model, c, d, parent).iter().filter(|&&x| x != 0.0).count() * self.beyond[c]
+    }
+
+    /// The slides a joint may take (0 only, for a prismatic one).
+    fn options(&self, c: usize) -> &[f64] {
+        if self.model.joints[c].kind == JointKind::Revolute { &self.candidates[c] } else { &[0.0] }
+    }
+
+    /// The slide of every joint: `below[i][k]`, the least cost of `i`'s subtree with
+    /// `i` at its option k, from the tips up, then each joint's best option under its
+    /// parent's from the roots down (ties to the smaller slide).
+    fn best(&self) -> Vec<f64> {
+        let n = self.model.joints.len();
+        let children = |i: usize| (i + 1..n).filter(move |&c| self.model.joints[c].parent == Some(i));
+        let choose = |below: &[Vec<usize>], c: usize, parent: f64| -> usize {
+            let total = |k: usize| below[c][k] + self.cost(c, self.options(c)[k], parent);
+            (0..self.options(c).len()).min_by_key(|&k| (total(k), k)).expect("every joint has the option 0")
+        };
+        let mut below: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for i in (0..n).rev() {
+            below[i] = self
+                .options(i)
+                .iter()
+                .map(|&d| {
+                    children(i)
+                        .map(|c| {
+                            let k = choose(&below, c, d);
+                            below[c][k] + self.cost(c, self.options(c)[k], d)
+                        })
+                        .sum()
+                })
+                .collect();
+        }
+        let mut d = vec![0.0; n];
+        for i in 0..n {
+            let parent = self.model.joints[i].parent.map_or(0.0, |p| d[p]);
+            d[i] = self.options(i)[choose(&below, i, parent)];
+        }
+        d
+    }
+}
+
+/// A link's ten standard parameters (m, h = m·c, Ī about the origin) about the point
+/// `delta` of its frame instead: h' = h − m δ and
+/// Ī' = Ī − 2 (h·δ) E + h δᵀ + δ hᵀ + m ((δ·δ) E − δ δᵀ). Linear in the parameters.
+pub(super) fn shift_parameters(p: &[f64; 10], delta: [f64; 3]) -> [f64; 10] {
+    let m = p[0];
+    let h = [p[1], p[2], p[3]];
+    let inertia = [[p[4], p[5], p[6]], [p[5], p[7], p[8]], [p[6], p[8], p[9]]];
+    let h_delta: f64 = (0..3).map(|r| h[r] * delta[r]).sum();
+    let delta_delta: f64 = (0..3).map(|r| delta[r] * delta[r]).sum();
+    let shifted = |r: usize, c: usize| {
+        let e = if r == c { 1.0 } else { 0.0 };
+        inertia[r][c] - 2.0 * h_delta * e + h[r] * delta[c] + delta[r] * h[c] + m * (delta_delta * e - delta[r] * delta[c])
+    };
+    [
+        m,
+        h[0] - m * delta[0],
+        h[1] - m * delta[1],
+        h[2] - m * delta[2],
+        shifted(0, 0),
+        shifted(0, 1),
+        shifted(0, 2),
+        shifted(1, 1),
+        shifted(1, 2),
+        shifted(2, 2),
+    ]
+}
+
+impl Slides {
+    /// No frame of `model` moved.
+    pub(super) fn none(model: &RobotModel) -> Self {
+        Slides(vec![0.0; model.joints.len()])
+    }
+
+    /// A combination Σ k·π'_c of the slid frames' standard parameters (columns
+    /// 10·link + k; friction columns beyond) as the same combination of the
+    /// description's: π' = S π link by link, with S's columns the shifts of unit vectors.
+    pub(super) fn description_parameters(&self, model: &RobotModel, combination: &[(usize, f64)]) -> Vec<(usize, f64)> {
+        let inertial = 10 * self.0.len();
+        let mut weights: Vec<f64> = vec![0.0; inertial];
+        let mut friction = Vec::new();
+        for &(c, k) in combination {
+            if c >= inertial {
+                friction.push((c, k));
+                continue;
+            }
+            let link = c / 10;
+            let delta = model.joints[link].axis.map(|x| self.0[link] * x);
+            for e in 0..10 {
+                let mut unit = [0.0; 10];
+                unit[e] = 1.0;
+                weights[10 * link + e] += k * shift_parameters(&unit, delta)[c % 10];
+            }
+        }
+        weights
+            .into_iter()
+            .enumerate()
+            .filter(|&(_, w)| w.abs() > COEFFICIENT_EPSILON)
+            .chain(friction)
+            .collect()
+    }
+}
+
+/// Coefficients smaller than this after restating are round-off of exact zeros.
+const COEFFICIENT_EPSILON: f64 = 1e-12;
