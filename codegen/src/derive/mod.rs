@@ -148,10 +148,8 @@ pub fn derive(description: &RobotModel) -> Result<Dynamics, DeriveError> {
     let mut g = Graph::new();
     let coupling = Coupling::of(model, &mut g);
 
-    // τ = M a + C v + g with the standard parameters as symbols, by the Slotine–Li
-    // recursion; it is linear in them, so the full regressor's columns are its
-    // derivatives in each parameter (transported body regressors, never expanded).
-    // Signals per joint (the recursions' inputs) from those per coordinate.
+    // The full regressor of τ = M a + C v + g, ∂τ/∂π for the standard parameters π of
+    // every link. Signals per joint (the recursions' inputs) from those per coordinate.
     let symbols = |g: &mut Graph, family: Family, order: u8| -> Vec<Expr> {
         let per_coordinate: Vec<Expr> = (0..n).map(|j| g.signal(family, order, j as u16)).collect();
         coupling.signals(g, &per_coordinate)
@@ -165,20 +163,14 @@ pub fn derive(description: &RobotModel) -> Result<Dynamics, DeriveError> {
         acceleration: Some(a.clone()),
         gravity: true,
     };
-    let joint_torque = newton_euler::torques(&mut g, model, &general, newton_euler::standard_parameter);
-    let general_torque = coupling.forces(&mut g, &joint_torque);
     let zero = g.constant(0.0);
     let inertial_columns = 10 * model.joints.len();
-    let mut full: Vec<Vec<Expr>> = vec![Vec::with_capacity(inertial_columns); n];
-    for c in 0..inertial_columns {
-        let column = g.diff_many(&general_torque, Var::Param(c as u32));
-        for (row, e) in full.iter_mut().zip(column) {
-            row.push(e);
-        }
-    }
+    let by_axes = full_regressor_by_axes(&mut g, model, &coupling, &general);
+    let by_transport = full_regressor_by_transport(&mut g, model, &coupling, &general);
+    let full = &by_axes;
 
     // Base parameters of the inertial part.
-    let stacked = stacked_samples(&g, &full, n);
+    let stacked = stacked_samples(&g, full, n);
     let names = full_parameter_names(model);
     let inertial_base = match &model.inertial_data {
         InertialData::PerLink => {
@@ -222,30 +214,15 @@ pub fn derive(description: &RobotModel) -> Result<Dynamics, DeriveError> {
             .collect(),
     };
 
-    // The base regressor: inertial columns from the full ones, then Fvl's columns.
+    // The base regressor from whichever full regressor emits fewer operations.
+    let regressor = {
+        let axes = base_regressor(&mut g, &base, &by_axes);
+        let transport = base_regressor(&mut g, &base, &by_transport);
+        let cost = |g: &Graph, m: &[Vec<Expr>]| g.schedule(&m.concat()).operation_count().total();
+        if cost(&g, &transport) < cost(&g, &axes) { transport } else { axes }
+    };
     let p = base.len();
     let inertial_count = p - n;
-    let regressor: Vec<Vec<Expr>> = (0..n)
-        .map(|i| {
-            let mut row: Vec<Expr> = base.regressor_columns[..inertial_count]
-                .iter()
-                .map(|combination| {
-                    let terms: Vec<Expr> = combination
-                        .iter()
-                        .map(|&(c, k)| {
-                            let k = g.constant(k);
-                            g.mul(k, full[i][c])
-                        })
-                        .collect();
-                    g.sum(terms)
-                })
-                .collect();
-            for j in 0..n {
-                row.push(if i == j { g.signal(Family::V, 0, j as u16) } else { zero });
-            }
-            row
-        })
-        .collect();
 
     // M, C, g, τ, C q̇ by the recursions on the standard parameters π = G β that
     // realize β (Y_full G = Y_base), so that every intermediate stays a shared node.
@@ -400,6 +377,65 @@ fn described_layout(
         }
     }
     Ok(layout)
+}
+
+/// The full regressor (coordinates × 10 links) along the joints' spatial axes
+/// ([`newton_euler::regressor`]): one dot product per column and joint.
+fn full_regressor_by_axes(g: &mut Graph, model: &RobotModel, coupling: &Coupling, motion: &newton_euler::Motion) -> Vec<Vec<Expr>> {
+    let per_joint = newton_euler::regressor(g, model, motion);
+    let columns: Vec<Vec<Expr>> = (0..10 * model.joints.len())
+        .map(|c| {
+            let joint_column: Vec<Expr> = per_joint.iter().map(|row| row[c]).collect();
+            coupling.forces(g, &joint_column)
+        })
+        .collect();
+    transpose(&columns)
+}
+
+/// The full regressor as the derivatives of the recursion [`newton_euler::torques`]
+/// with symbolic standard parameters: each body-regressor column carried to the root
+/// level by level. Cheaper than the spatial axes where the frames' offsets vanish
+/// and few columns share a link (the iiwa's coincident frames).
+fn full_regressor_by_transport(g: &mut Graph, model: &RobotModel, coupling: &Coupling, motion: &newton_euler::Motion) -> Vec<Vec<Expr>> {
+    let joint_torque = newton_euler::torques(g, model, motion, newton_euler::standard_parameter);
+    let torque = coupling.forces(g, &joint_torque);
+    let columns: Vec<Vec<Expr>> = (0..10 * model.joints.len()).map(|c| g.diff_many(&torque, Var::Param(c as u32))).collect();
+    transpose(&columns)
+}
+
+/// The rows of a matrix given by its columns.
+fn transpose(columns: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
+    let rows = columns.first().map_or(0, Vec::len);
+    (0..rows).map(|i| columns.iter().map(|c| c[i]).collect()).collect()
+}
+
+/// The base regressor, coordinates × P: the inertial base columns as combinations of
+/// the full ones, then one viscous-friction column per coordinate (v on the diagonal).
+fn base_regressor(g: &mut Graph, base: &BaseParameters, full: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
+    let n = full.len();
+    let inertial_count = base.len() - n;
+    let zero = g.constant(0.0);
+    (0..n)
+        .map(|i| {
+            let mut row: Vec<Expr> = base.regressor_columns[..inertial_count]
+                .iter()
+                .map(|combination| {
+                    let terms: Vec<Expr> = combination
+                        .iter()
+                        .map(|&(c, k)| {
+                            let k = g.constant(k);
+                            g.mul(k, full[i][c])
+                        })
+                        .collect();
+                    g.sum(terms)
+                })
+                .collect();
+            for j in 0..n {
+                row.push(if i == j { g.signal(Family::V, 0, j as u16) } else { zero });
+            }
+            row
+        })
+        .collect()
 }
 
 /// Appends one viscous-friction base parameter per joint (full columns 10n + i).

@@ -12,7 +12,7 @@
 use fjr_description::{JointKind, RobotModel};
 
 use super::vector::{self, snap, Mat3, Vec3};
-use crate::expr::{Expr, Graph};
+use crate::expr::{Expr, Graph, Var};
 
 /// The symbol of standard parameter `k` (of 10) of link `joint`.
 pub fn standard_parameter(g: &mut Graph, joint: usize, k: usize) -> Expr {
@@ -174,113 +174,196 @@ pub fn torques(
     mut parameter: impl FnMut(&mut Graph, usize, usize) -> Expr,
 ) -> Vec<Expr> {
     let n = model.joints.len();
-    let zero = g.constant(0.0);
-    let poses: Vec<(Mat3, Vec3)> = (0..n).map(|i| joint_pose(g, model, i)).collect();
-    let axes: Vec<Vec3> = model
-        .joints
-        .iter()
-        .map(|j| vector::constant_vector(g, j.axis.map(snap)))
-        .collect();
-    let base_acceleration = if motion.gravity {
-        vector::constant_vector(g, model.gravity.map(|x| -x))
-    } else {
-        [zero; 3]
-    };
-    let rate = |g: &mut Graph, signal: &Option<Vec<Expr>>, i: usize| -> Option<Vec3> {
-        signal.as_ref().map(|s| vector::scale(g, s[i], &axes[i]))
-    };
-
-    // Outward: ω, w, α and z of each frame, in its own coordinates.
-    let mut omega: Vec<Vec3> = Vec::with_capacity(n);
-    let mut reference: Vec<Vec3> = Vec::with_capacity(n);
-    let mut alpha: Vec<Vec3> = Vec::with_capacity(n);
-    let mut acc: Vec<Vec3> = Vec::with_capacity(n);
-    for (i, joint) in model.joints.iter().enumerate() {
-        let (rotation, origin) = &poses[i];
-        let (omega_p, w_p, alpha_p, acc_p) = match joint.parent {
-            Some(p) => (omega[p], reference[p], alpha[p], acc[p]),
-            None => ([zero; 3], [zero; 3], [zero; 3], base_acceleration),
-        };
-        let lever = vector::cross(g, &alpha_p, origin);
-        let w_r = vector::cross(g, &omega_p, origin);
-        let centripetal = vector::cross(g, &w_p, &w_r);
-        let at_origin = vector::add(g, &acc_p, &lever);
-        let at_origin = vector::add(g, &at_origin, &centripetal);
-        let mut omega_i = vector::mat_t_vec(g, rotation, &omega_p);
-        let mut w_i = vector::mat_t_vec(g, rotation, &w_p);
-        let mut alpha_i = vector::mat_t_vec(g, rotation, &alpha_p);
-        let mut acc_i = vector::mat_t_vec(g, rotation, &at_origin);
-        let joint_velocity = rate(g, &motion.velocity, i);
-        let joint_reference = rate(g, &motion.reference_velocity, i);
-        let joint_acceleration = rate(g, &motion.acceleration, i);
-        let add = |g: &mut Graph, x: &mut Vec3, y: Option<Vec3>| {
-            if let Some(y) = y {
-                *x = vector::add(g, x, &y);
-            }
-        };
-        match joint.kind {
-            JointKind::Revolute => {
-                add(g, &mut alpha_i, joint_acceleration);
-                let coupling = joint_reference.map(|kv| vector::cross(g, &omega_i, &kv));
-                add(g, &mut alpha_i, coupling);
-                add(g, &mut omega_i, joint_velocity);
-                add(g, &mut w_i, joint_reference);
-            }
-            JointKind::Prismatic => {
-                add(g, &mut acc_i, joint_acceleration);
-                let coupling = joint_reference.map(|kv| vector::cross(g, &omega_i, &kv));
-                add(g, &mut acc_i, coupling);
-                let transport = joint_velocity.map(|kq| vector::cross(g, &w_i, &kq));
-                add(g, &mut acc_i, transport);
-            }
-        }
-        omega.push(omega_i);
-        reference.push(w_i);
-        alpha.push(alpha_i);
-        acc.push(acc_i);
-    }
-
-    // Link wrenches about each frame origin.
+    let kinematics = Kinematics::of(g, model, motion);
     let half = g.constant(0.5);
-    let mut force: Vec<Vec3> = Vec::with_capacity(n);
-    let mut moment: Vec<Vec3> = Vec::with_capacity(n);
-    for i in 0..n {
-        let Inertia { mass: m, first_moment: h, rotational: inertia } = Inertia::of_link(g, i, &mut parameter);
-        let (w, v) = (&omega[i], &reference[i]);
-        let linear = vector::scale(g, m, &acc[i]);
-        let transport = vector::cross(g, &alpha[i], &h);
-        let w_h = vector::cross(g, w, &h);
-        let centrifugal = vector::cross(g, v, &w_h);
-        let f = vector::add(g, &linear, &transport);
-        force.push(vector::add(g, &f, &centrifugal));
-        let angular = vector::mat_vec(g, &inertia, &alpha[i]);
-        let offset = vector::cross(g, &h, &acc[i]);
-        let gyroscopic = if motion.velocity == motion.reference_velocity {
-            // v = q̇: ½ (ω × Ī ω + ω × Ī ω − Ī (ω × ω)) = ω × Ī ω.
-            let i_w = vector::mat_vec(g, &inertia, w);
-            vector::cross(g, w, &i_w)
-        } else {
-            // ½ (ω × Ī w + w × Ī ω − Ī (ω × w)) = P w with the matrix, linear in
-            // w and built once per link, P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×): a
-            // derivative in v (C's columns) then costs one matrix–vector product
-            // per link and column instead of three.
-            let gyroscope = gyroscopic_matrix(g, &inertia, w, half);
-            vector::mat_vec(g, &gyroscope, v)
-        };
-        let nm = vector::add(g, &angular, &offset);
-        moment.push(vector::add(g, &nm, &gyroscopic));
-    }
+    let (mut moment, mut force): (Vec<Vec3>, Vec<Vec3>) = (0..n)
+        .map(|i| {
+            let inertia = Inertia::of_link(g, i, &mut parameter);
+            kinematics.body_wrench(g, i, &inertia, motion.velocity == motion.reference_velocity, half)
+        })
+        .unzip();
 
     // Inward: accumulate children (children always come after their parent).
     for i in (0..n).rev() {
         if let Some(p) = model.joints[i].parent {
-            let (nm, f) = wrench_in_parent(g, &poses[i], &moment[i], &force[i]);
+            let (nm, f) = wrench_in_parent(g, &kinematics.poses[i], &moment[i], &force[i]);
             force[p] = vector::add(g, &force[p], &f);
             moment[p] = vector::add(g, &moment[p], &nm);
         }
     }
 
     (0..n)
-        .map(|i| joint_component(g, model.joints[i].kind, &axes[i], &moment[i], &force[i]))
+        .map(|i| joint_component(g, model.joints[i].kind, &kinematics.axes[i], &moment[i], &force[i]))
         .collect()
+}
+
+/// The outward pass of [`torques`]: each frame's pose in its parent's, its joint axis,
+/// and ω, w, α, z in its own coordinates.
+pub(super) struct Kinematics {
+    /// Joint i's pose (Rᵢ, rᵢ) in its parent's frame.
+    pub(super) poses: Vec<(Mat3, Vec3)>,
+    /// Joint i's constant axis kᵢ.
+    pub(super) axes: Vec<Vec3>,
+    omega: Vec<Vec3>,
+    reference: Vec<Vec3>,
+    alpha: Vec<Vec3>,
+    acc: Vec<Vec3>,
+}
+
+impl Kinematics {
+    /// The outward recursion for `motion` (see [`torques`]).
+    pub(super) fn of(g: &mut Graph, model: &RobotModel, motion: &Motion) -> Self {
+        let n = model.joints.len();
+        let zero = g.constant(0.0);
+        let poses: Vec<(Mat3, Vec3)> = (0..n).map(|i| joint_pose(g, model, i)).collect();
+        let axes: Vec<Vec3> = model
+            .joints
+            .iter()
+            .map(|j| vector::constant_vector(g, j.axis.map(snap)))
+            .collect();
+        let base_acceleration = if motion.gravity {
+            vector::constant_vector(g, model.gravity.map(|x| -x))
+        } else {
+            [zero; 3]
+        };
+        let rate = |g: &mut Graph, signal: &Option<Vec<Expr>>, i: usize| -> Option<Vec3> {
+            signal.as_ref().map(|s| vector::scale(g, s[i], &axes[i]))
+        };
+        let mut omega: Vec<Vec3> = Vec::with_capacity(n);
+        let mut reference: Vec<Vec3> = Vec::with_capacity(n);
+        let mut alpha: Vec<Vec3> = Vec::with_capacity(n);
+        let mut acc: Vec<Vec3> = Vec::with_capacity(n);
+        for (i, joint) in model.joints.iter().enumerate() {
+            let (rotation, origin) = &poses[i];
+            let (omega_p, w_p, alpha_p, acc_p) = match joint.parent {
+                Some(p) => (omega[p], reference[p], alpha[p], acc[p]),
+                None => ([zero; 3], [zero; 3], [zero; 3], base_acceleration),
+            };
+            let lever = vector::cross(g, &alpha_p, origin);
+            let w_r = vector::cross(g, &omega_p, origin);
+            let centripetal = vector::cross(g, &w_p, &w_r);
+            let at_origin = vector::add(g, &acc_p, &lever);
+            let at_origin = vector::add(g, &at_origin, &centripetal);
+            let mut omega_i = vector::mat_t_vec(g, rotation, &omega_p);
+            let mut w_i = vector::mat_t_vec(g, rotation, &w_p);
+            let mut alpha_i = vector::mat_t_vec(g, rotation, &alpha_p);
+            let mut acc_i = vector::mat_t_vec(g, rotation, &at_origin);
+            let joint_velocity = rate(g, &motion.velocity, i);
+            let joint_reference = rate(g, &motion.reference_velocity, i);
+            let joint_acceleration = rate(g, &motion.acceleration, i);
+            let add = |g: &mut Graph, x: &mut Vec3, y: Option<Vec3>| {
+                if let Some(y) = y {
+                    *x = vector::add(g, x, &y);
+                }
+            };
+            match joint.kind {
+                JointKind::Revolute => {
+                    add(g, &mut alpha_i, joint_acceleration);
+                    let coupling = joint_reference.map(|kv| vector::cross(g, &omega_i, &kv));
+                    add(g, &mut alpha_i, coupling);
+                    add(g, &mut omega_i, joint_velocity);
+                    add(g, &mut w_i, joint_reference);
+                }
+                JointKind::Prismatic => {
+                    add(g, &mut acc_i, joint_acceleration);
+                    let coupling = joint_reference.map(|kv| vector::cross(g, &omega_i, &kv));
+                    add(g, &mut acc_i, coupling);
+                    let transport = joint_velocity.map(|kq| vector::cross(g, &w_i, &kq));
+                    add(g, &mut acc_i, transport);
+                }
+            }
+            omega.push(omega_i);
+            reference.push(w_i);
+            alpha.push(alpha_i);
+            acc.push(acc_i);
+        }
+        Kinematics { poses, axes, omega, reference, alpha, acc }
+    }
+
+    /// Link `i`'s wrench (moment, force) about its frame origin for `inertia`:
+    /// f = m z + α × h + w × (ω × h), n = Ī α + P w + h × z (`same_velocities`: v = q̇,
+    /// where P w = ω × Ī ω).
+    pub(super) fn body_wrench(&self, g: &mut Graph, i: usize, inertia: &Inertia, same_velocities: bool, half: Expr) -> (Vec3, Vec3) {
+        let Inertia { mass: m, first_moment: h, rotational } = inertia;
+        let (w, v) = (&self.omega[i], &self.reference[i]);
+        let linear = vector::scale(g, *m, &self.acc[i]);
+        let transport = vector::cross(g, &self.alpha[i], h);
+        let w_h = vector::cross(g, w, h);
+        let centrifugal = vector::cross(g, v, &w_h);
+        let f = vector::add(g, &linear, &transport);
+        let force = vector::add(g, &f, &centrifugal);
+        let angular = vector::mat_vec(g, rotational, &self.alpha[i]);
+        let offset = vector::cross(g, h, &self.acc[i]);
+        let gyroscopic = if same_velocities {
+            // v = q̇: ½ (ω × Ī ω + ω × Ī ω − Ī (ω × ω)) = ω × Ī ω.
+            let i_w = vector::mat_vec(g, rotational, w);
+            vector::cross(g, w, &i_w)
+        } else {
+            // ½ (ω × Ī w + w × Ī ω − Ī (ω × w)) = P w with the matrix, linear in
+            // w and built once per link, P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×): a
+            // derivative in v (C's columns) then costs one matrix–vector product
+            // per link and column instead of three.
+            let gyroscope = gyroscopic_matrix(g, rotational, w, half);
+            vector::mat_vec(g, &gyroscope, v)
+        };
+        let nm = vector::add(g, &angular, &offset);
+        (vector::add(g, &nm, &gyroscopic), force)
+    }
+}
+
+/// The full regressor, joints × 10 links: column 10 k + j is ∂τ/∂π of standard
+/// parameter j of link k, τ = M(q) a + C(q, q̇) v + g(q) of [`torques`].
+///
+/// Link k's parameters act only through its body wrench, linear in them: column j of
+/// it, (nⱼ, fⱼ) about frame k's origin in frame k, is what parameter j contributes, and
+/// joint i (k or an ancestor) transmits its component along i's spatial axis seen
+/// in frame k, (uᵢ, vᵢ) (the angular and the frame origin's linear velocity per unit
+/// rate of joint i): Y_i,10k+j = uᵢ · nⱼ + vᵢ · fⱼ. The axes go outward once per pair,
+/// uᵢ ← Rₖᵀ uᵢ, vᵢ ← Rₖᵀ (vᵢ + uᵢ × rₖ), starting from (kᵢ, 0) for a revolute joint
+/// and (0, kᵢ) for a prismatic one, so a column costs one dot product per joint
+/// instead of a transport per level; parallel axes keep constant u (the UR5's
+/// joints 2–4 share theirs).
+pub fn regressor(g: &mut Graph, model: &RobotModel, motion: &Motion) -> Vec<Vec<Expr>> {
+    let n = model.joints.len();
+    let zero = g.constant(0.0);
+    let kinematics = Kinematics::of(g, model, motion);
+    let half = g.constant(0.5);
+    let same_velocities = motion.velocity == motion.reference_velocity;
+    // axes[k]: (i, u, v) for every joint i on the path from the root to k.
+    let mut spatial: Vec<Vec<(usize, Vec3, Vec3)>> = Vec::with_capacity(n);
+    for (k, joint) in model.joints.iter().enumerate() {
+        let (rotation, origin) = &kinematics.poses[k];
+        let mut along: Vec<(usize, Vec3, Vec3)> = match joint.parent {
+            Some(p) => spatial[p]
+                .iter()
+                .map(|(i, u, v)| {
+                    let lever = vector::cross(g, u, origin);
+                    let moved = vector::add(g, v, &lever);
+                    (*i, vector::mat_t_vec(g, rotation, u), vector::mat_t_vec(g, rotation, &moved))
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        let axis = kinematics.axes[k];
+        along.push(match joint.kind {
+            JointKind::Revolute => (k, axis, [zero; 3]),
+            JointKind::Prismatic => (k, [zero; 3], axis),
+        });
+        spatial.push(along);
+    }
+    let mut columns = vec![vec![zero; 10 * n]; n];
+    for (k, along) in spatial.iter().enumerate() {
+        let inertia = Inertia::of_link(g, k, &mut standard_parameter);
+        let (moment, force) = kinematics.body_wrench(g, k, &inertia, same_velocities, half);
+        for j in 0..10 {
+            let parameter = Var::Param((10 * k + j) as u32);
+            let (nj, fj) = (g.diff_many(&moment, parameter), g.diff_many(&force, parameter));
+            for (i, u, v) in along {
+                let angular = vector::dot(g, u, &[nj[0], nj[1], nj[2]]);
+                let linear = vector::dot(g, v, &[fj[0], fj[1], fj[2]]);
+                columns[*i][10 * k + j] = g.add(angular, linear);
+            }
+        }
+    }
+    columns
 }
