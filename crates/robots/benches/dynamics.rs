@@ -9,8 +9,8 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fjr_robots::generated::{Iiwa14, Quanser2dof, Ur5};
-use fjr_robots::{Jet, JointVector, RigidDynamics, ScaledRegressor};
+use fjr_robots::generated::{visit_robot, Quanser2dof};
+use fjr_robots::{Jet, JointVector, RigidDynamics, RobotVisitor, ScaledRegressor};
 use nalgebra::SVector;
 
 fn model(file: &str) -> fjr_description::RobotModel {
@@ -114,9 +114,23 @@ where
     group.finish();
 }
 
+/// Runs [`arm`] for a robot picked by name, with the sizes its module has.
+struct Arm<'c>(&'c mut Criterion);
+
+impl RobotVisitor for Arm<'_> {
+    type Output = ();
+    fn visit<R, const N: usize, const P: usize, const S: usize, const X: usize>(&mut self)
+    where
+        R: ScaledRegressor<N, P, S>,
+    {
+        arm::<R, N, P, S>(self.0, &format!("{}.toml", R::NAME));
+    }
+}
+
 fn arms(c: &mut Criterion) {
-    arm::<Ur5, 6, 42, 147>(c, "ur5.toml");
-    arm::<Iiwa14, 7, 50, 195>(c, "iiwa14.toml");
+    for robot in ["ur5", "iiwa14"] {
+        visit_robot(robot, &mut Arm(c)).expect("the benchmarked arms are built");
+    }
 }
 
 /// sin and cos of seven joint angles: one batched `trig::sincos` against seven
