@@ -3,10 +3,14 @@
 //! Every output comes from a recursion over the links whose intermediates are graph
 //! nodes built once; only small outputs (M, g) are put in polynomial normal form.
 //!
+//! 0. For per-link inertials the recursions run in frames slid along the joint axes
+//!    (`frames.rs`), where the offsets between frames are sparsest.
 //! 1. The Newton–Euler recursion in Slotine–Li form with the Christoffel-consistent
 //!    Coriolis split (`newton_euler.rs`) and the 10 standard parameters per link as
 //!    symbols gives τ = M(q) a + C(q, q̇) v + g(q); being linear in the parameters,
-//!    its derivative in each is a column of the full regressor.
+//!    its derivative in each is a column of the full regressor — computed both as
+//!    that derivative and along the joints' spatial axes, and the one emitting fewer
+//!    operations kept.
 //! 2. Base parameters β come from numeric samples of it ([`crate::identify`]), or from
 //!    the description's own named parametrization, checked to be a valid base; the
 //!    base regressor is a linear combination of full columns. Viscous friction adds one
@@ -258,17 +262,15 @@ pub fn derive(description: &RobotModel) -> Result<Dynamics, DeriveError> {
         let per_joint = newton_euler::torques(g, model, &motion, &realized);
         coupling.forces(g, &per_joint)
     };
-    let transpose = |columns: Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
-        (0..n).map(|i| columns.iter().map(|c| c[i]).collect()).collect()
-    };
     // M by composite rigid bodies; small enough for the polynomial normal form.
     let mass = composite::mass_matrix(&mut g, model, &realized);
     let mass = coupling.matrix(&mut g, &mass);
     let mass = simplify_matrix(&mut g, &mass);
     // C's columns ∂(C v)/∂v_j.
     let coriolis_times_v = pass(&mut g, Some(&qd), Some(&v), None, false);
-    let coriolis_columns = (0..n).map(|j| g.diff_many(&coriolis_times_v, Var::signal(Family::V, 0, j as u16))).collect();
-    let coriolis = transpose(coriolis_columns);
+    let coriolis_columns: Vec<Vec<Expr>> =
+        (0..n).map(|j| g.diff_many(&coriolis_times_v, Var::signal(Family::V, 0, j as u16))).collect();
+    let coriolis = transpose(&coriolis_columns);
     let inverse_dynamics = pass(&mut g, Some(&qd), Some(&qd), Some(&qdd), true);
     let coriolis_torque = pass(&mut g, Some(&qd), Some(&qd), None, false);
     let gravity = pass(&mut g, None, None, None, true);
