@@ -4,16 +4,17 @@
 //!
 //! A frame slid along its joint axis k by d stays a valid joint frame: R(k, q) k = k,
 //! so the origin of joint i's frame in its parent's, r'ᵢ = rᵢ + dᵢ Fᵢ kᵢ − d_p k_p (Fᵢ
-//! the joint's fixed rotation), is still constant. Sliding from the tips to the root,
-//! each dᵢ removes the component along kᵢ of the offset to its child: where consecutive
-//! axes intersect (the iiwa's shoulder, elbow and wrist) the frames then coincide, and
-//! where they are parallel (the UR5's joints 2–4) the offsets lose their component along
-//! the axes. Every product with an offset — the transport of each regressor column
+//! the joint's fixed rotation), is still constant. The slides are chosen together (a
+//! small dynamic programme over the tree, [`Placement`]) to leave the fewest nonzero
+//! offset components, those near the root counting for every link beyond them: where
+//! consecutive axes intersect (the iiwa's shoulder, elbow and wrist) the frames then
+//! coincide, and where they are parallel (the UR5's joints 2–4) the offsets lose their
+//! component along the axes. Every product with an offset — the transport of each regressor column
 //! and of each Coriolis column to the root, the lever terms of the accelerations —
 //! gets cheaper; M, C, g and τ are the same matrices, and the standard parameters of
 //! a link are the same body about another point ([`shift_parameters`]), so base
 //! parameters defined in the slid frames are restated in the description's
-//! ([`description_parameters`]).
+//! ([`Slides::description_parameters`]).
 
 use fjr_description::{JointKind, RobotModel};
 
@@ -38,10 +39,15 @@ pub(super) fn slide(model: &RobotModel) -> (RobotModel, Slides) {
 /// parent's by `parent`: rᵢ + d Fᵢ kᵢ − parent · k_p.
 fn offset(model: &RobotModel, i: usize, d: f64, parent: f64) -> [f64; 3] {
     let joint = &model.joints[i];
-    let f = joint.origin.rotation;
-    let turned: [f64; 3] = std::array::from_fn(|r| (0..3).map(|c| f[r][c] * joint.axis[c]).sum());
+    let turned = axis_in_parent(joint);
     let parent_axis = joint.parent.map_or([0.0; 3], |p| model.joints[p].axis);
     std::array::from_fn(|r| snap(joint.origin.translation[r] + d * turned[r] - parent * parent_axis[r]))
+}
+
+/// A joint's axis in its parent's frame, Fᵢ kᵢ (the direction its frame slides in).
+fn axis_in_parent(joint: &fjr_description::Joint) -> [f64; 3] {
+    let f = joint.origin.rotation;
+    std::array::from_fn(|r| (0..3).map(|c| f[r][c] * joint.axis[c]).sum())
 }
 
 /// The choice of slides: the candidates for each joint (0 and the slides that zero a
@@ -92,8 +98,7 @@ impl<'a> Placement<'a> {
                     continue;
                 }
                 // Zero a component of the incoming offset, given the parent's slide.
-                let f = joint.origin.rotation;
-                let turned: [f64; 3] = std::array::from_fn(|r| (0..3).map(|c| f[r][c] * joint.axis[c]).sum());
+                let turned = axis_in_parent(joint);
                 let parents = joint.parent.map_or(vec![0.0], |p| candidates[p].clone());
                 for parent in parents {
                     for r in (0..3).filter(|&r| turned[r] != 0.0) {

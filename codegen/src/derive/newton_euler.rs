@@ -127,10 +127,10 @@ pub struct Motion {
     pub gravity: bool,
 }
 
-/// P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w)),
-/// computed as P = [ω]× S with S = Ī − ½ tr(Ī) E: for a symmetric Ī,
-/// [Ī ω]× = tr(Ī) [ω]× − Ī [ω]× − [ω]× Ī, which turns the first form into the second.
-/// Each entry of P is then one 2-term product (`half` is the constant ½).
+/// P = ½ (\[ω\]× Ī − Ī \[ω\]× − \[Ī ω\]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w)),
+/// computed as P = \[ω\]× S with S = Ī − ½ tr(Ī) E: for a symmetric Ī,
+/// \[Ī ω\]× = tr(Ī) \[ω\]× − Ī \[ω\]× − \[ω\]× Ī, which turns the first form into the
+/// second. Each entry of P is then one 2-term product (`half` is the constant ½).
 fn gyroscopic_matrix(g: &mut Graph, inertia: &Mat3, omega: &Vec3, half: Expr) -> Mat3 {
     let trace = g.sum([inertia[0][0], inertia[1][1], inertia[2][2]]);
     let half_trace = g.mul(half, trace);
