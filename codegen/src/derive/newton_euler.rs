@@ -329,7 +329,7 @@ pub fn regressor(g: &mut Graph, model: &RobotModel, motion: &Motion) -> Vec<Vec<
     let kinematics = Kinematics::of(g, model, motion);
     let half = g.constant(0.5);
     let same_velocities = motion.velocity == motion.reference_velocity;
-    // axes[k]: (i, u, v) for every joint i on the path from the root to k.
+    // spatial[k]: (i, uᵢ, vᵢ) in frame k for every joint i on the path from the root to k.
     let mut spatial: Vec<Vec<(usize, Vec3, Vec3)>> = Vec::with_capacity(n);
     for (k, joint) in model.joints.iter().enumerate() {
         let (rotation, origin) = &kinematics.poses[k];
