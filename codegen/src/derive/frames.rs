@@ -235,3 +235,66 @@ impl Slides {
 
 /// Coefficients smaller than this after restating are round-off of exact zeros.
 const COEFFICIENT_EPSILON: f64 = 1e-12;
+
+#[cfg(test)]
+mod tests {
+    //! The slides on two shipped arms: the offsets they leave, against what the
+    //! geometry allows (values from the URDFs, `robots/*.urdf`).
+    use super::*;
+    use std::path::Path;
+
+    fn shipped(name: &str) -> RobotModel {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots").join(format!("{name}.toml"));
+        fjr_description::load(&path).expect("a shipped description loads")
+    }
+
+    fn offsets(model: &RobotModel) -> Vec<[f64; 3]> {
+        slide(model).0.joints.iter().map(|j| j.origin.translation).collect()
+    }
+
+    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    #[test]
+    fn intersecting_axes_get_coincident_frames() {
+        // The iiwa's axes meet in threes and twos: 1–2–3 at the shoulder, 4–5 at the
+        // elbow, 5–6–7 at the wrist. Slid, the frames of 1, 2, 3 coincide, so do 4 and
+        // 5, and 6 and 7 (the flange offset goes too): of the URDF's six offsets (each
+        // one component) two remain, the upper arm (0.42 m) and the forearm (0.4 m).
+        let slid = offsets(&shipped("iiwa14"));
+        for joint in [1, 2, 4, 6] {
+            assert!(close(slid[joint], [0.0; 3]), "joint {}: {:?}", joint + 1, slid[joint]);
+        }
+        assert!(close(slid[3], [0.0, 0.0, 0.42]) && close(slid[5], [0.0, 0.0, 0.4]), "{slid:?}");
+    }
+
+    #[test]
+    fn parallel_axes_lose_their_offsets_along_the_axes() {
+        // The UR5's joints 2–4 are parallel (y): the shoulder offset along them goes,
+        // the upper arm and forearm keep only their lengths, and the last two frames
+        // coincide. Before: r₂ = (0, 0.13585, 0), r₃ = (0, −0.1197, 0.425), r₆ = (0, 0, 0.09465).
+        let ur5 = shipped("ur5");
+        let slid = offsets(&ur5);
+        assert!(close(slid[1], [0.0; 3]), "{:?}", slid[1]);
+        assert!(close(slid[2], [0.0, 0.0, 0.425]) && close(slid[3], [0.0, 0.0, 0.39225]), "{slid:?}");
+        let nonzero = |r: &[f64; 3]| r.iter().filter(|&&x| x != 0.0).count();
+        let before: usize = ur5.joints[1..].iter().map(|j| nonzero(&j.origin.translation)).sum();
+        let after: usize = slid[1..].iter().map(nonzero).sum();
+        assert!(after < before, "{before} → {after} nonzero offset components");
+    }
+
+    #[test]
+    fn a_shifted_body_is_the_same_body_about_another_point() {
+        // A point mass m at c: h = m c, Ī = m(|c|² E − c cᵀ); about δ it is at c − δ.
+        let (m, c, delta) = (2.0, [0.1, -0.2, 0.3], [0.05, 0.4, -0.1]);
+        let point = |c: [f64; 3]| {
+            let cc: f64 = c.iter().map(|x| x * x).sum();
+            let i = |r: usize, s: usize| m * (if r == s { cc } else { 0.0 } - c[r] * c[s]);
+            [m, m * c[0], m * c[1], m * c[2], i(0, 0), i(0, 1), i(0, 2), i(1, 1), i(1, 2), i(2, 2)]
+        };
+        let moved = point([c[0] - delta[0], c[1] - delta[1], c[2] - delta[2]]);
+        let shifted = shift_parameters(&point(c), delta);
+        assert!(moved.iter().zip(shifted).all(|(a, b)| (a - b).abs() < 1e-12), "{moved:?} vs {shifted:?}");
+    }
+}
