@@ -49,11 +49,15 @@ impl BaseParameters {
     }
 
     /// The definition of β_b in the full parameters named `names`, e.g.
-    /// `link1.izz + 0.117649·link2.m`.
+    /// `link1.izz + 0.117649·link2.m`, each coefficient to 12 significant digits (the
+    /// products of offsets behind them leave round-off such as 0.42499999999999993).
     pub fn definition_text(&self, b: usize, names: &[String]) -> String {
         self.definitions[b]
             .iter()
-            .map(|&(c, k)| if k == 1.0 { names[c].clone() } else { format!("{k}·{}", names[c]) })
+            .map(|&(c, k)| {
+                let k: f64 = format!("{k:.11e}").parse().expect("a formatted f64 parses");
+                if k == 1.0 { names[c].clone() } else { format!("{k}·{}", names[c]) }
+            })
             .collect::<Vec<_>>()
             .join(" + ")
     }

@@ -48,3 +48,15 @@ fn the_earliest_independent_columns_in_the_preferred_order_are_the_base() {
 fn a_preference_missing_a_column_is_refused() {
     base_parameters(&samples(), &names(), &[0, 1, 2, 3]);
 }
+
+/// A definition is printed with a coefficient per term, the round-off of products of
+/// offsets trimmed to 12 significant digits, and a unit coefficient left out.
+#[test]
+fn definitions_print_without_round_off() {
+    let base = fjr_codegen::identify::BaseParameters {
+        names: vec!["p0".into()],
+        definitions: vec![vec![(0, 1.0), (1, 0.42499999999999993), (2, -1.0), (3, 0.0002608224999999999), (4, 1.25e-7)]],
+        regressor_columns: vec![vec![(0, 1.0)]],
+    };
+    assert_eq!(base.definition_text(0, &names()), "p0 + 0.425·p1 + -1·p2 + 0.0002608225·p3 + 0.000000125·p4");
+}

@@ -10,21 +10,21 @@ use crate::traits::{
 use nalgebra::SMatrix;
 ///The `gripper_arm` robot. Base parameters β:
 ///
-///- β0 `turret.izz` = turret.izz + upper_arm.izz + 0.08999999999999998·forearm.m + forearm.izz + 0.15272499999999997·finger_left.m + 0.15272500000000003·finger_right.m
+///- β0 `turret.izz` = turret.izz + upper_arm.izz + 0.09·forearm.m + forearm.izz + 0.152725·finger_left.m + 0.152725·finger_right.m
 ///- β1 `upper_arm.mx` = upper_arm.mx + 0.3·forearm.m + 0.3·finger_left.m + 0.3·finger_right.m
 ///- β2 `upper_arm.mz` = upper_arm.mz
-///- β3 `upper_arm.ixx` = upper_arm.ixx + -1·upper_arm.izz + -0.08999999999999998·forearm.m + -0.09·finger_left.m + -0.09·finger_right.m
-///- β4 `upper_arm.ixy` = upper_arm.ixy + -0.3·forearm.my + -0.0045000000000000135·finger_left.m + 0.004500000000000007·finger_right.m
+///- β3 `upper_arm.ixx` = upper_arm.ixx + -1·upper_arm.izz + -0.09·forearm.m + -0.09·finger_left.m + -0.09·finger_right.m
+///- β4 `upper_arm.ixy` = upper_arm.ixy + -0.3·forearm.my + -0.0045·finger_left.m + 0.0045·finger_right.m
 ///- β5 `upper_arm.ixz` = upper_arm.ixz
-///- β6 `upper_arm.iyy` = upper_arm.iyy + 0.08999999999999998·forearm.m + 0.09·finger_left.m + 0.08999999999999989·finger_right.m
+///- β6 `upper_arm.iyy` = upper_arm.iyy + 0.09·forearm.m + 0.09·finger_left.m + 0.09·finger_right.m
 ///- β7 `upper_arm.iyz` = upper_arm.iyz
 ///- β8 `forearm.mx` = forearm.mx + 0.25·finger_left.m + 0.25·finger_right.m
 ///- β9 `forearm.mz` = forearm.mz + finger_left.mz + finger_right.mz
-///- β10 `forearm.ixx` = forearm.ixx + -1·forearm.izz + -0.06250000000000003·finger_left.m + 1.0000000000000002·finger_left.iyy + -0.06250000000000003·finger_right.m + finger_right.iyy
-///- β11 `forearm.ixy` = forearm.ixy + -0.0037499999999999903·finger_left.m + 0.003750000000000006·finger_right.m
-///- β12 `forearm.ixz` = forearm.ixz + -0.25·finger_left.mz + -0.25000000000000006·finger_right.mz
-///- β13 `forearm.iyy` = forearm.iyy + 0.062499999999999986·finger_left.m + finger_left.iyy + 0.06250000000000001·finger_right.m + finger_right.iyy
-///- β14 `forearm.iyz` = forearm.iyz + -0.015000000000000038·finger_left.mz + 0.014999999999999966·finger_right.mz
+///- β10 `forearm.ixx` = forearm.ixx + -1·forearm.izz + -0.0625·finger_left.m + finger_left.iyy + -0.0625·finger_right.m + finger_right.iyy
+///- β11 `forearm.ixy` = forearm.ixy + -0.00375·finger_left.m + 0.00375·finger_right.m
+///- β12 `forearm.ixz` = forearm.ixz + -0.25·finger_left.mz + -0.25·finger_right.mz
+///- β13 `forearm.iyy` = forearm.iyy + 0.0625·finger_left.m + finger_left.iyy + 0.0625·finger_right.m + finger_right.iyy
+///- β14 `forearm.iyz` = forearm.iyz + -0.015·finger_left.mz + 0.015·finger_right.mz
 ///- β15 `finger_left.mx` = finger_left.mx
 ///- β16 `finger_left.my` = finger_left.my
 ///- β17 `finger_left.ixx` = finger_left.ixx + -1·finger_left.iyy

@@ -10,7 +10,7 @@ use crate::traits::{
 use nalgebra::SMatrix;
 ///The `scara_rrpr` robot. Base parameters β:
 ///
-///- β0 `arm1.izz` = arm1.izz + 0.12249999999999998·arm2.m
+///- β0 `arm1.izz` = arm1.izz + 0.1225·arm2.m
 ///- β1 `arm2.mx` = arm2.mx + shaft.mx
 ///- β2 `arm2.my` = arm2.my + -1·shaft.my
 ///- β3 `arm2.izz` = arm2.izz + 0.6·shaft.mx + shaft.izz
