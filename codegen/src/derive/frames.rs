@@ -25,14 +25,14 @@ pub(super) struct Slides(Vec<f64>);
 
 /// `model` with its revolute joints' frames slid along their axes, and the slides.
 pub(super) fn slide(model: &RobotModel) -> (RobotModel, Slides) {
-    let d = Placement::of(model).best();
+    let slides = Slides(Placement::of(model).best());
     let mut slid = model.clone();
     for (i, joint) in slid.joints.iter_mut().enumerate() {
-        let parent = joint.parent.map_or(0.0, |p| d[p]);
-        joint.origin.translation = offset(model, i, d[i], parent);
-        joint.link_parameters = shift_parameters(&joint.link_parameters, joint.axis.map(|x| d[i] * x));
+        let parent = joint.parent.map_or(0.0, |p| slides.0[p]);
+        joint.origin.translation = offset(model, i, slides.0[i], parent);
+        joint.link_parameters = shift_parameters(&joint.link_parameters, slides.origin(model, i));
     }
-    (slid, Slides(d))
+    (slid, slides)
 }
 
 /// Joint `i`'s origin in its parent's frame with its frame slid by `d` and its
@@ -204,6 +204,11 @@ impl Slides {
         Slides(vec![0.0; model.joints.len()])
     }
 
+    /// Joint `i`'s new origin in its old frame: dᵢ kᵢ.
+    fn origin(&self, model: &RobotModel, i: usize) -> [f64; 3] {
+        model.joints[i].axis.map(|x| self.0[i] * x)
+    }
+
     /// A combination Σ k·π'_c of the slid frames' standard parameters (columns
     /// 10·link + k; friction columns beyond) as the same combination of the
     /// description's: π' = S π link by link, with S's columns the shifts of unit vectors.
@@ -217,7 +222,7 @@ impl Slides {
                 continue;
             }
             let link = c / 10;
-            let delta = model.joints[link].axis.map(|x| self.0[link] * x);
+            let delta = self.origin(model, link);
             for e in 0..10 {
                 let mut unit = [0.0; 10];
                 unit[e] = 1.0;

@@ -130,8 +130,9 @@ pub struct Motion {
 /// P = ½ (\[ω\]× Ī − Ī \[ω\]× − \[Ī ω\]×), so that P w = ½ (ω × Ī w + w × Ī ω − Ī (ω × w)),
 /// computed as P = \[ω\]× S with S = Ī − ½ tr(Ī) E: for a symmetric Ī,
 /// \[Ī ω\]× = tr(Ī) \[ω\]× − Ī \[ω\]× − \[ω\]× Ī, which turns the first form into the
-/// second. Each entry of P is then one 2-term product (`half` is the constant ½).
-fn gyroscopic_matrix(g: &mut Graph, inertia: &Mat3, omega: &Vec3, half: Expr) -> Mat3 {
+/// second. Each entry of P is then one 2-term product.
+fn gyroscopic_matrix(g: &mut Graph, inertia: &Mat3, omega: &Vec3) -> Mat3 {
+    let half = g.constant(0.5);
     let trace = g.sum([inertia[0][0], inertia[1][1], inertia[2][2]]);
     let half_trace = g.mul(half, trace);
     let shifted: Mat3 = std::array::from_fn(|r| {
@@ -175,11 +176,10 @@ pub fn torques(
 ) -> Vec<Expr> {
     let n = model.joints.len();
     let kinematics = Kinematics::of(g, model, motion);
-    let half = g.constant(0.5);
     let (mut moment, mut force): (Vec<Vec3>, Vec<Vec3>) = (0..n)
         .map(|i| {
             let inertia = Inertia::of_link(g, i, &mut parameter);
-            kinematics.body_wrench(g, i, &inertia, motion.velocity == motion.reference_velocity, half)
+            kinematics.body_wrench(g, i, &inertia)
         })
         .unzip();
 
@@ -208,6 +208,8 @@ pub(super) struct Kinematics {
     reference: Vec<Vec3>,
     alpha: Vec<Vec3>,
     acc: Vec<Vec3>,
+    /// Whether the velocity argument v is q̇ itself (the ordinary recursion).
+    same_velocities: bool,
 }
 
 impl Kinematics {
@@ -277,13 +279,14 @@ impl Kinematics {
             alpha.push(alpha_i);
             acc.push(acc_i);
         }
-        Kinematics { poses, axes, omega, reference, alpha, acc }
+        let same_velocities = motion.velocity == motion.reference_velocity;
+        Kinematics { poses, axes, omega, reference, alpha, acc, same_velocities }
     }
 
     /// Link `i`'s wrench (moment, force) about its frame origin for `inertia`:
-    /// f = m z + α × h + w × (ω × h), n = Ī α + P w + h × z (`same_velocities`: v = q̇,
-    /// where P w = ω × Ī ω).
-    pub(super) fn body_wrench(&self, g: &mut Graph, i: usize, inertia: &Inertia, same_velocities: bool, half: Expr) -> (Vec3, Vec3) {
+    /// f = m z + α × h + w × (ω × h), n = Ī α + P w + h × z (with v = q̇,
+    /// P w = ω × Ī ω).
+    pub(super) fn body_wrench(&self, g: &mut Graph, i: usize, inertia: &Inertia) -> (Vec3, Vec3) {
         let Inertia { mass: m, first_moment: h, rotational } = inertia;
         let (w, v) = (&self.omega[i], &self.reference[i]);
         let linear = vector::scale(g, *m, &self.acc[i]);
@@ -294,7 +297,7 @@ impl Kinematics {
         let force = vector::add(g, &f, &centrifugal);
         let angular = vector::mat_vec(g, rotational, &self.alpha[i]);
         let offset = vector::cross(g, h, &self.acc[i]);
-        let gyroscopic = if same_velocities {
+        let gyroscopic = if self.same_velocities {
             // v = q̇: ½ (ω × Ī ω + ω × Ī ω − Ī (ω × ω)) = ω × Ī ω.
             let i_w = vector::mat_vec(g, rotational, w);
             vector::cross(g, w, &i_w)
@@ -303,7 +306,7 @@ impl Kinematics {
             // w and built once per link, P = ½ ([ω]× Ī − Ī [ω]× − [Ī ω]×): a
             // derivative in v (C's columns) then costs one matrix–vector product
             // per link and column instead of three.
-            let gyroscope = gyroscopic_matrix(g, rotational, w, half);
+            let gyroscope = gyroscopic_matrix(g, rotational, w);
             vector::mat_vec(g, &gyroscope, v)
         };
         let nm = vector::add(g, &angular, &offset);
@@ -327,8 +330,6 @@ pub fn regressor(g: &mut Graph, model: &RobotModel, motion: &Motion) -> Vec<Vec<
     let n = model.joints.len();
     let zero = g.constant(0.0);
     let kinematics = Kinematics::of(g, model, motion);
-    let half = g.constant(0.5);
-    let same_velocities = motion.velocity == motion.reference_velocity;
     // spatial[k]: (i, uᵢ, vᵢ) in frame k for every joint i on the path from the root to k.
     let mut spatial: Vec<Vec<(usize, Vec3, Vec3)>> = Vec::with_capacity(n);
     for (k, joint) in model.joints.iter().enumerate() {
@@ -354,7 +355,7 @@ pub fn regressor(g: &mut Graph, model: &RobotModel, motion: &Motion) -> Vec<Vec<
     let mut columns = vec![vec![zero; 10 * n]; n];
     for (k, along) in spatial.iter().enumerate() {
         let inertia = Inertia::of_link(g, k, &mut standard_parameter);
-        let (moment, force) = kinematics.body_wrench(g, k, &inertia, same_velocities, half);
+        let (moment, force) = kinematics.body_wrench(g, k, &inertia);
         for j in 0..10 {
             let parameter = Var::Param((10 * k + j) as u32);
             let (nj, fj) = (g.diff_many(&moment, parameter), g.diff_many(&force, parameter));
