@@ -16,9 +16,9 @@ use fjr_robots::{RobotVisitor, ScaledRegressor};
 
 use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind};
 use fjr_experiment::robot::{context, trajectory, unknown_robot, ControllerName};
-use fjr_experiment::runner::{run_configured, samples_per_run, DerivativePolicy, Env, SensingMode};
+use fjr_experiment::runner::{rest_modes, run_configured, samples_per_run, DerivativePolicy, Env, SensingMode};
 use fjr_experiment::settings::{self, Config};
-use fjr_experiment::{plots, progress_bar, report};
+use fjr_experiment::{linearized, plots, progress_bar, report};
 use toml::Table;
 
 /// Arguments of `fjr simulate`.
@@ -87,6 +87,15 @@ where
 {
     let nominal = context::<R, N, P, S>(config)?;
     let env = Env::from_config(config, nominal, trajectory::<R, N, P>(), SensingMode::Ideal, DerivativePolicy::Configured)?;
+    let configurations = linearized::configurations(&env.trajectory, env.duration);
+    let modes = match name {
+        ControllerName::Mb => rest_modes::<MbKind, R, N, P, S>(config, &env, &configurations),
+        ControllerName::Nac => rest_modes::<NacKind<X>, R, N, P, S>(config, &env, &configurations),
+        ControllerName::Dcbd => rest_modes::<DcbdKind, R, N, P, S>(config, &env, &configurations),
+        ControllerName::Ajtf => rest_modes::<AjtfKind, R, N, P, S>(config, &env, &configurations),
+        ControllerName::Ann => rest_modes::<AnnKind, R, N, P, S>(config, &env, &configurations),
+    }
+    .with_context(|| format!("{} on {}", args.controller, R::NAME))?;
     let progress = progress_bar(samples_per_run(&env));
     let outcome = match name {
         ControllerName::Mb => run_configured::<MbKind, R, N, P, S>(config, &env, &progress),
@@ -113,6 +122,7 @@ where
         }
         None => println!("RMS of q̃l over {w0}–{w1} s: n/a (the run does not cover the window)"),
     }
+    println!("{}", linearized::summary(&modes));
     for line in report::effects_lines::<R, N, P>(&env)? {
         println!("  - {line}");
     }

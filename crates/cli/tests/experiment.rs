@@ -328,6 +328,23 @@ fn the_design_leaves_room_for_the_rigs_velocity_filter() {
     }
 }
 
+/// With the rig's velocity filter the designed NAC pumps the UR5's coupled spring mode
+/// (the run diverged at 0.48 s): the design is refused with the growing mode, the same
+/// design with exact velocities runs, and `fjr simulate` prints the loop's largest
+/// eigenvalue at rest.
+#[test]
+fn the_nac_is_refused_where_its_sampled_loop_grows() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = simulate_arm_with(dir.path(), "ur5", "NAC", 0.01, RIG_SENSING).unwrap_err();
+    assert!(e.contains("no NAC gains can be designed with this velocity signal") && e.contains("the sampled loop linearized at rest") && e.contains("rad/s growing"), "{e}");
+    let cfg = arm_config(dir.path(), "ur5", 0.01);
+    let o = fjr(&["simulate", "--robot", "ur5", "--controller", "NAC", "--config", &cfg, "--out", dir.path().join("out").to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{stdout}{}", text(&o.stderr));
+    let line = stdout.lines().find(|l| l.starts_with("sampled loop linearized at rest (4 configurations along the reference): largest |λ| = ")).unwrap_or_else(|| panic!("{stdout}"));
+    assert!(line.contains("no mode grows") || line.contains("every mode decays"), "{line}");
+}
+
 /// The table of docs/gains.md: 20 s, RMS over 10–20 s, every arm × controller.
 /// About a minute on a free core (the PUMA 560's four runs are most of it; 60 s
 /// measured): `cargo test -p fjr --test experiment -- --ignored`.
@@ -350,11 +367,13 @@ fn designed_gains_table_on_every_arm() {
 }
 
 /// The rig-sensing table of docs/gains.md: every run converges or is refused with a
-/// reason, except the four the design does not yet hold (listed there).
+/// reason, except the one the design does not yet hold (the NAC on the gripper arm,
+/// listed there), and the three the sampled-loop check refuses are refused.
 #[test]
 #[ignore = "the full 20 s table with the rig's sensing: about a minute"]
 fn designed_gains_table_on_every_arm_with_the_rigs_sensing() {
-    const OPEN: [(&str, &str); 4] = [("gripper_arm", "MB"), ("gripper_arm", "NAC"), ("ur5", "NAC"), ("iiwa14", "NAC")];
+    const OPEN: [(&str, &str); 1] = [("gripper_arm", "NAC")];
+    const GROWING: [(&str, &str); 3] = [("gripper_arm", "MB"), ("ur5", "NAC"), ("iiwa14", "NAC")];
     let dir = tempfile::tempdir().unwrap();
     let mut failed = Vec::new();
     for robot in ["scara_rrpr", "gripper_arm", "ur5", "iiwa14", "puma560"] {
@@ -365,7 +384,11 @@ fn designed_gains_table_on_every_arm_with_the_rigs_sensing() {
             if result.is_err() && !refused && !OPEN.contains(&(robot, controller)) {
                 failed.push(format!("{controller} on {robot}"));
             }
+            let grows = result.as_ref().is_err_and(|e| e.contains("the sampled loop linearized at rest") && e.contains("rad/s growing"));
+            if grows != GROWING.contains(&(robot, controller)) {
+                failed.push(format!("{controller} on {robot}: sampled-loop check {}", if grows { "refused" } else { "did not refuse" }));
+            }
         }
     }
-    assert!(failed.is_empty(), "diverged: {failed:?}");
+    assert!(failed.is_empty(), "unexpected results: {failed:?}");
 }

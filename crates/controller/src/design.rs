@@ -106,6 +106,19 @@ pub enum DesignError {
         /// The velocity signal's delay \[s\] ([`DesignModel::velocity_delay`]).
         lag: f64,
     },
+    /// `controller` (MB or NAC): with the designed gains the sampled loop linearized at
+    /// rest on the robot's model has a mode at `frequency` rad/s that grows at `growth`
+    /// 1/s (checked where the gains are used: `fjr_experiment::linearized`).
+    SampledLoopGrows {
+        /// The controller's name.
+        controller: &'static str,
+        /// The growing mode's frequency (rad/s).
+        frequency: f64,
+        /// Its growth rate ln|λ|/T (1/s).
+        growth: f64,
+        /// The velocity signal's delay \[s\] ([`DesignModel::velocity_delay`]).
+        lag: f64,
+    },
 }
 
 impl core::fmt::Display for DesignError {
@@ -131,6 +144,14 @@ impl core::fmt::Display for DesignError {
                  within a tenth of a second (docs/gains.md); with exact velocities ([effects] sensing = \"ideal\") it has a design (or give every {controller} gain)",
                 joint + 1,
                 rate * lag,
+                lag * 1e3
+            ),
+            Self::SampledLoopGrows { controller, frequency, growth, lag } => write!(
+                f,
+                "no {controller} gains can be designed with this velocity signal: with the designed gains the sampled loop \
+                 linearized at rest on the robot's model (the command held over each 1 ms sample, the measured velocities \
+                 {:.1} ms late) has a mode at {frequency:.0} rad/s growing {growth:.1}/s, which a run shows as a growing \
+                 oscillation (docs/gains.md; or give every {controller} gain)",
                 lag * 1e3
             ),
         }

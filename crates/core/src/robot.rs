@@ -62,7 +62,10 @@ pub struct JointData {
 ///
 /// `Y(q, q̇, v, a) β = M(q) a + C(q, q̇) v + Fvl v + g(q)`, with C the
 /// Christoffel-symbol matrix so that Ṁ − 2C is skew-symmetric.
-pub trait RigidDynamics<const N: usize, const P: usize> {
+///
+/// A robot is a unit type (`Copy`), so that a controller built for it can be copied
+/// (`fjr_experiment::linearized` steps copies of one).
+pub trait RigidDynamics<const N: usize, const P: usize>: Copy {
     /// Robot name, as in its description.
     const NAME: &'static str;
     /// Joint names in tree order.

@@ -12,14 +12,16 @@ use std::sync::OnceLock;
 
 use anyhow::{anyhow, bail, Result};
 use fjr_controller::{
-    design::DesignError, Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeSource, DesignModel, FlexibleParameters, Mb,
-    MbGains, Nac, NacGains, OutputGains, PaperTrajectory, RobotParameters, Setup,
+    design::DesignError, filters::RIG_PERIOD, Ajtf, AjtfGains, Ann, AnnGains, Controller, Dcbd, DcbdGains, DerivativeSource, DesignModel,
+    FilterSettings, FlexibleParameters, Mb, MbGains, Nac, NacGains, OutputGains, PaperTrajectory, RobotParameters, Setup,
 };
+use fjr_plant::Sensing;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::{SMatrix, SVector};
 use serde::{de::DeserializeOwned, Serialize};
 use toml::{Table, Value};
 
+use crate::linearized;
 use crate::settings::{nested, overlay, Config, ControllerTable};
 
 /// Neurons of the NAC's network and of each ANN network (L = L_y = 10, Sec. 5.1).
@@ -51,28 +53,46 @@ struct Design<const N: usize, const P: usize> {
     ranges: [(f64, f64); N],
     reference: PaperTrajectory<N>,
     duration: f64,
-    velocity_delay: f64,
+    sensing: Sensing,
     model: OnceLock<DesignModel<N>>,
 }
 
 impl<const N: usize, const P: usize> RobotContext<N, P> {
     /// The context of robot `R`: the nominal model, the default configuration, and
-    /// what its gains are designed from — `ranges` of the joints, the `reference` over
-    /// `duration`, and the measured velocity's lag `velocity_delay`
-    /// ([`DesignModel::with_velocity_delay`]).
+    /// what its gains are designed from and checked on — `ranges` of the joints, the
+    /// `reference` over `duration`, and the `sensing` (its velocity lag:
+    /// [`DesignModel::with_velocity_delay`]).
     pub fn new<R: RigidDynamics<N, P>>(
         parameters: RobotParameters<N, P>,
         defaults: Config,
-        (ranges, reference, duration, velocity_delay): ([(f64, f64); N], PaperTrajectory<N>, f64, f64),
+        (ranges, reference, duration, sensing): ([(f64, f64); N], PaperTrajectory<N>, f64, Sensing),
     ) -> Self {
         let of: DesignOf<N, P> = DesignModel::of::<R, P>;
-        Self { parameters, defaults, design: Design { of, ranges, reference, duration, velocity_delay, model: OnceLock::new() } }
+        Self { parameters, defaults, design: Design { of, ranges, reference, duration, sensing, model: OnceLock::new() } }
     }
 
     /// What the model-derived default gains are designed from (sampled on first use).
     pub fn design(&self) -> &DesignModel<N> {
         let d = &self.design;
-        d.model.get_or_init(|| (d.of)(&self.parameters.beta, self.parameters.flexible, &d.ranges, &d.reference, d.duration).with_velocity_delay(d.velocity_delay))
+        let lag = d.sensing.velocity_delay(RIG_PERIOD);
+        d.model.get_or_init(|| (d.of)(&self.parameters.beta, self.parameters.flexible, &d.ranges, &d.reference, d.duration).with_velocity_delay(lag))
+    }
+
+    /// [`DesignError::SampledLoopGrows`] unless kind `K`'s `gains` hold the nominal
+    /// model at rest at [`linearized::configurations`] along the reference, with
+    /// analytic derivatives and the context's sensing ([`linearized::rest_mode`]).
+    fn check_sampled_loop<K: Kind<R, N, P, S>, R: RigidDynamics<N, P>, const S: usize>(&self, gains: &K::Gains) -> Result<()> {
+        let setup = Setup { parameters: self.parameters, period: RIG_PERIOD, derivatives: DerivativeSource::Analytic, filter: FilterSettings::default() };
+        let controller = K::build(&K::smooth(gains), setup)?;
+        let d = &self.design;
+        for q in linearized::configurations(&d.reference, d.duration) {
+            let mode = linearized::rest_mode::<R, _, N, P>(&self.parameters, &controller, &q, d.sensing, RIG_PERIOD)?;
+            if !mode.is_stable() {
+                let lag = d.sensing.velocity_delay(RIG_PERIOD);
+                bail!("{}", DesignError::SampledLoopGrows { controller: K::NAME, frequency: mode.frequency, growth: mode.growth, lag });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -87,7 +107,7 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
     /// Its gains.
     type Gains: Copy + PartialEq + Default + Serialize + DeserializeOwned;
     /// The controller.
-    type Ctl: Controller<N>;
+    type Ctl: Controller<N> + Clone;
     /// The paper's label, e.g. `DC-BD`.
     const NAME: &'static str;
     /// The file-name stem of its outputs and its table in a configuration, e.g. `dcbd`.
@@ -111,6 +131,19 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
     /// a layer under the configuration's. None by default.
     fn nominal(_ctx: &RobotContext<N, P>) -> Table {
         Table::new()
+    }
+    /// The gains with the controller's discontinuous terms off, for the loop's
+    /// linearization ([`crate::linearized`]: a relay has no slope, and its
+    /// describing-function gain 4Δ/(πA) vanishes at the amplitudes a growing mode
+    /// reaches). The gains themselves by default.
+    fn smooth(gains: &Self::Gains) -> Self::Gains {
+        *gains
+    }
+    /// Refuses designed `gains` that the design's own rules cannot vouch for (MB and
+    /// NAC: a sampled loop that grows at rest, [`RobotContext::check_sampled_loop`]).
+    /// Nothing by default.
+    fn check_designed(_gains: &Self::Gains, _ctx: &RobotContext<N, P>) -> Result<()> {
+        Ok(())
     }
     /// The gains with [`Kind::ADJUSTED`] scaled by `factor`.
     fn adjust(gains: &Self::Gains, factor: f64) -> Self::Gains;
@@ -142,7 +175,9 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
         Self::check(&given)?;
         let mut table = write(&Self::designed(ctx).map_err(|e| anyhow!("{e}"))?)?;
         overlay(&mut table, &given);
-        read(&table, &Self::at())
+        let gains = read(&table, &Self::at())?;
+        Self::check_designed(&gains, ctx)?;
+        Ok(gains)
     }
 
     /// The gains as a configuration (`[SLUG]` with every gain): read back by
@@ -263,6 +298,9 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     fn designed(ctx: &RobotContext<N, P>) -> Result<Self::Gains, DesignError> {
         ctx.design().mb()
     }
+    fn check_designed(g: &Self::Gains, ctx: &RobotContext<N, P>) -> Result<()> {
+        ctx.check_sampled_loop::<Self, R, S>(g)
+    }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
         MbGains { kp0: g.kp0 * factor, ..*g }
     }
@@ -297,6 +335,13 @@ where
     fn nominal(ctx: &RobotContext<N, P>) -> Table {
         let k = ctx.parameters.flexible.k.iter().map(|&k| Value::Float(k)).collect();
         Table::from_iter([("k_theta".to_string(), Value::Array(k))])
+    }
+    /// Δ sign(y) of (38) off (Δ the smallest positive number: `validate` wants it positive).
+    fn smooth(g: &Self::Gains) -> Self::Gains {
+        NacGains { delta: SMatrix::from_diagonal_element(f64::MIN_POSITIVE), ..*g }
+    }
+    fn check_designed(g: &Self::Gains, ctx: &RobotContext<N, P>) -> Result<()> {
+        ctx.check_sampled_loop::<Self, R, S>(g)
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
         NacGains { output: OutputGains { kp0: g.output.kp0 * factor, ..g.output }, alpha: g.alpha * factor, ..*g }
@@ -384,6 +429,11 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
         ctx.design().velocity_lag("AJTF")?;
         Ok(ctx.design().ajtf(&ctx.parameters.beta))
     }
+    /// The robust term Φτ Δμ of (83) off (ρ the smallest positive number): inside its
+    /// boundary layer ε2 it is a relay's steep slope, which a run's errors leave.
+    fn smooth(g: &Self::Gains) -> Self::Gains {
+        AjtfGains { rho: f64::MIN_POSITIVE, ..*g }
+    }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
         AjtfGains { k_tau_d: g.k_tau_d * factor, lambda_tau: g.lambda_tau * factor, ..*g }
     }
@@ -422,6 +472,10 @@ impl<R: RigidDynamics<N, P>, const N: usize, const P: usize, const S: usize> Kin
     fn designed(ctx: &RobotContext<N, P>) -> Result<Self::Gains, DesignError> {
         ctx.design().velocity_lag("ANN")?;
         Ok(ctx.design().ann())
+    }
+    /// The robust term δ s/‖s‖ off (δ the smallest positive number).
+    fn smooth(g: &Self::Gains) -> Self::Gains {
+        AnnGains { delta: f64::MIN_POSITIVE, ..*g }
     }
     fn adjust(g: &Self::Gains, factor: f64) -> Self::Gains {
         let mut s = *g;

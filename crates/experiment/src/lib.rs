@@ -8,6 +8,7 @@
 
 pub mod controllers;
 pub mod divergence;
+pub mod linearized;
 pub mod plots;
 pub mod report;
 pub mod rig_adapter;

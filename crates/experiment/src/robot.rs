@@ -10,7 +10,7 @@
 
 use anyhow::{anyhow, Result};
 use fjr_controller::{FlexibleParameters, PaperTrajectory, RobotParameters};
-use fjr_plant::{PlantError, SimulatorConfig};
+use fjr_plant::{PlantError, Sensing};
 use fjr_robots::generated::ENABLED;
 use fjr_robots::{RigidDynamics, ScaledRegressor};
 use nalgebra::SVector;
@@ -81,9 +81,9 @@ pub fn context<R: ScaledRegressor<N, P, S>, const N: usize, const P: usize, cons
     let beta = R::nominal_base_parameters();
     let reference = settings::configured_trajectory(config, trajectory::<R, N, P>())?;
     let duration = config.duration.unwrap_or(settings::DEFAULT_DURATION);
-    let velocity_delay = config.effects.as_ref().map_or(0.0, |e| e.sensing.velocity_delay(SimulatorConfig::default().period));
+    let sensing = config.effects.as_ref().map_or(Sensing::Ideal, |e| e.sensing);
     let defaults = settings::for_robot::<R, N, P>(&Default::default())?;
-    Ok(RobotContext::new::<R>(RobotParameters { beta, flexible }, defaults, (joint_ranges::<R, N, P>(), reference, duration, velocity_delay)))
+    Ok(RobotContext::new::<R>(RobotParameters { beta, flexible }, defaults, (joint_ranges::<R, N, P>(), reference, duration, sensing)))
 }
 
 /// Each coordinate's range: its limits, or ±π for a joint without limits.

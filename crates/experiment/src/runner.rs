@@ -26,6 +26,7 @@ use indicatif::ProgressBar;
 use nalgebra::SVector;
 
 use crate::controllers::{Kind, RobotContext};
+use crate::linearized::{rest_mode, RestMode};
 use crate::settings::{self, Config};
 
 /// The first candidate of the search for a run with filtered derivatives: λ × 3
@@ -288,6 +289,25 @@ where
     controller::<K, R, N, P, S>(&gains, derivatives_for::<K, R, N, P, S>(config, env), env.filter, env)?;
     plant::<R, N, P>(env)?;
     Ok(())
+}
+
+/// The largest eigenvalue of the sampled loop of kind `K` (its configured gains and
+/// derivative source) linearized at rest at each of `configurations`
+/// ([`crate::linearized::rest_mode`]), on `env`'s plant with its sensing.
+pub fn rest_modes<K, R, const N: usize, const P: usize, const S: usize>(
+    config: &Config,
+    env: &Env<N, P>,
+    configurations: &[SVector<f64, N>],
+) -> Result<Vec<RestMode<N>>>
+where
+    K: Kind<R, N, P, S>,
+    R: RigidDynamics<N, P>,
+{
+    let gains = K::smooth(&K::gains(config, &env.nominal)?);
+    let derivatives = derivatives_for::<K, R, N, P, S>(config, env);
+    let controller = controller::<K, R, N, P, S>(&gains, derivatives, env.filter, env)?;
+    let sensing = env.simulator.effects.sensing;
+    configurations.iter().map(|q| rest_mode::<R, _, N, P>(&env.plant, &controller, q, sensing, env.simulator.period)).collect()
 }
 
 /// The controller of kind `K` with `gains`, `derivatives` and `filter`, for `env`'s model.
