@@ -13,16 +13,19 @@
 //! * the controller is linearized as it runs: a copy settled at the rest point for
 //!   [`MEMORY`] samples is stepped with one measurement perturbed and then
 //!   [`MEMORY`] − 1 unperturbed ones, and the torques' central differences are the
-//!   impulse response D₀ … D_{L−1} of τ(k) = Σⱼ Dⱼ x̂(k − j) in the measurements x̂.
-//!   That is exact for a controller whose torque depends on its last L measurements
-//!   (analytic derivatives; DC-BD's backward difference needs two) and cuts the
-//!   slow tails (adaptation, the derivative filters (74)–(75)) at L samples;
+//!   impulse response D₀ … D_{L−1} of τ(k) = Σⱼ Dⱼ x̂(k − j) in the measurements x̂,
+//!   its last sample read as the lasting step of an integrator (an Euler-integrated
+//!   adaptation law). That is exact for a controller whose torque depends on its last
+//!   L measurements and on integrals of them (analytic derivatives; DC-BD's backward
+//!   difference needs two samples), and approximate for a slowly decaying filter (the
+//!   derivative filters (74)–(75));
 //! * with the rig's sensing the measured velocities are the average filter's output
 //!   over the last 2p + 2 position samples, computed by the filter itself.
 //!
-//! The loop's state is x(k), the last L − 1 measurements and (rig) the last 2p + 1
-//! positions; the loop is stable iff every eigenvalue of its matrix lies inside the
-//! unit circle. The largest, λ, gives the growth per second ln|λ|/T and the frequency
+//! The loop's state is x(k), the last L − 2 measurements (fewer where the response
+//! ends sooner), (rig) the last 2p + 1
+//! positions and the integrator's sum; the loop is stable iff every eigenvalue of its
+//! matrix lies inside the unit circle (up to [`MARGINAL_GROWTH`]). The largest, λ, gives the growth per second ln|λ|/T and the frequency
 //! |arg λ|/T of the mode that grows first.
 
 use anyhow::{anyhow, Result};
@@ -206,7 +209,13 @@ fn impulse_response<C: Controller<N> + Clone, const N: usize>(controller: &C, re
 fn closed_loop(phi: &DMatrix<f64>, gamma: &DMatrix<f64>, response: &[DMatrix<f64>], sensing: Sensing, period: f64) -> DMatrix<f64> {
     let n = gamma.ncols();
     let tail = &response[response.len() - 1];
-    let response: Vec<DMatrix<f64>> = response[..response.len() - 1].iter().map(|d| d - tail).collect();
+    let mut response: Vec<DMatrix<f64>> = response[..response.len() - 1].iter().map(|d| d - tail).collect();
+    // Samples past the last one with a part of its own are not state (most controllers
+    // read only the current measurement): dropping them keeps the matrix small.
+    let scale = response.iter().map(|d| d.amax()).fold(0.0, f64::max);
+    while response.len() > 1 && response[response.len() - 1].amax() <= 1e-9 * scale {
+        response.pop();
+    }
     let (into_sum, out_of_sum) = integrator(tail);
     let (x_len, m_len) = (4 * n, 4 * n * (response.len() - 1));
     let past = match sensing {
