@@ -12,11 +12,12 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 use fjr_robots::generated::visit_robot;
-use fjr_robots::{RobotVisitor, ScaledRegressor};
+use fjr_robots::{RigidDynamics, RobotVisitor, ScaledRegressor};
 
-use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, MbKind, NacKind};
+use fjr_experiment::controllers::{AjtfKind, AnnKind, DcbdKind, Kind, MbKind, NacKind};
+use fjr_experiment::linearized::RestMode;
 use fjr_experiment::robot::{context, trajectory, unknown_robot, ControllerName};
-use fjr_experiment::runner::{rest_modes, run_configured, samples_per_run, DerivativePolicy, Env, SensingMode};
+use fjr_experiment::runner::{rest_modes, run_configured, samples_per_run, DerivativePolicy, Env, Outcome, SensingMode};
 use fjr_experiment::settings::{self, Config};
 use fjr_experiment::{linearized, plots, progress_bar, report};
 use toml::Table;
@@ -87,25 +88,14 @@ where
 {
     let nominal = context::<R, N, P, S>(config)?;
     let env = Env::from_config(config, nominal, trajectory::<R, N, P>(), SensingMode::Ideal, DerivativePolicy::Configured)?;
-    let configurations = linearized::configurations(&env.trajectory, env.duration);
-    let modes = match name {
-        ControllerName::Mb => rest_modes::<MbKind, R, N, P, S>(config, &env, &configurations),
-        ControllerName::Nac => rest_modes::<NacKind<X>, R, N, P, S>(config, &env, &configurations),
-        ControllerName::Dcbd => rest_modes::<DcbdKind, R, N, P, S>(config, &env, &configurations),
-        ControllerName::Ajtf => rest_modes::<AjtfKind, R, N, P, S>(config, &env, &configurations),
-        ControllerName::Ann => rest_modes::<AnnKind, R, N, P, S>(config, &env, &configurations),
+    let (modes, outcome) = match name {
+        ControllerName::Mb => linearized_and_run::<MbKind, R, N, P, S>(config, &env),
+        ControllerName::Nac => linearized_and_run::<NacKind<X>, R, N, P, S>(config, &env),
+        ControllerName::Dcbd => linearized_and_run::<DcbdKind, R, N, P, S>(config, &env),
+        ControllerName::Ajtf => linearized_and_run::<AjtfKind, R, N, P, S>(config, &env),
+        ControllerName::Ann => linearized_and_run::<AnnKind, R, N, P, S>(config, &env),
     }
     .with_context(|| format!("{} on {}", args.controller, R::NAME))?;
-    let progress = progress_bar(samples_per_run(&env));
-    let outcome = match name {
-        ControllerName::Mb => run_configured::<MbKind, R, N, P, S>(config, &env, &progress),
-        ControllerName::Nac => run_configured::<NacKind<X>, R, N, P, S>(config, &env, &progress),
-        ControllerName::Dcbd => run_configured::<DcbdKind, R, N, P, S>(config, &env, &progress),
-        ControllerName::Ajtf => run_configured::<AjtfKind, R, N, P, S>(config, &env, &progress),
-        ControllerName::Ann => run_configured::<AnnKind, R, N, P, S>(config, &env, &progress),
-    }
-    .with_context(|| format!("{} on {}", args.controller, R::NAME))?;
-    progress.finish_and_clear();
     let dir = args.out.join("simulate").join(format!("{}_{}", R::NAME, outcome.slug));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     // Files first, then standard output (as `fjr experiment`: see `main` on SIGPIPE).
@@ -128,4 +118,17 @@ where
     }
     println!("wrote {}", dir.display());
     Ok(())
+}
+
+/// Kind `K`'s loop linearized at rest along the reference ([`linearized`]), then its run.
+fn linearized_and_run<K, R, const N: usize, const P: usize, const S: usize>(config: &Config, env: &Env<N, P>) -> Result<(Vec<RestMode<N>>, Outcome<N>)>
+where
+    K: Kind<R, N, P, S>,
+    R: RigidDynamics<N, P>,
+{
+    let modes = rest_modes::<K, R, N, P, S>(config, env, &linearized::configurations(&env.trajectory, env.duration))?;
+    let progress = progress_bar(samples_per_run(env));
+    let outcome = run_configured::<K, R, N, P, S>(config, env, &progress)?;
+    progress.finish_and_clear();
+    Ok((modes, outcome))
 }
