@@ -23,10 +23,10 @@
 //!   over the last 2p + 2 position samples, computed by the filter itself.
 //!
 //! The loop's state is x(k), the last L − 2 measurements (fewer where the response
-//! ends sooner), (rig) the last 2p + 1
-//! positions and the integrator's sum; the loop is stable iff every eigenvalue of its
-//! matrix lies inside the unit circle (up to [`MARGINAL_GROWTH`]). The largest, λ, gives the growth per second ln|λ|/T and the frequency
-//! |arg λ|/T of the mode that grows first.
+//! ends sooner), with the rig's sensing the last 2p + 1 positions, and the
+//! integrator's sum; the loop is stable iff every eigenvalue of its matrix lies inside
+//! the unit circle (up to [`MARGINAL_GROWTH`]). The largest, λ, gives the growth per
+//! second ln|λ|/T and the frequency |arg λ|/T of the mode that grows first.
 
 use anyhow::{anyhow, Result};
 use fjr_controller::filters::{RigVelocityFilter, RIG_AVERAGE_ORDER};
