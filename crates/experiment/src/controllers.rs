@@ -140,7 +140,7 @@ pub trait Kind<R, const N: usize, const P: usize, const S: usize> {
         *gains
     }
     /// Refuses designed `gains` that the design's own rules cannot vouch for (MB and
-    /// NAC: a sampled loop that grows at rest, [`RobotContext::check_sampled_loop`]).
+    /// NAC: a sampled loop that grows at rest, [`crate::linearized::rest_mode`]).
     /// Nothing by default.
     fn check_designed(_gains: &Self::Gains, _ctx: &RobotContext<N, P>) -> Result<()> {
         Ok(())
